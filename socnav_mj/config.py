@@ -1,0 +1,297 @@
+"""Frozen configuration dataclasses whose defaults are the published numbers (SPEC).
+
+Every component reads its own dataclass; ``EnvConfig`` nests them. Configs
+round-trip through plain dicts (``to_dict`` / ``from_dict``) so a run's fully
+resolved config can be written as JSON, and accept dotted overrides such as
+``"crowd.social_force.v0=2.1"``. Unknown keys fail with the nearest valid name.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import json
+import math
+import typing
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+from socnav_mj.errors import ConfigError, suggest
+from socnav_mj.types import CrowdMix, Crossing
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class ScenarioConfig:
+    """Where agents start and go (SPEC sections 1-2). Lengths in m, speeds in m/s."""
+
+    crossing: Crossing = Crossing.CIRCLE
+    n_humans: int = 5
+    circle_radius: float = 4.0
+    """R: circle radius for circle crossing; the robot starts at (0, -R), goal (0, R) in both."""
+    square_width: float = 10.0
+    """w: side of the square region used by square crossing."""
+    human_model: CrowdMix = CrowdMix.ORCA
+    sf_probability: float = 0.5
+    """Per-human probability of Social Force in a diverse crowd."""
+    randomize_attributes: bool = True
+    human_radius_range: tuple[float, float] = (0.3, 0.5)
+    human_v_pref_range: tuple[float, float] = (0.5, 1.5)
+    human_radius: float = 0.3
+    human_v_pref: float = 1.0
+    robot_radius: float = 0.3
+    robot_v_pref: float = 1.0
+    clearance: float = 0.2
+    """Extra spacing between sampled starts (and goals) beyond the radii sum."""
+    max_tries: int = 1000
+    """Rejection-sampling tries per human before the scene is started over."""
+    max_restarts: int = 20
+    """Whole-scene restarts before giving up with a ScenarioError."""
+
+    def validate(self) -> None:
+        if self.n_humans < 0:
+            raise ConfigError(f"scenario.n_humans must be >= 0, got {self.n_humans}")
+        if self.n_humans > 200:
+            raise ConfigError(f"scenario.n_humans={self.n_humans} is too large (at most 200)")
+        for name in ("circle_radius", "square_width", "robot_radius", "robot_v_pref"):
+            if not getattr(self, name) > 0:
+                raise ConfigError(f"scenario.{name} must be > 0, got {getattr(self, name)}")
+        for name in ("human_radius_range", "human_v_pref_range"):
+            lo, hi = getattr(self, name)
+            if not 0 < lo <= hi:
+                raise ConfigError(f"scenario.{name} must satisfy 0 < low <= high, got {(lo, hi)}")
+        if not 0.0 <= self.sf_probability <= 1.0:
+            raise ConfigError(f"scenario.sf_probability must be in [0, 1], got {self.sf_probability}")
+        if self.max_tries < 1 or self.max_restarts < 1:
+            raise ConfigError("scenario.max_tries and scenario.max_restarts must be >= 1")
+
+
+@dataclass(frozen=True)
+class OrcaConfig:
+    """RVO2 parameters (SPEC section 3; CrowdNav's values)."""
+
+    neighbor_dist: float = 10.0
+    max_neighbors: int = 10
+    time_horizon: float = 5.0
+    time_horizon_obst: float = 5.0
+    radius_margin: float = 0.01
+    """Added to each agent's true radius inside RVO2."""
+    unit_pref_speed: bool = False
+    """CrowdNav parity: preferred speed 1 m/s whatever v_pref (SPEC: v_pref)."""
+    slowdown_distance: float = 1.0
+    """Closer than this to its goal, the preferred velocity is the full remaining vector."""
+
+
+@dataclass(frozen=True)
+class SocialForceConfig:
+    """Helbing-Molnar social force with the study's radius-adjusted displacement (SPEC section 3)."""
+
+    tau: float = 0.5
+    sigma: float = 0.3
+    delta: float = 0.25
+    v0: float | None = None
+    """Repulsion strength V0 in m^2/s^2; None = the source agent's v_pref (the study's code)."""
+    fov_degrees: float = 200.0
+    out_of_view_factor: float = 0.5
+    wall_u0: float = 10.0
+    wall_r: float = 0.2
+    epsilon: float = 1e-6
+
+
+@dataclass(frozen=True)
+class CrowdConfig:
+    """Pedestrian models and whether they react to the robot."""
+
+    robot_visible: bool = True
+    orca: OrcaConfig = field(default_factory=OrcaConfig)
+    social_force: SocialForceConfig = field(default_factory=SocialForceConfig)
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """MuJoCo settings. See ``socnav_mj.world.builder`` for why these numbers.
+
+    A velocity actuator with gain kv on a body of mass m has time constant m/kv;
+    ``actuator_time_constant`` fixes it for every agent (kv = m / tau), so all
+    agents track setpoints alike regardless of mass.
+    """
+
+    control_dt: float = 0.25
+    timestep: float = 0.025
+    actuator_time_constant: float = 0.02
+    human_mass: float = 70.0
+    robot_mass: float = 50.0
+    agent_height: float = 1.7
+    """Height of the visual cylinders; contact uses vertical capsules of the same radius."""
+
+    @property
+    def n_substeps(self) -> int:
+        return round(self.control_dt / self.timestep)
+
+    def validate(self) -> None:
+        if not (self.control_dt > 0 and self.timestep > 0):
+            raise ConfigError("physics.control_dt and physics.timestep must be > 0")
+        ratio = self.control_dt / self.timestep
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ConfigError(
+                f"physics.timestep={self.timestep} must divide physics.control_dt="
+                f"{self.control_dt} (e.g. 0.025 -> 10 substeps)"
+            )
+        if not self.actuator_time_constant > 0:
+            raise ConfigError("physics.actuator_time_constant must be > 0")
+        if self.human_mass <= 0 or self.robot_mass <= 0:
+            raise ConfigError("physics masses must be > 0")
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """CrowdNav's reward (SPEC section 4)."""
+
+    collision: float = -0.25
+    success: float = 1.0
+    discomfort_dist: float = 0.2
+    discomfort_factor: float = 0.5
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Everything that defines an environment; one of these per registered id."""
+
+    name: str = "SimpleCircle"
+    time_limit: float = 25.0
+    n_max: int | None = None
+    """Observation and model capacity; None = scenario.n_humans."""
+    scenario: ScenarioConfig = field(default_factory=ScenarioConfig)
+    crowd: CrowdConfig = field(default_factory=CrowdConfig)
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+
+    @property
+    def capacity(self) -> int:
+        return self.scenario.n_humans if self.n_max is None else self.n_max
+
+    def validate(self) -> EnvConfig:
+        self.scenario.validate()
+        self.physics.validate()
+        if not self.time_limit > 0:
+            raise ConfigError(f"time_limit must be > 0, got {self.time_limit}")
+        if self.n_max is not None and self.n_max < self.scenario.n_humans:
+            raise ConfigError(
+                f"n_max={self.n_max} is smaller than scenario.n_humans={self.scenario.n_humans}"
+            )
+        return self
+
+
+# ---------------------------------------------------------------------------
+# dict conversion and overrides
+
+
+def to_dict(cfg: Any) -> dict[str, Any]:
+    """Plain JSON-able dict of a config dataclass (enums become their values)."""
+
+    def conv(v: Any) -> Any:
+        if dataclasses.is_dataclass(v):
+            return {f.name: conv(getattr(v, f.name)) for f in dataclasses.fields(v)}
+        if isinstance(v, enum.Enum):
+            return v.value
+        if isinstance(v, tuple):
+            return [conv(x) for x in v]
+        return v
+
+    return conv(cfg)
+
+
+def _coerce(value: Any, tp: Any, where: str) -> Any:
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if dataclasses.is_dataclass(tp):
+        if isinstance(value, tp):
+            return value
+        if not isinstance(value, dict):
+            raise ConfigError(f"{where} must be a mapping, got {value!r}")
+        return from_dict(tp, value, prefix=where + ".")
+    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
+        if value is None and type(None) in args:
+            return None
+        others = [a for a in args if a is not type(None)]
+        return _coerce(value, others[0], where)
+    if isinstance(tp, type) and issubclass(tp, enum.Enum):
+        try:
+            return tp(value)
+        except ValueError:
+            choices = [m.value for m in tp]
+            raise ConfigError(
+                f"{where}={value!r} is not valid{suggest(str(value), map(str, choices))}"
+            ) from None
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)) or len(value) != len(args):
+            raise ConfigError(f"{where} must be a list of {len(args)} numbers, got {value!r}")
+        return tuple(_coerce(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+    if tp is bool:
+        if isinstance(value, bool):
+            return value
+        raise ConfigError(f"{where} must be true or false, got {value!r}")
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+            raise ConfigError(f"{where} must be an integer, got {value!r}")
+        return int(value)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ConfigError(f"{where} must be a finite number, got {value!r}")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{where} must be a string, got {value!r}")
+        return value
+    return value
+
+
+def from_dict(cls: type[T], data: dict[str, Any], *, prefix: str = "") -> T:
+    """Build ``cls`` from a (possibly partial) nested dict; unknown keys raise ConfigError."""
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    kwargs = {}
+    for key, value in data.items():
+        if key not in names:
+            raise ConfigError(f"unknown config key {prefix + key!r}{suggest(key, names)}")
+        kwargs[key] = _coerce(value, hints[key], prefix + key)
+    return cls(**kwargs)
+
+
+def merge(cfg: T, updates: dict[str, Any]) -> T:
+    """Return ``cfg`` with a nested dict of updates applied (validated like from_dict)."""
+    base = to_dict(cfg)
+
+    def deep(dst: dict, src: dict) -> None:
+        for k, v in src.items():
+            if isinstance(v, dict) and isinstance(dst.get(k), dict):
+                deep(dst[k], v)
+            else:
+                dst[k] = v
+
+    deep(base, updates)
+    return from_dict(type(cfg), base)
+
+
+def parse_overrides(items: list[str]) -> dict[str, Any]:
+    """Turn ``["crowd.robot_visible=false", "time_limit=30"]`` into a nested dict.
+
+    Values are parsed as JSON when possible (numbers, booleans, lists, null),
+    else kept as strings.
+    """
+    nested: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(f"override {item!r} must look like key.subkey=value")
+        key, raw = item.split("=", 1)
+        try:
+            value = json.loads(raw)
+        except json.JSONDecodeError:
+            value = raw
+        node = nested
+        parts = key.strip().split(".")
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        node[parts[-1]] = value
+    return nested

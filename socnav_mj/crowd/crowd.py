@@ -1,0 +1,102 @@
+"""The crowd of one episode: who follows which model, where they go, who has arrived.
+
+``Crowd.setpoints`` is a pure function of a snapshot and the crowd's
+per-episode attributes; it never touches MuJoCo. The only state that evolves
+is the sticky ``reached`` mask, updated by ``mark_arrivals`` after a step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from socnav_mj.config import CrowdConfig
+from socnav_mj.crowd.orca import OrcaSolver, preferred_velocities
+from socnav_mj.crowd.social_force import social_force_setpoints
+from socnav_mj.scenarios import Scenario
+from socnav_mj.types import HumanModel
+
+
+@dataclass(frozen=True)
+class CrowdSnapshot:
+    """One instant of the world as the crowd sees it. Humans (N, 2), robot (2,); m, m/s."""
+
+    human_pos: np.ndarray
+    human_vel: np.ndarray
+    robot_pos: np.ndarray
+    robot_vel: np.ndarray
+
+
+class Crowd:
+    """Human setpoints for a whole crowd from one snapshot (SPEC section 3)."""
+
+    def __init__(self, cfg: CrowdConfig, dt: float) -> None:
+        self.cfg = cfg
+        self.dt = dt
+        self.orca = OrcaSolver(cfg.orca, dt)
+        self.start(None)
+
+    def start(self, scenario: Scenario | None) -> None:
+        """Take the humans of a new episode; None empties the crowd."""
+        if scenario is None:
+            self.n = 0
+            self.goals = np.zeros((0, 2))
+            self.radii = self.v_pref = np.zeros(0)
+            self.models = np.zeros(0, dtype=np.int8)
+            self.robot_goal, self.robot_radius, self.robot_v_pref = np.zeros(2), 0.3, 1.0
+        else:
+            self.n = scenario.n_humans
+            self.goals = scenario.human_goals.copy()
+            self.radii = scenario.human_radii.copy()
+            self.v_pref = scenario.human_v_pref.copy()
+            self.models = scenario.human_models.copy()
+            self.robot_goal = scenario.robot_goal.copy()
+            self.robot_radius, self.robot_v_pref = scenario.robot_radius, scenario.robot_v_pref
+        self.reached = np.zeros(self.n, dtype=bool)
+        self.orca_idx = np.flatnonzero(self.models == HumanModel.ORCA)
+        self.sf_idx = np.flatnonzero(self.models == HumanModel.SOCIAL_FORCE)
+        # Agents seen by both models: the humans, then the robot when it is visible.
+        visible = self.cfg.robot_visible
+        self._radii = np.append(self.radii, self.robot_radius) if visible else self.radii
+        self._v_pref = np.append(self.v_pref, self.robot_v_pref) if visible else self.v_pref
+        if len(self.orca_idx):
+            self.orca.configure(self._radii, self._v_pref)
+
+    def _agents(self, snap: CrowdSnapshot) -> tuple[np.ndarray, np.ndarray]:
+        if self.cfg.robot_visible:
+            return (np.vstack([snap.human_pos, snap.robot_pos]),
+                    np.vstack([snap.human_vel, snap.robot_vel]))
+        return snap.human_pos, snap.human_vel
+
+    def setpoints(self, snap: CrowdSnapshot) -> np.ndarray:
+        """Velocity setpoints (N, 2) in m/s for every human, from one snapshot."""
+        out = np.zeros((self.n, 2))
+        if self.n == 0:
+            return out
+        pos, vel = self._agents(snap)
+        if len(self.orca_idx):
+            # Only ORCA humans' preferred velocities matter to their own solutions;
+            # everyone else keeps their current velocity as a preference.
+            pref = vel.copy()
+            i = self.orca_idx
+            pref[i] = preferred_velocities(pos[i], self.goals[i], self.v_pref[i], self.cfg.orca)
+            out[i] = self.orca.solve(pos, vel, pref)[i]
+        if len(self.sf_idx):
+            goals = np.vstack([self.goals, self.robot_goal]) if self.cfg.robot_visible else self.goals
+            reached = np.append(self.reached, False) if self.cfg.robot_visible else self.reached
+            out[self.sf_idx] = social_force_setpoints(
+                self.sf_idx, pos, vel, self._radii, goals, self._v_pref, reached, self.dt,
+                self.cfg.social_force,
+            )
+        out[self.reached] = 0.0
+        return out
+
+    def mark_arrivals(self, human_pos: np.ndarray) -> None:
+        """Humans whose centre is within their own radius of their goal stand from now on."""
+        d = np.hypot(*(human_pos - self.goals).T) if self.n else np.zeros(0)
+        self.reached |= d < self.radii
+
+    def standing(self) -> np.ndarray:
+        """(N,) bool copy of the humans that have arrived and stand still."""
+        return self.reached.copy()

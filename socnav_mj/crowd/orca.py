@@ -1,0 +1,80 @@
+"""ORCA (van den Berg et al. 2011) through one RVO2 simulator per env.
+
+RVO2 here only *solves*: each call copies positions and velocities in, sets
+preferred velocities, runs ``doStep`` and reads back the new velocities; MuJoCo
+moves the bodies. One simulator for the whole crowd is equivalent to
+CrowdNav's one simulator per human, because an agent's ORCA velocity depends
+only on its own preferred velocity and its neighbours' current positions and
+velocities, all of which are set before every solve (SPEC section 3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import rvo2
+
+from socnav_mj.config import OrcaConfig
+
+
+def preferred_velocities(
+    positions: np.ndarray, goals: np.ndarray, v_pref: np.ndarray, cfg: OrcaConfig
+) -> np.ndarray:
+    """Toward the goal at v_pref (1 m/s with ``unit_pref_speed``), or the full
+    remaining vector when closer than ``cfg.slowdown_distance``. Shapes (K, 2), (K, 2), (K,)."""
+    to_goal = goals - positions
+    dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
+    speed = np.ones_like(v_pref) if cfg.unit_pref_speed else v_pref
+    far = dist > cfg.slowdown_distance
+    scale = np.where(far, speed / np.maximum(dist, 1e-12), 1.0)
+    return to_goal * scale[:, None]
+
+
+class OrcaSolver:
+    """A reusable RVO2 simulator; agents are re-added only when the population changes."""
+
+    def __init__(self, cfg: OrcaConfig, dt: float) -> None:
+        self.cfg = cfg
+        self.sim = rvo2.PyRVOSimulator(
+            dt, cfg.neighbor_dist, cfg.max_neighbors, cfg.time_horizon, cfg.time_horizon_obst,
+            0.3, 1.0,
+        )
+        self._radii = np.zeros(0)
+        self._max_speeds = np.zeros(0)
+
+    def configure(self, radii: np.ndarray, max_speeds: np.ndarray) -> None:
+        """Set the population: true radii (K,) in m and max speeds (K,) in m/s."""
+        radii = np.asarray(radii, dtype=float)
+        max_speeds = np.asarray(max_speeds, dtype=float)
+        if np.array_equal(radii, self._radii) and np.array_equal(max_speeds, self._max_speeds):
+            return
+        if not (np.all(np.isfinite(radii)) and np.all(np.isfinite(max_speeds))):
+            raise ValueError("ORCA radii and max speeds must be finite")
+        sim, c = self.sim, self.cfg
+        sim.clearAgents()
+        for r, s in zip(radii, max_speeds):
+            sim.addAgent((0.0, 0.0), c.neighbor_dist, c.max_neighbors, c.time_horizon,
+                         c.time_horizon_obst, float(r) + c.radius_margin, float(s), (0.0, 0.0))
+        self._radii, self._max_speeds = radii.copy(), max_speeds.copy()
+
+    @property
+    def n_agents(self) -> int:
+        return len(self._radii)
+
+    def solve(self, positions: np.ndarray, velocities: np.ndarray,
+              pref_velocities: np.ndarray) -> np.ndarray:
+        """New velocities (K, 2) for all configured agents from one state. No side effects
+        beyond the simulator's scratch state, which every call overwrites completely."""
+        k = self.n_agents
+        if positions.shape != (k, 2) or velocities.shape != (k, 2) or pref_velocities.shape != (k, 2):
+            raise ValueError(f"ORCA solve expects ({k}, 2) arrays")
+        if not (np.isfinite(positions).all() and np.isfinite(velocities).all()
+                and np.isfinite(pref_velocities).all()):
+            raise ValueError("ORCA input contains NaN or inf")
+        sim = self.sim
+        p, v, pv = positions.tolist(), velocities.tolist(), pref_velocities.tolist()
+        for i in range(k):
+            sim.setAgentPosition(i, tuple(p[i]))
+            sim.setAgentVelocity(i, tuple(v[i]))
+            sim.setAgentPrefVelocity(i, tuple(pv[i]))
+        sim.doStep()
+        return np.array([sim.getAgentVelocity(i) for i in range(k)], dtype=float).reshape(k, 2)

@@ -1,0 +1,244 @@
+"""The gymnasium environment: wires the layers in a fixed order, no domain math inside.
+
+scenario -> world state -> crowd setpoints + robot action -> physics ->
+events / reward / observation. See ``socnav_mj.registration`` for the ids.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from socnav_mj import events, observation
+from socnav_mj.config import EnvConfig, to_dict
+from socnav_mj.crowd import Crowd, CrowdSnapshot
+from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError, suggest
+from socnav_mj.presets import env_config
+from socnav_mj.reward import reward
+from socnav_mj.scenarios import Scenario, sample
+from socnav_mj.sim import Simulator
+from socnav_mj.types import Outcome
+from socnav_mj.world import build_world
+
+# Keyword shortcuts accepted by the env (and gymnasium.make) -> dotted config keys.
+SHORTCUTS = {
+    "human_model": "scenario.human_model",
+    "robot_visible": "crowd.robot_visible",
+    "randomize_attributes": "scenario.randomize_attributes",
+    "n_humans": "scenario.n_humans",
+    "n_max": "n_max",
+    "time_limit": "time_limit",
+}
+
+
+def _nest(dotted: dict[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in dotted.items():
+        node = out
+        *parents, leaf = key.split(".")
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return out
+
+
+def _deep_merge(a: dict, b: dict) -> dict:
+    out = dict(a)
+    for k, v in b.items():
+        out[k] = _deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+class SocNavEnv(gym.Env):
+    """Robot navigation through a physical crowd (SPEC sections 1-4).
+
+    Action: ``Box(2)``, the robot's world-frame velocity in m/s; norms above
+    v_pref are scaled down; non-finite values raise InvalidActionError.
+    Observation: see ``socnav_mj.observation``.
+    Info every step: ``time``, ``d_min``, ``discomfort``, ``collision``,
+    ``obstacle_collision``, ``outcome``, ``human_pairs`` and the reward terms.
+    Collision and success terminate; the time limit truncates.
+
+    ``reset(options={"scenario": Scenario})`` replays a given scenario instead of
+    sampling one (its human count must not exceed ``n_max``).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(
+        self,
+        env_name: str = "SimpleCircle",
+        *,
+        config: EnvConfig | dict[str, Any] | None = None,
+        render_mode: str | None = None,
+        **options: Any,
+    ) -> None:
+        unknown = [k for k in options if k not in SHORTCUTS]
+        if unknown:
+            raise ConfigError(f"unknown env option {unknown[0]!r}{suggest(unknown[0], SHORTCUTS)}")
+        if render_mode not in (None, "rgb_array"):
+            raise ConfigError(f"render_mode={render_mode!r} is not supported (use 'rgb_array')")
+        if isinstance(config, EnvConfig):
+            base = to_dict(config)
+            env_name = config.name
+        else:
+            base = config or {}
+        updates = _deep_merge(base, _nest({SHORTCUTS[k]: v for k, v in options.items()}))
+        updates.pop("name", None)
+        self.cfg: EnvConfig = env_config(env_name, updates)
+        self.render_mode = render_mode
+        self.dt = self.cfg.physics.control_dt
+        self.n_max = self.cfg.capacity
+        self.world = build_world(self.n_max, self.cfg.physics)
+        self.sim = Simulator(self.world)
+        self.crowd = Crowd(self.cfg.crowd, self.dt)
+        self.observation_space = observation.observation_space(self.n_max)
+        self.action_space = gym.spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float32)
+        self.scenario: Scenario | None = None
+        self._renderer = None
+        self._done = True
+
+    # ------------------------------------------------------------------ episode
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        scenario = options.get("scenario")
+        if scenario is None:
+            scenario = sample(self.np_random, self.cfg.scenario)
+        elif scenario.n_humans > self.n_max:
+            raise ConfigError(f"scenario has {scenario.n_humans} humans but n_max={self.n_max}")
+        self.scenario = scenario
+        n = scenario.n_humans
+        h = self.world.handles
+        self._active = np.zeros(h.n_agents, dtype=bool)
+        self._active[: n + 1] = True
+        self._radii = np.full(h.n_agents, 0.3)
+        self._radii[0] = scenario.robot_radius
+        self._radii[1: n + 1] = scenario.human_radii
+        positions = np.zeros((h.n_agents, 2))
+        positions[0] = scenario.robot_start
+        positions[1: n + 1] = scenario.human_starts
+        self.world.state.reset(positions, self._radii, self._active)
+        self.crowd.start(scenario)
+        goal_dir = scenario.robot_goal - scenario.robot_start
+        self.theta = float(np.arctan2(goal_dir[1], goal_dir[0]))
+        self.time = 0.0
+        self._pending: np.ndarray | None = None
+        self._done = False
+        return self._observation(), {"time": 0.0, "n_humans": n}
+
+    def step(self, action: Any):
+        if self._done:
+            raise SocNavError("the episode has ended (or never started): call env.reset() first")
+        v = self._validate_action(action)
+        human_sp = self._pending if self._pending is not None else self._crowd_setpoints()
+        self._pending = None
+        n = self.scenario.n_humans
+        setpoints = np.zeros((self.world.handles.n_agents, 2))
+        setpoints[0] = v
+        setpoints[1: n + 1] = human_sp
+        ev = self.sim.step(setpoints)
+        self.time += self.dt
+        if v[0] != 0.0 or v[1] != 0.0:
+            self.theta = float(np.arctan2(v[1], v[0]))
+
+        pos = self.world.state.pos
+        d_each = events.min_surface_distances(ev.trace, self._radii, self._active)
+        d_min = float(d_each.min()) if n else float("inf")
+        self.crowd.mark_arrivals(pos[1: n + 1])
+        collision = ev.robot_human_contact
+        success = events.reached(pos[0], self.scenario.robot_goal, self.scenario.robot_radius)
+        outcome = events.outcome(collision, success, self.time, self.cfg.time_limit)
+        r, terms = reward(collision, success, d_min, self.dt, self.cfg.reward,
+                          timeout=outcome is Outcome.TIMEOUT)
+        terminated = outcome in (Outcome.COLLISION, Outcome.SUCCESS)
+        truncated = outcome is Outcome.TIMEOUT
+        self._done = terminated or truncated
+        info = {
+            "time": self.time,
+            "d_min": d_min,
+            "discomfort": d_min < self.cfg.reward.discomfort_dist,
+            "collision": collision,
+            "obstacle_collision": ev.robot_obstacle_contact,
+            "outcome": None if outcome is None else outcome.value,
+            "human_pairs": ev.human_pairs,
+            **{k: float(t) for k, t in terms.items()},
+        }
+        return self._observation(), float(r), terminated, truncated, info
+
+    # ------------------------------------------------------------------ crowd queries
+
+    def _snapshot(self) -> CrowdSnapshot:
+        n = self.scenario.n_humans
+        pos, vel = self.world.state.snapshot()
+        return CrowdSnapshot(pos[1: n + 1], vel[1: n + 1], pos[0], vel[0])
+
+    def _crowd_setpoints(self) -> np.ndarray:
+        return self.crowd.setpoints(self._snapshot())
+
+    def predict_humans(self) -> dict[str, np.ndarray]:
+        """Humans' next positions and velocities as the crowd models set them now.
+
+        Side-effect free for the episode: the same setpoints drive the next
+        ``step`` (they are computed once and reused), so a planner that queries
+        the env sees exactly what will be commanded. Returns padded
+        ``positions`` and ``velocities`` (n_max, 2) and ``mask`` (n_max,).
+        """
+        if self._done:
+            raise SocNavError("predict_humans() needs a running episode: call env.reset() first")
+        if self._pending is None:
+            self._pending = self._crowd_setpoints()
+        n = self.scenario.n_humans
+        vel = np.zeros((self.n_max, 2))
+        vel[:n] = self._pending
+        pos = np.zeros((self.n_max, 2))
+        pos[:n] = self.world.state.pos[1: n + 1] + self._pending * self.dt
+        mask = np.zeros(self.n_max)
+        mask[:n] = 1.0
+        return {"positions": pos, "velocities": vel, "mask": mask}
+
+    def standing_humans(self) -> np.ndarray:
+        """(N,) bool: humans that reached their goal and now stand still."""
+        return self.crowd.standing()
+
+    # ------------------------------------------------------------------ helpers
+
+    def _validate_action(self, action: Any) -> np.ndarray:
+        try:
+            a = np.asarray(action, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise InvalidActionError(f"action must be 2 numbers (vx, vy) in m/s, got {action!r}") from None
+        if a.shape != (2,):
+            raise InvalidActionError(
+                f"action must have shape (2,) (world-frame vx, vy in m/s), got shape {np.shape(action)}"
+            )
+        if not np.all(np.isfinite(a)):
+            raise InvalidActionError(f"action contains NaN or inf: {a.tolist()}")
+        speed = float(np.hypot(a[0], a[1]))
+        v_pref = self.scenario.robot_v_pref
+        return a * (v_pref / speed) if speed > v_pref else a
+
+    def _observation(self) -> dict[str, np.ndarray]:
+        s, n = self.scenario, self.scenario.n_humans
+        pos, vel = self.world.state.pos, self.world.state.vel
+        return observation.make_observation(
+            pos[0], vel[0], s.robot_radius, s.robot_goal, s.robot_v_pref, self.theta,
+            pos[1: n + 1], vel[1: n + 1], s.human_radii, self.n_max,
+        )
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from socnav_mj.recording.render import FrameRenderer
+
+        if self._renderer is None:
+            self._renderer = FrameRenderer(self.world)
+        return self._renderer.render(self.scenario, self.crowd.models, self.crowd.standing())
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

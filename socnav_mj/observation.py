@@ -1,0 +1,49 @@
+"""The env's observation: a padded Dict that every RL tool can batch (NOTES: Gymnasium 1.4).
+
+``robot`` (9): px, py, vx, vy, radius, gx, gy, v_pref, theta.
+``humans`` (n_max, 5): px, py, vx, vy, radius; zeros for absent humans.
+``humans_mask`` (n_max,): 1 for present humans.
+World frame, m, m/s, rad; float32.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+
+ROBOT_FIELDS = ("px", "py", "vx", "vy", "radius", "gx", "gy", "v_pref", "theta")
+HUMAN_FIELDS = ("px", "py", "vx", "vy", "radius")
+
+
+def observation_space(n_max: int) -> spaces.Dict:
+    inf = np.float32(np.inf)
+    return spaces.Dict({
+        "robot": spaces.Box(-inf, inf, shape=(len(ROBOT_FIELDS),), dtype=np.float32),
+        "humans": spaces.Box(-inf, inf, shape=(n_max, len(HUMAN_FIELDS)), dtype=np.float32),
+        "humans_mask": spaces.Box(0.0, 1.0, shape=(n_max,), dtype=np.float32),
+    })
+
+
+def make_observation(
+    robot_pos: np.ndarray,
+    robot_vel: np.ndarray,
+    robot_radius: float,
+    robot_goal: np.ndarray,
+    robot_v_pref: float,
+    theta: float,
+    human_pos: np.ndarray,
+    human_vel: np.ndarray,
+    human_radii: np.ndarray,
+    n_max: int,
+) -> dict[str, np.ndarray]:
+    """Fresh arrays every call. Humans (N, 2) / (N,) for the N present humans, N <= n_max."""
+    n = len(human_radii)
+    robot = np.array([robot_pos[0], robot_pos[1], robot_vel[0], robot_vel[1], robot_radius,
+                      robot_goal[0], robot_goal[1], robot_v_pref, theta], dtype=np.float32)
+    humans = np.zeros((n_max, len(HUMAN_FIELDS)), dtype=np.float32)
+    humans[:n, 0:2] = human_pos
+    humans[:n, 2:4] = human_vel
+    humans[:n, 4] = human_radii
+    mask = np.zeros(n_max, dtype=np.float32)
+    mask[:n] = 1.0
+    return {"robot": robot, "humans": humans, "humans_mask": mask}

@@ -1,0 +1,52 @@
+"""The six named environments of SPEC section 2 and the evaluation suites of section 7, as data."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from socnav_mj.config import EnvConfig, merge
+from socnav_mj.errors import UnknownEnvError, suggest
+
+ENVIRONMENTS: dict[str, dict[str, Any]] = {
+    # name: (training/test use in the study) -> partial EnvConfig
+    "SimpleCircle": {"time_limit": 25.0,
+                     "scenario": {"crossing": "circle", "n_humans": 5, "circle_radius": 4.0}},
+    "SimpleSquare": {"time_limit": 25.0,
+                     "scenario": {"crossing": "square", "n_humans": 10, "square_width": 10.0,
+                                  "circle_radius": 4.0}},
+    "LargeCircle": {"time_limit": 35.0,
+                    "scenario": {"crossing": "circle", "n_humans": 12, "circle_radius": 6.0}},
+    "LargeSquare": {"time_limit": 35.0,
+                    "scenario": {"crossing": "square", "n_humans": 20, "square_width": 14.0,
+                                 "circle_radius": 6.0}},
+    "DenseCircle": {"time_limit": 35.0,
+                    "scenario": {"crossing": "circle", "n_humans": 10, "circle_radius": 4.0}},
+    "DenseSquare": {"time_limit": 35.0,
+                    "scenario": {"crossing": "square", "n_humans": 20, "square_width": 10.0,
+                                 "circle_radius": 4.0}},
+}
+
+# suite -> list of (env name, human model)
+SUITES: dict[str, list[tuple[str, str]]] = {
+    "original": [("SimpleCircle", "orca")],
+    "simple": [("SimpleCircle", "diverse"), ("SimpleSquare", "diverse")],
+    "diverse-4": [("LargeCircle", "diverse"), ("LargeSquare", "diverse"),
+                  ("DenseCircle", "diverse"), ("DenseSquare", "diverse")],
+}
+
+
+def env_config(name: str, updates: dict[str, Any] | None = None) -> EnvConfig:
+    """Resolved, validated EnvConfig of a named environment with optional nested updates."""
+    if name not in ENVIRONMENTS:
+        raise UnknownEnvError(f"unknown environment {name!r}{suggest(name, ENVIRONMENTS)}")
+    cfg = merge(EnvConfig(name=name), ENVIRONMENTS[name])
+    if updates:
+        cfg = merge(cfg, updates)
+    return cfg.validate()
+
+
+def suite(name: str) -> list[tuple[str, str]]:
+    """(env name, human model) pairs of an evaluation suite."""
+    if name not in SUITES:
+        raise UnknownEnvError(f"unknown suite {name!r}{suggest(name, SUITES)}")
+    return SUITES[name]

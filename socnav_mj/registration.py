@@ -1,0 +1,20 @@
+"""Every ``gymnasium.register`` call: one versioned id per named environment."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from socnav_mj.presets import ENVIRONMENTS
+
+NAMESPACE = "socnav_mj"
+
+
+def env_id(name: str) -> str:
+    return f"{NAMESPACE}/{name}-v0"
+
+
+def register_all() -> None:
+    for name in ENVIRONMENTS:
+        if env_id(name) not in gym.registry:
+            gym.register(id=env_id(name), entry_point="socnav_mj.env:SocNavEnv",
+                         kwargs={"env_name": name}, disable_env_checker=True)

@@ -1,0 +1,107 @@
+"""The Scenario record and the dispatcher over crossing types.
+
+A scenario is everything random about an episode's start: the robot's start
+and goal, and each human's start, goal, radius, preferred speed and crowd
+model. It is sampled by a pure function of the generator (no global RNG, no
+simulator), so an episode is reproducible from its seed alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from socnav_mj.config import ScenarioConfig
+from socnav_mj.errors import ScenarioError
+from socnav_mj.types import Crossing, CrowdMix, HumanModel
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Initial conditions of one episode. Positions in m (world frame), speeds in m/s.
+
+    Attributes:
+        robot_start, robot_goal: (2,).
+        robot_radius, robot_v_pref: scalars.
+        human_starts, human_goals: (N, 2).
+        human_radii, human_v_pref: (N,).
+        human_models: (N,) int8 values of ``HumanModel``.
+    """
+
+    robot_start: np.ndarray
+    robot_goal: np.ndarray
+    robot_radius: float
+    robot_v_pref: float
+    human_starts: np.ndarray
+    human_goals: np.ndarray
+    human_radii: np.ndarray
+    human_v_pref: np.ndarray
+    human_models: np.ndarray
+
+    @property
+    def n_humans(self) -> int:
+        return len(self.human_radii)
+
+    def __post_init__(self) -> None:
+        for name in ("robot_start", "robot_goal", "human_starts", "human_goals", "human_radii",
+                     "human_v_pref", "human_models"):
+            getattr(self, name).setflags(write=False)
+
+
+def draw_attributes(rng: np.random.Generator, cfg: ScenarioConfig) -> tuple[float, float]:
+    """One human's (radius, v_pref): uniform when randomized, else the fixed values."""
+    if cfg.randomize_attributes:
+        v_pref = rng.uniform(*cfg.human_v_pref_range)
+        radius = rng.uniform(*cfg.human_radius_range)
+        return float(radius), float(v_pref)
+    return cfg.human_radius, cfg.human_v_pref
+
+
+def draw_models(rng: np.random.Generator, cfg: ScenarioConfig) -> np.ndarray:
+    """Per-human crowd model: all ORCA, all SF, or an independent coin per human (diverse)."""
+    n = cfg.n_humans
+    if cfg.human_model == CrowdMix.ORCA:
+        return np.full(n, HumanModel.ORCA, dtype=np.int8)
+    if cfg.human_model == CrowdMix.SOCIAL_FORCE:
+        return np.full(n, HumanModel.SOCIAL_FORCE, dtype=np.int8)
+    sf = rng.random(n) < cfg.sf_probability
+    return np.where(sf, HumanModel.SOCIAL_FORCE, HumanModel.ORCA).astype(np.int8)
+
+
+def too_close(point: np.ndarray, others: np.ndarray, min_dist: np.ndarray) -> bool:
+    """True if ``point`` (2,) is closer than ``min_dist`` (K,) to any row of ``others`` (K, 2)."""
+    if len(others) == 0:
+        return False
+    return bool(np.any(np.hypot(*(others - point).T) < min_dist))
+
+
+def placement_error(cfg: ScenarioConfig, index: int) -> ScenarioError:
+    return ScenarioError(
+        f"could not place human {index + 1} of {cfg.n_humans} ({cfg.max_tries} tries, "
+        f"{cfg.max_restarts} restarts; "
+        f"{cfg.crossing.value} crossing, R={cfg.circle_radius} m, w={cfg.square_width} m): "
+        "use fewer humans, a larger area or smaller radii"
+    )
+
+
+def sample(rng: np.random.Generator, cfg: ScenarioConfig) -> Scenario:
+    """Sample a scenario of the configured crossing type. Raises ScenarioError if it cannot fit."""
+    from socnav_mj.scenarios import circle, square
+
+    cfg.validate()
+    sampler = {Crossing.CIRCLE: circle.sample, Crossing.SQUARE: square.sample}[cfg.crossing]
+    # Sequential placement can paint itself into a corner (dense circles): start the
+    # whole scene over, a bounded number of times, drawing on from the same generator.
+    for _ in range(cfg.max_restarts - 1):
+        try:
+            return sampler(rng, cfg)
+        except ScenarioError:
+            continue
+    return sampler(rng, cfg)
+
+
+def robot_endpoints(cfg: ScenarioConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Robot start (0, -R) and goal (0, +R), the same in every scenario (SPEC section 1)."""
+    r = cfg.circle_radius
+    return np.array([0.0, -r]), np.array([0.0, r])

@@ -1,0 +1,76 @@
+"""Physics stepping: velocity setpoints -> actuator ctrl -> substeps -> contact events.
+
+This is the one place ``mj_step`` runs. It records every substep's agent
+positions (so distances can be taken along the whole path, not only at the
+control-step boundary) and which agents touched, and it refuses to go on from
+a diverged state instead of letting MuJoCo silently reset it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from socnav_mj.errors import SimulationError
+from socnav_mj.world import World
+from socnav_mj.world.handles import NOT_AGENT
+
+_DIVERGENCE = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
+               mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADCTRL)
+
+
+@dataclass(frozen=True)
+class PhysicsEvents:
+    """What happened during one control step.
+
+    Attributes:
+        trace: (n_substeps + 1, n_agents, 2) positions at the start and after each substep.
+        robot_human_contact: a robot-human MuJoCo contact existed in some substep.
+        robot_obstacle_contact: a robot contact with a non-agent geom (wall, obstacle).
+        human_pairs: sorted unique codes ``i * n_agents + j`` (1 <= i < j) of human
+            pairs that touched in some substep.
+    """
+
+    trace: np.ndarray
+    robot_human_contact: bool
+    robot_obstacle_contact: bool
+    human_pairs: np.ndarray
+
+
+class Simulator:
+    """Steps a World; owns the substep trace buffer."""
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self.n_substeps = world.n_substeps
+        self._geom_agent = world.handles.geom_agent
+        self._n_agents = world.handles.n_agents
+
+    def step(self, setpoints: np.ndarray) -> PhysicsEvents:
+        """Apply velocity setpoints (n_agents, 2) in m/s for one control step."""
+        w = self.world
+        model, data, state = w.model, w.data, w.state
+        trace = np.empty((self.n_substeps + 1, self._n_agents, 2))
+        trace[0] = state.pos
+        state.set_setpoints(setpoints)
+        robot_human = robot_obstacle = False
+        pairs: list[np.ndarray] = []
+        for k in range(self.n_substeps):
+            mujoco.mj_step(model, data)
+            trace[k + 1] = state.pos
+            if data.ncon:
+                owners = self._geom_agent[data.contact.geom[: data.ncon]]
+                lo, hi = owners.min(axis=1), owners.max(axis=1)
+                robot_human |= bool(np.any((lo == 0) & (hi > 0)))
+                robot_obstacle |= bool(np.any((hi == 0) & (lo == NOT_AGENT)))
+                humans = lo > 0
+                if humans.any():
+                    pairs.append(lo[humans] * self._n_agents + hi[humans])
+        if any(data.warning[int(wn)].number for wn in _DIVERGENCE) or not np.isfinite(trace[-1]).all():
+            raise SimulationError(
+                "MuJoCo diverged (non-finite or reset state); lower physics.timestep or check the scene"
+            )
+        human_pairs = np.unique(np.concatenate(pairs)) if pairs else np.zeros(0, dtype=np.int64)
+        return PhysicsEvents(trace, robot_human, robot_obstacle, human_pairs)

@@ -1,0 +1,35 @@
+"""Closed sets shared by every layer: human models and episode outcomes."""
+
+from __future__ import annotations
+
+from enum import Enum, IntEnum
+
+
+class HumanModel(IntEnum):
+    """Which crowd model drives a human; stored per human as a small int array."""
+
+    ORCA = 0
+    SOCIAL_FORCE = 1
+
+
+class CrowdMix(str, Enum):
+    """The ``human_model`` option of an environment."""
+
+    ORCA = "orca"
+    SOCIAL_FORCE = "sf"
+    DIVERSE = "diverse"
+
+
+class Crossing(str, Enum):
+    """Scenario layout (SPEC section 2)."""
+
+    CIRCLE = "circle"
+    SQUARE = "square"
+
+
+class Outcome(str, Enum):
+    """How an episode ended; priority collision > success > timeout (SPEC section 4)."""
+
+    SUCCESS = "success"
+    COLLISION = "collision"
+    TIMEOUT = "timeout"

@@ -1,0 +1,111 @@
+"""Build the MuJoCo model of a crowd world with ``mujoco.MjSpec``.
+
+The static look (floor, light, cameras) comes from ``assets/arena.xml``; the
+robot and ``n_max`` humans are added in code. Each agent is a body on two
+slide joints (x, y) driven by two velocity actuators, with a vertical capsule
+for contacts and a cylinder for looks. Structure is compiled once per layout;
+per-episode changes (positions, radii, which humans take part) are state.
+
+Physics choices (tested in tests/test_physics.py):
+
+* ``implicitfast`` integrates the velocity actuators' damping implicitly, so a
+  stiff actuator is stable at a large step: one substep shrinks the tracking
+  error by 1 / (1 + a) with a = timestep / tau, whatever tau.
+* tau = m / kv = 0.02 s and timestep 0.025 s (10 substeps per 0.25 s control
+  step): after 0.1 s (4 substeps) the error is (1 / 2.25)^4 = 3.9 %, so a free
+  body reaches >= 95 % of a new setpoint within 0.1 s. A 0.05 s step would
+  need tau <= 0.011 s and penetrates deeper in contacts; 0.025 s keeps
+  contact penetration to millimetres at 1.5 m/s closing speeds.
+* Contacts are capsule-capsule (same planar geometry as cylinders, ~5x
+  cheaper) and frictionless (condim 1): agents have no yaw joint, and
+  tangential friction between upright bodies would only add stiffness.
+* Bits: agents contype 1 / conaffinity 3, walls 2 / 0, floor 0 / 0, so agents
+  touch agents and walls but never the floor.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from socnav_mj.config import PhysicsConfig
+from socnav_mj.errors import ConfigError
+from socnav_mj.world.handles import COLLIDER, HUMAN, ROBOT, VISUAL, Handles
+from socnav_mj.world.state import AGENT_CONAFFINITY, AGENT_CONTYPE, AgentState
+
+ROBOT_RGBA = (0.95, 0.78, 0.1, 1.0)
+HUMAN_RGBA = (0.25, 0.45, 0.85, 1.0)
+COLLIDER_GROUP = 3  # hidden in the default renderer
+
+
+def arena_path() -> Path:
+    """Path of the packaged arena MJCF (also ``assets/arena.xml`` in a checkout)."""
+    return Path(str(importlib.resources.files("socnav_mj.assets") / "arena.xml"))
+
+
+@dataclass
+class World:
+    """A compiled model with its data, resolved ids and agent-state views."""
+
+    spec: mujoco.MjSpec
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    handles: Handles
+    state: AgentState
+    n_substeps: int
+
+
+def _add_agent(spec: mujoco.MjSpec, name: str, mass: float, rgba: tuple, cfg: PhysicsConfig) -> None:
+    half = cfg.agent_height / 2
+    body = spec.worldbody.add_body(name=name, pos=[0, 0, half])
+    body.explicitinertial = True
+    body.mass = mass
+    body.inertia = [mass * 0.1, mass * 0.1, mass * 0.1]
+    for axis, suffix in (([1, 0, 0], "_x"), ([0, 1, 0], "_y")):
+        body.add_joint(name=name + suffix, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
+    # Capsule end caps stay inside the cylinder's height; only the flanks ever touch.
+    body.add_geom(
+        name=name + COLLIDER, type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.3, half - 0.3, 0],
+        contype=AGENT_CONTYPE, conaffinity=AGENT_CONAFFINITY, condim=1, group=COLLIDER_GROUP,
+        rgba=[1, 0, 0, 0.3],
+    )
+    body.add_geom(
+        name=name + VISUAL, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.3, half, 0],
+        contype=0, conaffinity=0, rgba=list(rgba), group=0,
+    )
+    kv = mass / cfg.actuator_time_constant
+    for suffix in ("_x", "_y"):
+        act = spec.add_actuator(name=name + "_v" + suffix[1], target=name + suffix,
+                                trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act.set_to_velocity(kv=kv)
+
+
+def build_spec(n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None = None) -> mujoco.MjSpec:
+    """Arena plus one robot and ``n_max`` humans, robot first (agent index 0)."""
+    cfg.validate()
+    spec = arena if arena is not None else mujoco.MjSpec.from_file(str(arena_path()))
+    spec.option.timestep = cfg.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, cfg)
+    for i in range(n_max):
+        _add_agent(spec, HUMAN.format(i), cfg.human_mass, HUMAN_RGBA, cfg)
+    return spec
+
+
+def build_world(n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None = None) -> World:
+    """Compile a world with capacity for ``n_max`` humans."""
+    spec = build_spec(n_max, cfg, arena=arena)
+    try:
+        model = spec.compile()
+    except ValueError as exc:
+        raise ConfigError(f"MuJoCo could not compile the scene: {exc}".replace("\n", " ")) from None
+    data = mujoco.MjData(model)
+    handles = Handles.resolve(model, n_max)
+    state = AgentState(model, data, handles)
+    state.reset(np.zeros((handles.n_agents, 2)), np.full(handles.n_agents, 0.3),
+                np.zeros(handles.n_agents, dtype=bool))
+    return World(spec, model, data, handles, state, cfg.n_substeps)

@@ -1,0 +1,68 @@
+"""Ids resolved once after compiling, so nothing looks up by name in the step loop."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+ROBOT = "robot"
+HUMAN = "human{}"
+COLLIDER = "_collider"
+VISUAL = "_visual"
+
+# geom -> agent lookup codes for non-agent geoms
+NOT_AGENT = -1
+
+
+@dataclass(frozen=True)
+class Handles:
+    """Agent index 0 is the robot, 1..n_max the humans.
+
+    Attributes:
+        n_agents: 1 + n_max.
+        qpos_start, dof_start, ctrl_start: first address of the agents' contiguous
+            (x, y) blocks in qpos, qvel and ctrl; agent k occupies [start + 2k, start + 2k + 2).
+        collider_geoms: (n_agents,) geom id of each agent's contact capsule.
+        visual_geoms: (n_agents,) geom id of each agent's visual cylinder.
+        geom_agent: (ngeom,) agent index of each geom's owner, NOT_AGENT for others.
+        body_ids: (n_agents,) body ids.
+    """
+
+    n_agents: int
+    qpos_start: int
+    dof_start: int
+    ctrl_start: int
+    collider_geoms: np.ndarray
+    visual_geoms: np.ndarray
+    geom_agent: np.ndarray
+    body_ids: np.ndarray
+
+    @classmethod
+    def resolve(cls, model: mujoco.MjModel, n_max: int) -> Handles:
+        names = [ROBOT] + [HUMAN.format(i) for i in range(n_max)]
+        bodies = np.array([model.body(n).id for n in names])
+        colliders = np.array([model.geom(n + COLLIDER).id for n in names])
+        visuals = np.array([model.geom(n + VISUAL).id for n in names])
+        jx = [model.joint(n + "_x").id for n in names]
+        jy = [model.joint(n + "_y").id for n in names]
+        qpos = np.stack([model.jnt_qposadr[jx], model.jnt_qposadr[jy]], axis=1).ravel()
+        dofs = np.stack([model.jnt_dofadr[jx], model.jnt_dofadr[jy]], axis=1).ravel()
+        acts = np.array([[model.actuator(n + "_vx").id, model.actuator(n + "_vy").id]
+                         for n in names]).ravel()
+        for what, addr in (("qpos", qpos), ("dof", dofs), ("actuator", acts)):
+            if not np.array_equal(addr, addr[0] + np.arange(len(addr))):
+                raise RuntimeError(f"agent {what} addresses are not contiguous; builder order broke")
+        geom_agent = np.full(model.ngeom, NOT_AGENT, dtype=np.int64)
+        geom_agent[colliders] = np.arange(len(names))
+        return cls(
+            n_agents=len(names),
+            qpos_start=int(qpos[0]),
+            dof_start=int(dofs[0]),
+            ctrl_start=int(acts[0]),
+            collider_geoms=colliders,
+            visual_geoms=visuals,
+            geom_agent=geom_agent,
+            body_ids=bodies,
+        )

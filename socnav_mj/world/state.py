@@ -1,0 +1,69 @@
+"""The one place that reads and writes agent state in MjData.
+
+Everything else sees plain ``(n_agents, 2)`` arrays: row 0 the robot, rows 1..
+the humans, in m and m/s.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from socnav_mj.world.handles import Handles
+
+PARK_ORIGIN = np.array([500.0, 500.0])
+PARK_SPACING = 3.0
+AGENT_CONTYPE = 1
+AGENT_CONAFFINITY = 3
+
+
+class AgentState:
+    """Views of one MjData's agent blocks (MjData buffers never move, so views stay valid)."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, handles: Handles) -> None:
+        n = handles.n_agents
+        self.model, self.data, self.handles = model, data, handles
+        self.pos = data.qpos[handles.qpos_start: handles.qpos_start + 2 * n].reshape(n, 2)
+        self.vel = data.qvel[handles.dof_start: handles.dof_start + 2 * n].reshape(n, 2)
+        self.ctrl = data.ctrl[handles.ctrl_start: handles.ctrl_start + 2 * n].reshape(n, 2)
+
+    def snapshot(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of (positions, velocities), each (n_agents, 2)."""
+        return self.pos.copy(), self.vel.copy()
+
+    def set_setpoints(self, setpoints: np.ndarray) -> None:
+        """Velocity setpoints (n_agents, 2) in m/s for the velocity actuators."""
+        self.ctrl[:] = setpoints
+
+    def reset(self, positions: np.ndarray, radii: np.ndarray, active: np.ndarray) -> None:
+        """Start an episode: agents at ``positions`` (n_agents, 2), at rest.
+
+        Inactive agents (``active`` False) are parked far outside the arena with
+        contacts disabled, so they never interact; the model keeps its structure.
+        """
+        mujoco.mj_resetData(self.model, self.data)
+        idx = np.arange(self.handles.n_agents)
+        parked = PARK_ORIGIN + PARK_SPACING * np.stack([idx, np.zeros_like(idx)], axis=1)
+        self.pos[:] = np.where(active[:, None], positions, parked)
+        geoms = self.handles.collider_geoms
+        self.model.geom_contype[geoms] = np.where(active, AGENT_CONTYPE, 0)
+        self.model.geom_conaffinity[geoms] = np.where(active, AGENT_CONAFFINITY, 0)
+        set_radii(self.model, self.handles, radii)
+        self.model.geom_rgba[self.handles.visual_geoms, 3] = np.where(active, 1.0, 0.0)
+        mujoco.mj_forward(self.model, self.data)
+
+
+def set_radii(model: mujoco.MjModel, handles: Handles, radii: np.ndarray) -> None:
+    """Resize every agent's capsule and visual cylinder, bounding volumes included.
+
+    Radii change per episode without recompiling; MuJoCo's broad phase reads
+    ``geom_rbound`` and ``geom_aabb``, so both must follow ``geom_size``.
+    """
+    cap, vis = handles.collider_geoms, handles.visual_geoms
+    half_cap, half_vis = model.geom_size[cap, 1], model.geom_size[vis, 1]
+    model.geom_size[cap, 0] = radii
+    model.geom_size[vis, 0] = radii
+    model.geom_rbound[cap] = radii + half_cap
+    model.geom_rbound[vis] = np.hypot(radii, half_vis)
+    model.geom_aabb[cap, 3:] = np.stack([radii, radii, radii + half_cap], axis=1)
+    model.geom_aabb[vis, 3:] = np.stack([radii, radii, half_vis], axis=1)
