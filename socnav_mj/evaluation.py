@@ -1,0 +1,160 @@
+"""Run a policy over evaluation suites, across processes, and aggregate the metrics.
+
+Test case i of an environment uses seed ``seed + i`` (CrowdNav's 1000 + i by
+default), so every policy meets the same crowds. Work is split into chunks of
+seeds; each worker process builds its env once per chunk. Workers use the
+``spawn`` start method (safe after GL or torch initialised in the parent).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing as mp
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from socnav_mj import metrics
+from socnav_mj.metrics import EpisodeMetrics
+from socnav_mj.presets import env_config
+
+PolicyFactory = Callable[[], Any]
+
+
+@dataclass(frozen=True)
+class EvalTask:
+    """One environment of a suite: its name, human model and config updates."""
+
+    env_name: str
+    human_model: str | None = None
+    updates: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def label(self) -> str:
+        return self.env_name if self.human_model is None else f"{self.env_name}/{self.human_model}"
+
+    def make_env(self):
+        from socnav_mj.env import SocNavEnv
+        from socnav_mj.recording import Recorder
+
+        opts = {} if self.human_model is None else {"human_model": self.human_model}
+        return Recorder(SocNavEnv(self.env_name, config=self.updates, **opts))
+
+    def validate(self) -> None:
+        upd = dict(self.updates)
+        if self.human_model is not None:
+            upd = {**upd, "scenario": {**upd.get("scenario", {}), "human_model": self.human_model}}
+        env_config(self.env_name, upd)
+
+
+def _run_chunk(task: EvalTask, policy_factory: PolicyFactory, seeds: list[int],
+               on_episode: Callable[[], None] | None = None) -> list[EpisodeMetrics]:
+    from socnav_mj.recording import run_episode
+
+    env = task.make_env()
+    policy = policy_factory()
+    out = []
+    discomfort = env.unwrapped.cfg.reward.discomfort_dist
+    for s in seeds:
+        traj = run_episode(env, policy, s)
+        out.append(metrics.episode_metrics(traj, discomfort_dist=discomfort))
+        if on_episode:
+            on_episode()
+    env.close()
+    return out
+
+
+def _worker_init() -> None:
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:
+        pass
+
+
+def evaluate(
+    tasks: list[EvalTask],
+    policy_factory: PolicyFactory,
+    *,
+    episodes: int,
+    seed: int = 1000,
+    workers: int = 1,
+    chunk: int = 25,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Evaluate a policy on each task with seeds ``seed .. seed + episodes - 1``.
+
+    ``policy_factory`` must be picklable when ``workers > 1`` (a module-level
+    function or a ``functools.partial`` of one).
+
+    Returns ``{"envs": {label: metrics}, "aggregate": metrics, "episodes": {label: [...]}}``.
+    """
+    from tqdm import tqdm
+
+    for t in tasks:
+        t.validate()
+    seeds = list(range(seed, seed + episodes))
+    jobs = [(t, seeds[i: i + chunk]) for t in tasks for i in range(0, len(seeds), chunk)]
+    results: dict[int, list[EpisodeMetrics]] = {}
+    bar = tqdm(total=len(tasks) * episodes, desc="evaluating", unit="ep", disable=not progress,
+               dynamic_ncols=True)
+    try:
+        if workers <= 1:
+            for j, (t, s) in enumerate(jobs):
+                bar.set_postfix_str(t.label)
+                results[j] = _run_chunk(t, policy_factory, s, on_episode=lambda: bar.update(1))
+        else:
+            ctx = mp.get_context("spawn")
+            with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                        initializer=_worker_init) as pool:
+                futs = {pool.submit(_run_chunk, t, policy_factory, s): j
+                        for j, (t, s) in enumerate(jobs)}
+                for fut in cf.as_completed(futs):
+                    j = futs[fut]
+                    results[j] = fut.result()
+                    bar.update(len(jobs[j][1]))
+    finally:
+        bar.close()
+    per_env: dict[str, list[EpisodeMetrics]] = {t.label: [] for t in tasks}
+    for j, (t, _) in enumerate(jobs):
+        per_env[t.label].extend(results[j])
+    envs = {label: metrics.aggregate(eps) for label, eps in per_env.items()}
+    return {
+        "envs": envs,
+        "aggregate": metrics.combine(envs),
+        "episodes": {label: [e.to_dict() for e in eps] for label, eps in per_env.items()},
+    }
+
+
+def default_workers() -> int:
+    return max(1, min(os.cpu_count() or 1, 8))
+
+
+def _fmt(v: float | None, digits: int = 2) -> str:
+    return "—" if v is None else f"{v:.{digits}f}"
+
+
+def markdown_table(result: dict[str, Any], *, policy: str) -> str:
+    """A Table-2-style markdown table: one row per environment plus the aggregate."""
+    head = ("| env | policy | success | collision | timeout | time (s) | discomfort | "
+            "closest (m) | danger (m) | path (m) | human contacts |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    rows = list(result["envs"].items())
+    if len(rows) > 1:
+        rows.append(("**aggregate**", result["aggregate"]))
+    for label, m in rows:
+        def rate(k: str) -> str:
+            lo, hi = m[f"{k}_ci95"]
+            return f"{m[k]:.2f} [{lo:.2f}, {hi:.2f}]"
+
+        time = (f"{_fmt(m['time_to_goal_mean'])} ± {_fmt(m['time_to_goal_std'])}"
+                if m["time_to_goal_mean"] is not None else "—")
+        closest = f"{_fmt(m['closest_distance_mean'])} ± {_fmt(m['closest_distance_std'])}"
+        lines.append(
+            f"| {label} | {policy} | {rate('success')} | {rate('collision')} | {rate('timeout')} | "
+            f"{time} | {_fmt(m['discomfort_rate'])} | {closest} | {_fmt(m['danger_distance_mean'])} | "
+            f"{_fmt(m['path_length_mean'])} | {_fmt(m['human_contacts_mean'])} |"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,132 @@
+"""Evaluation metrics from recorded trajectories (SPEC section 7), numpy only.
+
+Per episode: outcome, time, discomfort steps, closest distance, danger
+distances, path length, human-human contacts. Over episodes: rates with
+Wilson 95 % intervals, time to goal over successes, discomfort rate over all
+steps, closest distance mean +- std, danger distance pooled over discomfort steps.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:  # metrics read trajectories but sit below the recording layer
+    from socnav_mj.recording.trajectory import Trajectory
+
+RATES = ("success", "collision", "timeout")
+
+
+@dataclass(frozen=True)
+class EpisodeMetrics:
+    """Numbers of one episode (lengths in m, times in s).
+
+    ``discomfort_steps`` counts steps with d_min < discomfort distance that did
+    not end the episode (CrowdNav's "Danger" events: the collision step is
+    counted as a collision, not as discomfort). ``danger_sum`` is the sum of
+    d_min over those steps. ``closest_distance`` is the smallest robot-human
+    surface distance of the whole episode (negative when bodies overlapped).
+    ``human_contacts`` counts contact onsets between human pairs.
+    """
+
+    outcome: str
+    time: float
+    n_steps: int
+    discomfort_steps: int
+    danger_sum: float
+    closest_distance: float
+    path_length: float
+    human_contacts: int
+    seed: int | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def contact_onsets(pair_steps: np.ndarray, pair_codes: np.ndarray) -> int:
+    """Number of (pair, step) contacts whose pair was not touching in the previous step."""
+    if len(pair_codes) == 0:
+        return 0
+    touching = set(zip(pair_steps.tolist(), pair_codes.tolist()))
+    return sum((s - 1, c) not in touching for s, c in touching)
+
+
+def episode_metrics(traj: Trajectory, *, discomfort_dist: float = 0.2) -> EpisodeMetrics:
+    d = np.asarray(traj.d_min, dtype=float)
+    quiet = np.ones(len(d), dtype=bool)
+    quiet[-1:] = False  # the final step is a success, collision or timeout event
+    danger = quiet & (d < discomfort_dist)
+    steps = np.diff(traj.robot_pos, axis=0)
+    finite = d[np.isfinite(d)]
+    return EpisodeMetrics(
+        outcome=traj.outcome,
+        time=traj.duration,
+        n_steps=traj.n_steps,
+        discomfort_steps=int(danger.sum()),
+        danger_sum=float(d[danger].sum()),
+        closest_distance=float(finite.min()) if len(finite) else float("inf"),
+        path_length=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
+        human_contacts=contact_onsets(traj.pair_steps, traj.pair_codes),
+        seed=traj.seed,
+    )
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval for a binomial rate; (0, 1) when n == 0."""
+    if n == 0:
+        return 0.0, 1.0
+    p = successes / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def _mean_std(values: list[float]) -> tuple[float | None, float | None]:
+    if not values:
+        return None, None
+    a = np.asarray(values, dtype=float)
+    return float(a.mean()), float(a.std())
+
+
+def aggregate(episodes: list[EpisodeMetrics]) -> dict[str, Any]:
+    """Metrics over a set of episodes of one environment."""
+    n = len(episodes)
+    out: dict[str, Any] = {"episodes": n}
+    for rate in RATES:
+        k = sum(e.outcome == rate for e in episodes)
+        out[rate] = k / n if n else 0.0
+        out[f"{rate}_ci95"] = list(wilson_interval(k, n))
+    out["time_to_goal_mean"], out["time_to_goal_std"] = _mean_std(
+        [e.time for e in episodes if e.outcome == "success"])
+    total_steps = sum(e.n_steps for e in episodes)
+    n_danger = sum(e.discomfort_steps for e in episodes)
+    out["discomfort_rate"] = n_danger / total_steps if total_steps else 0.0
+    closest = [e.closest_distance for e in episodes if math.isfinite(e.closest_distance)]
+    out["closest_distance_mean"], out["closest_distance_std"] = _mean_std(closest)
+    out["danger_distance_mean"] = sum(e.danger_sum for e in episodes) / n_danger if n_danger else None
+    out["path_length_mean"], _ = _mean_std([e.path_length for e in episodes])
+    out["human_contacts_mean"], _ = _mean_std([float(e.human_contacts) for e in episodes])
+    return out
+
+
+def combine(per_env: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """Suite aggregate: the plain mean of the environments' rates and means (SPEC section 7).
+
+    Rate intervals are Wilson intervals of the pooled counts (equal to the plain
+    mean when every environment ran the same number of episodes).
+    """
+    envs = list(per_env.values())
+    out: dict[str, Any] = {"episodes": sum(e["episodes"] for e in envs)}
+    for key in envs[0]:
+        if key == "episodes" or key.endswith("_ci95"):
+            continue
+        vals = [e[key] for e in envs if e[key] is not None]
+        out[key] = float(np.mean(vals)) if vals else None
+    for rate in RATES:
+        k = round(sum(e[rate] * e["episodes"] for e in envs))
+        out[f"{rate}_ci95"] = list(wilson_interval(k, out["episodes"]))
+    return out

@@ -1,0 +1,55 @@
+"""ORCA as the robot's policy: the rule-based baseline of the study (safety space 0).
+
+Like CrowdNav's ``ORCA`` policy it solves ORCA for the robot among the observed
+humans (positions, velocities, radii), with the robot's preferred velocity
+pointing at its goal. Only the observation is used; the policy never holds the env.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from socnav_mj.config import OrcaConfig
+from socnav_mj.crowd.orca import OrcaSolver, preferred_velocities
+
+
+class OrcaRobotPolicy:
+    """Robot velocity from an RVO2 solve over robot + observed humans."""
+
+    name = "orca"
+
+    def __init__(self, *, dt: float = 0.25, safety_space: float = 0.0,
+                 cfg: OrcaConfig | None = None) -> None:
+        self.cfg = cfg or OrcaConfig()
+        self.safety_space = safety_space
+        self.solver = OrcaSolver(self.cfg, dt)
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        robot = obs["robot"].astype(float)
+        present = obs["humans_mask"] > 0.5
+        humans = obs["humans"][present].astype(float)
+        pos = np.vstack([robot[0:2], humans[:, 0:2]])
+        vel = np.vstack([robot[2:4], humans[:, 2:4]])
+        radii = np.append(robot[4], humans[:, 4]) + self.safety_space
+        max_speeds = np.full(len(radii), robot[7])
+        self.solver.configure(radii, max_speeds)
+        pref = vel.copy()
+        pref[0] = preferred_velocities(pos[:1], robot[None, 5:7], robot[7:8], self.cfg)[0]
+        return self.solver.solve(pos, vel, pref)[0]
+
+    def last_extras(self) -> dict[str, Any]:
+        return {}
+
+
+def make_policy(spec: str, *, dt: float = 0.25) -> OrcaRobotPolicy:
+    """Policy from a command-line spec; only 'orca' until trained models exist."""
+    from socnav_mj.errors import ConfigError, suggest
+
+    if spec == "orca":
+        return OrcaRobotPolicy(dt=dt)
+    raise ConfigError(f"unknown policy {spec!r}{suggest(spec, ['orca'])}")

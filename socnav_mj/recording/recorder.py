@@ -1,0 +1,98 @@
+"""A gymnasium wrapper that records each episode of a SocNavEnv as a Trajectory."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from socnav_mj.config import to_dict
+from socnav_mj.recording.trajectory import Trajectory
+
+
+class Recorder(gym.Wrapper):
+    """Records states, actions, rewards and events; ``trajectory`` holds the last episode.
+
+    ``extras`` passed to ``step`` (e.g. planner values) are stacked per step.
+    """
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.trajectory: Trajectory | None = None
+        self._buf: dict[str, list] | None = None
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        self._seed = seed
+        self.trajectory = None
+        self._buf = {k: [] for k in ("robot_pos", "robot_vel", "human_pos", "human_vel",
+                                     "standing", "actions", "rewards", "d_min", "collision")}
+        self._pairs: list[tuple[int, np.ndarray]] = []
+        self._extras: dict[str, list] = {}
+        self._push_state(obs)
+        return obs, info
+
+    def _push_state(self, obs: dict[str, np.ndarray]) -> None:
+        base = self.env.unwrapped
+        n = base.scenario.n_humans
+        pos, vel = base.world.state.pos, base.world.state.vel
+        b = self._buf
+        b["robot_pos"].append(pos[0].copy())
+        b["robot_vel"].append(vel[0].copy())
+        b["human_pos"].append(pos[1: n + 1].copy())
+        b["human_vel"].append(vel[1: n + 1].copy())
+        b["standing"].append(base.standing_humans())
+
+    def step(self, action: Any, extras: dict[str, np.ndarray] | None = None):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        b = self._buf
+        base = self.env.unwrapped
+        b["actions"].append(base.world.state.ctrl[0].copy())
+        b["rewards"].append(reward)
+        b["d_min"].append(info["d_min"])
+        b["collision"].append(info["collision"])
+        if len(info["human_pairs"]):
+            self._pairs.append((len(b["rewards"]) - 1, info["human_pairs"]))
+        for k, v in (extras or {}).items():
+            self._extras.setdefault(k, []).append(np.asarray(v))
+        self._push_state(obs)
+        if terminated or truncated:
+            self.trajectory = self._finish(info["outcome"])
+        return obs, reward, terminated, truncated, info
+
+    def _finish(self, outcome: str) -> Trajectory:
+        base = self.env.unwrapped
+        s, b = base.scenario, self._buf
+        n = s.n_humans
+        steps = [np.full(len(c), t) for t, c in self._pairs]
+        return Trajectory(
+            env_name=base.cfg.name, seed=self._seed, dt=base.dt, time_limit=base.cfg.time_limit,
+            robot_radius=s.robot_radius, robot_v_pref=s.robot_v_pref,
+            robot_start=np.array(s.robot_start), robot_goal=np.array(s.robot_goal),
+            human_radii=np.array(s.human_radii), human_goals=np.array(s.human_goals),
+            human_models=np.array(s.human_models),
+            robot_pos=np.array(b["robot_pos"]), robot_vel=np.array(b["robot_vel"]),
+            human_pos=np.array(b["human_pos"]).reshape(-1, n, 2),
+            human_vel=np.array(b["human_vel"]).reshape(-1, n, 2),
+            standing=np.array(b["standing"]).reshape(-1, n),
+            actions=np.array(b["actions"]), rewards=np.array(b["rewards"]),
+            d_min=np.array(b["d_min"]), collision=np.array(b["collision"], dtype=bool),
+            pair_steps=np.concatenate(steps) if steps else np.zeros(0, dtype=np.int64),
+            pair_codes=(np.concatenate([c for _, c in self._pairs]) if self._pairs
+                        else np.zeros(0, dtype=np.int64)),
+            outcome=outcome,
+            extras={k: np.stack(v) for k, v in self._extras.items()},
+            meta={"config": to_dict(base.cfg)},
+        )
+
+
+def run_episode(env: Recorder, policy: Any, seed: int | None) -> Trajectory:
+    """Run one episode of ``policy`` in a recorded env and return its trajectory."""
+    obs, _ = env.reset(seed=seed)
+    policy.reset()
+    while True:
+        action = policy.act(obs)
+        obs, _, terminated, truncated, _ = env.step(action, extras=policy.last_extras() or None)
+        if terminated or truncated:
+            return env.trajectory

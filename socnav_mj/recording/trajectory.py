@@ -1,0 +1,68 @@
+"""A recorded episode: everything metrics, videos and figures need, as numpy arrays.
+
+T is the number of control steps, N the number of humans. Positions in m,
+velocities in m/s, world frame; index t of a state array is the state after t
+steps (t = 0 is the start).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class Trajectory:
+    """One episode.
+
+    Attributes:
+        env_name, seed, dt, time_limit: identification and timing.
+        robot_radius, robot_v_pref: scalars; robot_start, robot_goal: (2,).
+        human_radii (N,), human_goals (N, 2), human_models (N,) int (``HumanModel``).
+        robot_pos, robot_vel: (T + 1, 2); human_pos, human_vel: (T + 1, N, 2).
+        standing: (T + 1, N) bool, humans standing at their goal.
+        actions: (T, 2) commanded robot velocities after clipping to v_pref.
+        rewards, d_min: (T,); collision: (T,) bool robot-human contact in the step.
+        pair_steps, pair_codes: human-human contacts: step index and pair code
+            ``i * (1 + n_max) + j`` of each touching pair in that step.
+        outcome: "success" | "collision" | "timeout".
+        extras: optional per-step arrays (planner values, attention).
+        meta: free-form JSON-able metadata (resolved config, policy name).
+    """
+
+    env_name: str
+    seed: int | None
+    dt: float
+    time_limit: float
+    robot_radius: float
+    robot_v_pref: float
+    robot_start: np.ndarray
+    robot_goal: np.ndarray
+    human_radii: np.ndarray
+    human_goals: np.ndarray
+    human_models: np.ndarray
+    robot_pos: np.ndarray
+    robot_vel: np.ndarray
+    human_pos: np.ndarray
+    human_vel: np.ndarray
+    standing: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    d_min: np.ndarray
+    collision: np.ndarray
+    pair_steps: np.ndarray
+    pair_codes: np.ndarray
+    outcome: str
+    extras: dict[str, np.ndarray] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.rewards)
+
+    @property
+    def duration(self) -> float:
+        """Episode time in s."""
+        return self.n_steps * self.dt
