@@ -146,7 +146,7 @@ class SocNavEnv(gym.Env):
             self.theta = float(np.arctan2(v[1], v[0]))
 
         pos = self.world.state.pos
-        d_each = events.min_surface_distances(ev.trace, self._radii, self._active)
+        d_each = events.min_surface_distances(ev.trace, self._radii, n)
         d_min = float(d_each.min()) if n else float("inf")
         self.crowd.mark_arrivals(pos[1: n + 1])
         collision = ev.robot_human_contact

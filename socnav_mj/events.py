@@ -7,33 +7,26 @@ import numpy as np
 from socnav_mj.types import Outcome
 
 
-def segment_min_distance(rel_start: np.ndarray, rel_end: np.ndarray) -> np.ndarray:
-    """Smallest |r| along straight segments from ``rel_start`` to ``rel_end`` (..., 2)."""
-    d = rel_end - rel_start
-    dd = np.einsum("...k,...k->...", d, d)
-    t = np.clip(-np.einsum("...k,...k->...", rel_start, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    closest = rel_start + t[..., None] * d
-    return np.sqrt(np.einsum("...k,...k->...", closest, closest))
-
-
-def min_surface_distances(trace: np.ndarray, radii: np.ndarray, active: np.ndarray) -> np.ndarray:
+def min_surface_distances(trace: np.ndarray, radii: np.ndarray, n_humans: int) -> np.ndarray:
     """Per-human smallest robot-human surface distance over a control step.
 
-    Positions are linear between substeps, so the closest approach on each
-    substep segment is exact for the simulated path (as CrowdNav's kinematic
-    closest-approach check is for its one segment).
+    Sampled at every physics substep. Between two samples the relative motion
+    is at most (1.0 + 1.5 m/s) * 0.025 s = 6 cm, so the closest approach of
+    the straight segment between them is below the sampled minimum by at most
+    s^2 / (8 d) < 1 mm at contact range (d = 0.6 m): sampling is as good as
+    CrowdNav's exact closest-approach check on its one 0.25 s segment.
 
     Args:
         trace: (S + 1, n_agents, 2) positions; agent 0 is the robot.
         radii: (n_agents,) radii in m.
-        active: (n_agents,) bool; absent humans get +inf.
+        n_humans: humans present (agents 1..n_humans); the rest are parked.
 
     Returns:
-        (n_agents - 1,) distances in m (negative while overlapping).
+        (n_humans,) distances in m (negative while overlapping).
     """
-    rel = trace[:, 1:, :] - trace[:, :1, :]
-    centre = segment_min_distance(rel[:-1], rel[1:]).min(axis=0)
-    return np.where(active[1:], centre - radii[1:] - radii[0], np.inf)
+    rel = trace[1:, 1: n_humans + 1, :] - trace[1:, :1, :]
+    centre = np.sqrt(np.einsum("snk,snk->sn", rel, rel).min(axis=0))
+    return centre - radii[1: n_humans + 1] - radii[0]
 
 
 def reached(position: np.ndarray, goal: np.ndarray, radius: float) -> bool:

@@ -7,6 +7,8 @@ timeout before discomfort). No time penalty: the discount does that work.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from socnav_mj.config import RewardConfig
@@ -22,14 +24,25 @@ def reward(
     cfg: RewardConfig,
     *,
     timeout: np.ndarray | bool = False,
-) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+) -> tuple[Any, dict[str, Any]]:
     """Reward and its terms for any batch shape; the total is the sum of the terms.
 
     Args:
         collision, success, timeout: bool arrays (or scalars) of the step's events.
         d_min: smallest robot-human surface distance during the step, m.
         dt: control step, s.
+
+    Plain Python scalars take a scalar path (the env's per-step call, ~10x
+    cheaper than 0-d numpy); a test holds both paths to the same numbers.
     """
+    if all(isinstance(x, (bool, float, int)) for x in (collision, success, d_min, timeout)):
+        r_col = cfg.collision if collision else 0.0
+        r_suc = cfg.success if success and not collision else 0.0
+        quiet = not (collision or success or timeout)
+        r_dis = ((d_min - cfg.discomfort_dist) * cfg.discomfort_factor * dt
+                 if quiet and d_min < cfg.discomfort_dist else 0.0)
+        terms_s = {"reward_collision": r_col, "reward_success": r_suc, "reward_discomfort": r_dis}
+        return r_col + r_suc + r_dis, terms_s
     collision = np.asarray(collision, dtype=bool)
     success = np.asarray(success, dtype=bool) & ~collision
     d_min = np.asarray(d_min, dtype=float)
@@ -39,8 +52,7 @@ def reward(
         "reward_collision": np.where(collision, cfg.collision, 0.0),
         "reward_success": np.where(success, cfg.success, 0.0),
         "reward_discomfort": np.where(
-            close, (np.minimum(d_min, cfg.discomfort_dist) - cfg.discomfort_dist)
-            * cfg.discomfort_factor * dt, 0.0),
+            close, (d_min - cfg.discomfort_dist) * cfg.discomfort_factor * dt, 0.0),
     }
     total = terms["reward_collision"] + terms["reward_success"] + terms["reward_discomfort"]
     return total, terms

@@ -17,8 +17,11 @@ from socnav_mj.errors import SimulationError
 from socnav_mj.world import World
 from socnav_mj.world.handles import NOT_AGENT
 
-_DIVERGENCE = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
-               mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADCTRL)
+_DIVERGENCE = np.array([int(w) for w in (
+    mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADCTRL)])
+_NO_PAIRS = np.zeros(0, dtype=np.int64)
+_NO_PAIRS.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -68,9 +71,11 @@ class Simulator:
                 humans = lo > 0
                 if humans.any():
                     pairs.append(lo[humans] * self._n_agents + hi[humans])
-        if any(data.warning[int(wn)].number for wn in _DIVERGENCE) or not np.isfinite(trace[-1]).all():
+        # MuJoCo answers a diverged state by silently resetting the data (and a bad
+        # ctrl by ignoring it); its warning counters are the only trace left.
+        if data.warning.number[_DIVERGENCE].any() or not np.isfinite(trace[-1]).all():
             raise SimulationError(
                 "MuJoCo diverged (non-finite or reset state); lower physics.timestep or check the scene"
             )
-        human_pairs = np.unique(np.concatenate(pairs)) if pairs else np.zeros(0, dtype=np.int64)
+        human_pairs = np.unique(np.concatenate(pairs)) if pairs else _NO_PAIRS
         return PhysicsEvents(trace, robot_human, robot_obstacle, human_pairs)

@@ -60,14 +60,19 @@ class Crowd:
         visible = self.cfg.robot_visible
         self._radii = np.append(self.radii, self.robot_radius) if visible else self.radii
         self._v_pref = np.append(self.v_pref, self.robot_v_pref) if visible else self.v_pref
+        self._goals = np.vstack([self.goals, self.robot_goal]) if visible else self.goals
+        self._pos = np.zeros((len(self._radii), 2))
+        self._vel = np.zeros((len(self._radii), 2))
         if len(self.orca_idx):
             self.orca.configure(self._radii, self._v_pref)
 
     def _agents(self, snap: CrowdSnapshot) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities (K, 2) of every agent the humans see (fresh arrays)."""
+        pos, vel = self._pos.copy(), self._vel.copy()
+        pos[: self.n], vel[: self.n] = snap.human_pos, snap.human_vel
         if self.cfg.robot_visible:
-            return (np.vstack([snap.human_pos, snap.robot_pos]),
-                    np.vstack([snap.human_vel, snap.robot_vel]))
-        return snap.human_pos, snap.human_vel
+            pos[self.n], vel[self.n] = snap.robot_pos, snap.robot_vel
+        return pos, vel
 
     def setpoints(self, snap: CrowdSnapshot) -> np.ndarray:
         """Velocity setpoints (N, 2) in m/s for every human, from one snapshot."""
@@ -83,10 +88,9 @@ class Crowd:
             pref[i] = preferred_velocities(pos[i], self.goals[i], self.v_pref[i], self.cfg.orca)
             out[i] = self.orca.solve(pos, vel, pref)[i]
         if len(self.sf_idx):
-            goals = np.vstack([self.goals, self.robot_goal]) if self.cfg.robot_visible else self.goals
             reached = np.append(self.reached, False) if self.cfg.robot_visible else self.reached
             out[self.sf_idx] = social_force_setpoints(
-                self.sf_idx, pos, vel, self._radii, goals, self._v_pref, reached, self.dt,
+                self.sf_idx, pos, vel, self._radii, self._goals, self._v_pref, reached, self.dt,
                 self.cfg.social_force,
             )
         out[self.reached] = 0.0

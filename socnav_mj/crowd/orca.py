@@ -71,10 +71,13 @@ class OrcaSolver:
                 and np.isfinite(pref_velocities).all()):
             raise ValueError("ORCA input contains NaN or inf")
         sim = self.sim
-        p, v, pv = positions.tolist(), velocities.tolist(), pref_velocities.tolist()
-        for i in range(k):
-            sim.setAgentPosition(i, tuple(p[i]))
-            sim.setAgentVelocity(i, tuple(v[i]))
-            sim.setAgentPrefVelocity(i, tuple(pv[i]))
+        set_p, set_v, set_pv = sim.setAgentPosition, sim.setAgentVelocity, sim.setAgentPrefVelocity
+        for i, (px, py, vx, vy, ux, uy) in enumerate(
+            np.hstack([positions, velocities, pref_velocities]).tolist()
+        ):
+            set_p(i, (px, py))
+            set_v(i, (vx, vy))
+            set_pv(i, (ux, uy))
         sim.doStep()
-        return np.array([sim.getAgentVelocity(i) for i in range(k)], dtype=float).reshape(k, 2)
+        get = sim.getAgentVelocity
+        return np.array([get(i) for i in range(k)], dtype=float).reshape(k, 2)

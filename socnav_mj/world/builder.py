@@ -16,6 +16,12 @@ Physics choices (tested in tests/test_physics.py):
   body reaches >= 95 % of a new setpoint within 0.1 s. A 0.05 s step would
   need tau <= 0.011 s and penetrates deeper in contacts; 0.025 s keeps
   contact penetration to millimetres at 1.5 m/s closing speeds.
+* Contacts use margin 0, so a MuJoCo contact means the bodies really touch.
+  Being discrete, a contact is found one substep after first overlap: at
+  impact, bodies overlap by up to closing speed x timestep (2.5 cm for the
+  robot at 1 m/s, ~5-10 cm for two humans meeting head-on at full speed);
+  the solver then separates them to millimetres. Humans are soft: we accept
+  the transient overlap rather than halve the step (2x the physics cost).
 * Contacts are capsule-capsule (same planar geometry as cylinders, ~5x
   cheaper) and frictionless (condim 1): agents have no yaw joint, and
   tangential friction between upright bodies would only add stiffness.
@@ -36,6 +42,12 @@ from socnav_mj.config import PhysicsConfig
 from socnav_mj.errors import ConfigError
 from socnav_mj.world.handles import COLLIDER, HUMAN, ROBOT, VISUAL, Handles
 from socnav_mj.world.state import AGENT_CONAFFINITY, AGENT_CONTYPE, AgentState
+
+# MuJoCo appends warnings to MUJOCO_LOG.TXT in the working directory by default;
+# a library must not litter the user's folders (errors are raised instead).
+_log = mujoco.MjLogConfig.get()
+_log.logto_file = False
+_log.set()
 
 ROBOT_RGBA = (0.95, 0.78, 0.1, 1.0)
 HUMAN_RGBA = (0.25, 0.45, 0.85, 1.0)

@@ -1,0 +1,29 @@
+import numpy as np
+import pytest
+
+from socnav_mj.scenarios import Scenario
+from socnav_mj.types import HumanModel
+
+
+def make_scenario(human_starts, human_goals, *, radii=None, v_pref=None, models=None,
+                  robot_start=(0.0, -4.0), robot_goal=(0.0, 4.0)) -> Scenario:
+    """A hand-staged scenario for tests."""
+    hs = np.asarray(human_starts, dtype=float).reshape(-1, 2)
+    n = len(hs)
+    return Scenario(
+        robot_start=np.asarray(robot_start, dtype=float),
+        robot_goal=np.asarray(robot_goal, dtype=float),
+        robot_radius=0.3,
+        robot_v_pref=1.0,
+        human_starts=hs,
+        human_goals=np.asarray(human_goals, dtype=float).reshape(-1, 2),
+        human_radii=np.full(n, 0.3) if radii is None else np.asarray(radii, dtype=float),
+        human_v_pref=np.full(n, 1.0) if v_pref is None else np.asarray(v_pref, dtype=float),
+        human_models=(np.full(n, HumanModel.ORCA, dtype=np.int8) if models is None
+                      else np.asarray(models, dtype=np.int8)),
+    )
+
+
+@pytest.fixture
+def staged():
+    return make_scenario
