@@ -95,7 +95,10 @@ class SocNavEnv(gym.Env):
         self.sim = Simulator(self.world)
         self.crowd = Crowd(self.cfg.crowd, self.dt)
         self.observation_space = observation.observation_space(self.n_max)
-        self.action_space = gym.spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float32)
+        # Components are bounded by v_pref; the env also accepts larger vectors and
+        # scales their norm down to v_pref (the robot's speed limit).
+        v = np.float32(self.cfg.scenario.robot_v_pref)
+        self.action_space = gym.spaces.Box(-v, v, shape=(2,), dtype=np.float32)
         self.scenario: Scenario | None = None
         self._renderer = None
         self._done = True

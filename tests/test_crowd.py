@@ -185,5 +185,6 @@ def test_overlapping_agents_get_a_finite_strong_push_apart():
     sp = social_force_setpoints(np.array([0, 1]), pos, vel, np.full(2, 0.3),
                                 pos.copy(), np.ones(2), np.ones(2, dtype=bool), 0.25, cfg)
     assert np.all(np.isfinite(sp))
-    assert sp[0, 0] < 0 < sp[1, 0]  # pushed apart, capped at v_pref
-    np.testing.assert_allclose(np.hypot(*sp.T), 1.0)
+    assert sp[0, 0] < 0 < sp[1, 0]  # pushed apart
+    # at the eps clamp b ~ 0 and |grad b| = 1 (standing source): |f| = V0 / sigma, v = dt |f|
+    np.testing.assert_allclose(np.hypot(*sp.T), 0.25 * 1.0 / 0.3, rtol=1e-4)
