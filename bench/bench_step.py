@@ -64,8 +64,14 @@ def kinematic_block(name: str, model: str, steps: int, state: dict) -> float:
             state["seed"] = state.get("seed", 0) + 1
             scen = sample(np.random.default_rng(state["seed"]), cfg.scenario)
             crowd.start(scen)
-            state.update(scen=scen, hp=scen.human_starts.copy(), hv=np.zeros((scen.n_humans, 2)),
-                         rp=scen.robot_start.copy(), rv=np.zeros(2), t=0.0)
+            state.update(
+                scen=scen,
+                hp=scen.human_starts.copy(),
+                hv=np.zeros((scen.n_humans, 2)),
+                rp=scen.robot_start.copy(),
+                rv=np.zeros(2),
+                t=0.0,
+            )
         s = state
         a = goal_seeking(s["rp"], s["scen"].robot_goal, 1.0)
         t = time.perf_counter()
@@ -78,7 +84,11 @@ def kinematic_block(name: str, model: str, steps: int, state: dict) -> float:
         rel = s["hp"] - s["rp"]
         d_min = float(np.min(np.hypot(rel[:, 0], rel[:, 1]) - s["scen"].human_radii - 0.3))
         s["t"] += dt
-        done = d_min < 0 or np.hypot(*(s["rp"] - s["scen"].robot_goal)) < 0.3 or s["t"] >= cfg.time_limit
+        done = (
+            d_min < 0
+            or np.hypot(*(s["rp"] - s["scen"].robot_goal)) < 0.3
+            or s["t"] >= cfg.time_limit
+        )
         spent += time.perf_counter() - t
         if done:
             s["scen"] = None
@@ -130,7 +140,9 @@ def main() -> None:
     p.add_argument("--steps", type=int, default=2000, help="steps per block")
     p.add_argument("--rounds", type=int, default=5, help="alternating blocks of each loop")
     args = p.parse_args()
-    print("| env | humans | mode | env steps/s | kinematic steps/s | ratio | MuJoCo | rvo2 | other |")
+    print(
+        "| env | humans | mode | env steps/s | kinematic steps/s | ratio | MuJoCo | rvo2 | other |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     for name in args.envs:
         for model in args.models:
@@ -144,8 +156,11 @@ def main() -> None:
                 k_rates.append(args.steps / kinematic_block(name, model, args.steps, k_state))
             e, k = statistics.median(e_rates), statistics.median(k_rates)
             mj, rvo = time_shares(name, model, args.steps)
-            print(f"| {name} | {env.cfg.scenario.n_humans} | {model} | {e:,.0f} | {k:,.0f} | "
-                  f"{k / e:.2f} | {mj:.0%} | {rvo:.0%} | {1 - mj - rvo:.0%} |", flush=True)
+            print(
+                f"| {name} | {env.cfg.scenario.n_humans} | {model} | {e:,.0f} | {k:,.0f} | "
+                f"{k / e:.2f} | {mj:.0%} | {rvo:.0%} | {1 - mj - rvo:.0%} |",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

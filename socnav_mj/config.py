@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 from socnav_mj.errors import ConfigError, suggest
-from socnav_mj.types import CrowdMix, Crossing
+from socnav_mj.types import Crossing, CrowdMix
 
 T = TypeVar("T")
 
@@ -62,7 +62,9 @@ class ScenarioConfig:
             if not 0 < lo <= hi:
                 raise ConfigError(f"scenario.{name} must satisfy 0 < low <= high, got {(lo, hi)}")
         if not 0.0 <= self.sf_probability <= 1.0:
-            raise ConfigError(f"scenario.sf_probability must be in [0, 1], got {self.sf_probability}")
+            raise ConfigError(
+                f"scenario.sf_probability must be in [0, 1], got {self.sf_probability}"
+            )
         if self.max_tries < 1 or self.max_restarts < 1:
             raise ConfigError("scenario.max_tries and scenario.max_restarts must be >= 1")
 
@@ -85,7 +87,7 @@ class OrcaConfig:
 
 @dataclass(frozen=True)
 class SocialForceConfig:
-    """Helbing-Molnar social force with the study's radius-adjusted displacement (SPEC section 3)."""
+    """Helbing-Molnar social force, the study's radius-adjusted displacement (SPEC section 3)."""
 
     tau: float = 0.5
     sigma: float = 0.3
@@ -227,7 +229,10 @@ def _coerce(value: Any, tp: Any, where: str) -> Any:
     if origin is tuple:
         if not isinstance(value, (list, tuple)) or len(value) != len(args):
             raise ConfigError(f"{where} must be a list of {len(args)} numbers, got {value!r}")
-        return tuple(_coerce(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+        return tuple(
+            _coerce(v, a, f"{where}[{i}]")
+            for i, (v, a) in enumerate(zip(value, args, strict=False))
+        )
     if tp is bool:
         if isinstance(value, bool):
             return value
@@ -237,7 +242,11 @@ def _coerce(value: Any, tp: Any, where: str) -> Any:
             raise ConfigError(f"{where} must be an integer, got {value!r}")
         return int(value)
     if tp is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+        ):
             raise ConfigError(f"{where} must be a finite number, got {value!r}")
         return float(value)
     if tp is str:

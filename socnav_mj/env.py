@@ -47,7 +47,9 @@ def _nest(dotted: dict[str, Any]) -> dict[str, Any]:
 def _deep_merge(a: dict, b: dict) -> dict:
     out = dict(a)
     for k, v in b.items():
-        out[k] = _deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+        out[k] = (
+            _deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+        )
     return out
 
 
@@ -120,10 +122,10 @@ class SocNavEnv(gym.Env):
         self._active[: n + 1] = True
         self._radii = np.full(h.n_agents, 0.3)
         self._radii[0] = scenario.robot_radius
-        self._radii[1: n + 1] = scenario.human_radii
+        self._radii[1 : n + 1] = scenario.human_radii
         positions = np.zeros((h.n_agents, 2))
         positions[0] = scenario.robot_start
-        positions[1: n + 1] = scenario.human_starts
+        positions[1 : n + 1] = scenario.human_starts
         self.world.state.reset(positions, self._radii, self._active)
         self.crowd.start(scenario)
         goal_dir = scenario.robot_goal - scenario.robot_start
@@ -142,7 +144,7 @@ class SocNavEnv(gym.Env):
         n = self.scenario.n_humans
         setpoints = np.zeros((self.world.handles.n_agents, 2))
         setpoints[0] = v
-        setpoints[1: n + 1] = human_sp
+        setpoints[1 : n + 1] = human_sp
         ev = self.sim.step(setpoints)
         self.time += self.dt
         if v[0] != 0.0 or v[1] != 0.0:
@@ -151,12 +153,13 @@ class SocNavEnv(gym.Env):
         pos = self.world.state.pos
         d_each = events.min_surface_distances(ev.trace, self._radii, n)
         d_min = float(d_each.min()) if n else float("inf")
-        self.crowd.mark_arrivals(pos[1: n + 1])
+        self.crowd.mark_arrivals(pos[1 : n + 1])
         collision = ev.robot_human_contact
         success = events.reached(pos[0], self.scenario.robot_goal, self.scenario.robot_radius)
         outcome = events.outcome(collision, success, self.time, self.cfg.time_limit)
-        r, terms = reward(collision, success, d_min, self.dt, self.cfg.reward,
-                          timeout=outcome is Outcome.TIMEOUT)
+        r, terms = reward(
+            collision, success, d_min, self.dt, self.cfg.reward, timeout=outcome is Outcome.TIMEOUT
+        )
         terminated = outcome in (Outcome.COLLISION, Outcome.SUCCESS)
         truncated = outcome is Outcome.TIMEOUT
         self._done = terminated or truncated
@@ -177,7 +180,7 @@ class SocNavEnv(gym.Env):
     def _snapshot(self) -> CrowdSnapshot:
         n = self.scenario.n_humans
         pos, vel = self.world.state.snapshot()
-        return CrowdSnapshot(pos[1: n + 1], vel[1: n + 1], pos[0], vel[0])
+        return CrowdSnapshot(pos[1 : n + 1], vel[1 : n + 1], pos[0], vel[0])
 
     def _crowd_setpoints(self) -> np.ndarray:
         return self.crowd.setpoints(self._snapshot())
@@ -198,7 +201,7 @@ class SocNavEnv(gym.Env):
         vel = np.zeros((self.n_max, 2))
         vel[:n] = self._pending
         pos = np.zeros((self.n_max, 2))
-        pos[:n] = self.world.state.pos[1: n + 1] + self._pending * self.dt
+        pos[:n] = self.world.state.pos[1 : n + 1] + self._pending * self.dt
         mask = np.zeros(self.n_max)
         mask[:n] = 1.0
         return {"positions": pos, "velocities": vel, "mask": mask}
@@ -213,10 +216,13 @@ class SocNavEnv(gym.Env):
         try:
             a = np.asarray(action, dtype=float).reshape(-1)
         except (TypeError, ValueError):
-            raise InvalidActionError(f"action must be 2 numbers (vx, vy) in m/s, got {action!r}") from None
+            raise InvalidActionError(
+                f"action must be 2 numbers (vx, vy) in m/s, got {action!r}"
+            ) from None
         if a.shape != (2,):
             raise InvalidActionError(
-                f"action must have shape (2,) (world-frame vx, vy in m/s), got shape {np.shape(action)}"
+                "action must have shape (2,) (world-frame vx, vy in m/s), "
+                f"got shape {np.shape(action)}"
             )
         if not np.all(np.isfinite(a)):
             raise InvalidActionError(f"action contains NaN or inf: {a.tolist()}")
@@ -228,8 +234,16 @@ class SocNavEnv(gym.Env):
         s, n = self.scenario, self.scenario.n_humans
         pos, vel = self.world.state.pos, self.world.state.vel
         return observation.make_observation(
-            pos[0], vel[0], s.robot_radius, s.robot_goal, s.robot_v_pref, self.theta,
-            pos[1: n + 1], vel[1: n + 1], s.human_radii, self.n_max,
+            pos[0],
+            vel[0],
+            s.robot_radius,
+            s.robot_goal,
+            s.robot_v_pref,
+            self.theta,
+            pos[1 : n + 1],
+            vel[1 : n + 1],
+            s.human_radii,
+            self.n_max,
         )
 
     def render(self):

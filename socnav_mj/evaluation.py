@@ -48,8 +48,12 @@ class EvalTask:
         env_config(self.env_name, upd)
 
 
-def _run_chunk(task: EvalTask, policy_factory: PolicyFactory, seeds: list[int],
-               on_episode: Callable[[], None] | None = None) -> list[EpisodeMetrics]:
+def _run_chunk(
+    task: EvalTask,
+    policy_factory: PolicyFactory,
+    seeds: list[int],
+    on_episode: Callable[[], None] | None = None,
+) -> list[EpisodeMetrics]:
     from socnav_mj.recording import run_episode
 
     env = task.make_env()
@@ -96,10 +100,15 @@ def evaluate(
     for t in tasks:
         t.validate()
     seeds = list(range(seed, seed + episodes))
-    jobs = [(t, seeds[i: i + chunk]) for t in tasks for i in range(0, len(seeds), chunk)]
+    jobs = [(t, seeds[i : i + chunk]) for t in tasks for i in range(0, len(seeds), chunk)]
     results: dict[int, list[EpisodeMetrics]] = {}
-    bar = tqdm(total=len(tasks) * episodes, desc="evaluating", unit="ep", disable=not progress,
-               dynamic_ncols=True)
+    bar = tqdm(
+        total=len(tasks) * episodes,
+        desc="evaluating",
+        unit="ep",
+        disable=not progress,
+        dynamic_ncols=True,
+    )
     try:
         if workers <= 1:
             for j, (t, s) in enumerate(jobs):
@@ -107,10 +116,13 @@ def evaluate(
                 results[j] = _run_chunk(t, policy_factory, s, on_episode=lambda: bar.update(1))
         else:
             ctx = mp.get_context("spawn")
-            with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
-                                        initializer=_worker_init) as pool:
-                futs = {pool.submit(_run_chunk, t, policy_factory, s): j
-                        for j, (t, s) in enumerate(jobs)}
+            with cf.ProcessPoolExecutor(
+                max_workers=workers, mp_context=ctx, initializer=_worker_init
+            ) as pool:
+                futs = {
+                    pool.submit(_run_chunk, t, policy_factory, s): j
+                    for j, (t, s) in enumerate(jobs)
+                }
                 for fut in cf.as_completed(futs):
                     j = futs[fut]
                     results[j] = fut.result()
@@ -138,23 +150,30 @@ def _fmt(v: float | None, digits: int = 2) -> str:
 
 def markdown_table(result: dict[str, Any], *, policy: str) -> str:
     """A Table-2-style markdown table: one row per environment plus the aggregate."""
-    head = ("| env | policy | success | collision | timeout | time (s) | discomfort | "
-            "closest (m) | danger (m) | path (m) | human contacts |")
+    head = (
+        "| env | policy | success | collision | timeout | time (s) | discomfort | "
+        "closest (m) | danger (m) | path (m) | human contacts |"
+    )
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     rows = list(result["envs"].items())
     if len(rows) > 1:
         rows.append(("**aggregate**", result["aggregate"]))
     for label, m in rows:
-        def rate(k: str) -> str:
+
+        def rate(k: str, m: dict = m) -> str:
             lo, hi = m[f"{k}_ci95"]
             return f"{m[k]:.2f} [{lo:.2f}, {hi:.2f}]"
 
-        time = (f"{_fmt(m['time_to_goal_mean'])} ± {_fmt(m['time_to_goal_std'])}"
-                if m["time_to_goal_mean"] is not None else "—")
+        time = (
+            f"{_fmt(m['time_to_goal_mean'])} ± {_fmt(m['time_to_goal_std'])}"
+            if m["time_to_goal_mean"] is not None
+            else "—"
+        )
         closest = f"{_fmt(m['closest_distance_mean'])} ± {_fmt(m['closest_distance_std'])}"
         lines.append(
             f"| {label} | {policy} | {rate('success')} | {rate('collision')} | {rate('timeout')} | "
-            f"{time} | {_fmt(m['discomfort_rate'])} | {closest} | {_fmt(m['danger_distance_mean'])} | "
+            f"{time} | {_fmt(m['discomfort_rate'])} | {closest} | "
+            f"{_fmt(m['danger_distance_mean'])} | "
             f"{_fmt(m['path_length_mean'])} | {_fmt(m['human_contacts_mean'])} |"
         )
     return "\n".join(lines)

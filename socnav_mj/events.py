@@ -24,9 +24,9 @@ def min_surface_distances(trace: np.ndarray, radii: np.ndarray, n_humans: int) -
     Returns:
         (n_humans,) distances in m (negative while overlapping).
     """
-    rel = trace[1:, 1: n_humans + 1, :] - trace[1:, :1, :]
+    rel = trace[1:, 1 : n_humans + 1, :] - trace[1:, :1, :]
     centre = np.sqrt(np.einsum("snk,snk->sn", rel, rel).min(axis=0))
-    return centre - radii[1: n_humans + 1] - radii[0]
+    return centre - radii[1 : n_humans + 1] - radii[0]
 
 
 def reached(position: np.ndarray, goal: np.ndarray, radius: float) -> bool:

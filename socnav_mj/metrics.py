@@ -50,7 +50,7 @@ def contact_onsets(pair_steps: np.ndarray, pair_codes: np.ndarray) -> int:
     """Number of (pair, step) contacts whose pair was not touching in the previous step."""
     if len(pair_codes) == 0:
         return 0
-    touching = set(zip(pair_steps.tolist(), pair_codes.tolist()))
+    touching = set(zip(pair_steps.tolist(), pair_codes.tolist(), strict=False))
     return sum((s - 1, c) not in touching for s, c in touching)
 
 
@@ -103,13 +103,16 @@ def aggregate(episodes: list[EpisodeMetrics]) -> dict[str, Any]:
         out[rate] = k / n if n else 0.0
         out[f"{rate}_ci95"] = list(wilson_interval(k, n))
     out["time_to_goal_mean"], out["time_to_goal_std"] = _mean_std(
-        [e.time for e in episodes if e.outcome == "success"])
+        [e.time for e in episodes if e.outcome == "success"]
+    )
     total_steps = sum(e.n_steps for e in episodes)
     n_danger = sum(e.discomfort_steps for e in episodes)
     out["discomfort_rate"] = n_danger / total_steps if total_steps else 0.0
     closest = [e.closest_distance for e in episodes if math.isfinite(e.closest_distance)]
     out["closest_distance_mean"], out["closest_distance_std"] = _mean_std(closest)
-    out["danger_distance_mean"] = sum(e.danger_sum for e in episodes) / n_danger if n_danger else None
+    out["danger_distance_mean"] = (
+        sum(e.danger_sum for e in episodes) / n_danger if n_danger else None
+    )
     out["path_length_mean"], _ = _mean_std([e.path_length for e in episodes])
     out["human_contacts_mean"], _ = _mean_std([float(e.human_contacts) for e in episodes])
     return out

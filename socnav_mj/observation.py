@@ -17,11 +17,13 @@ HUMAN_FIELDS = ("px", "py", "vx", "vy", "radius")
 
 def observation_space(n_max: int) -> spaces.Dict:
     inf = np.float32(np.inf)
-    return spaces.Dict({
-        "robot": spaces.Box(-inf, inf, shape=(len(ROBOT_FIELDS),), dtype=np.float32),
-        "humans": spaces.Box(-inf, inf, shape=(n_max, len(HUMAN_FIELDS)), dtype=np.float32),
-        "humans_mask": spaces.Box(0.0, 1.0, shape=(n_max,), dtype=np.float32),
-    })
+    return spaces.Dict(
+        {
+            "robot": spaces.Box(-inf, inf, shape=(len(ROBOT_FIELDS),), dtype=np.float32),
+            "humans": spaces.Box(-inf, inf, shape=(n_max, len(HUMAN_FIELDS)), dtype=np.float32),
+            "humans_mask": spaces.Box(0.0, 1.0, shape=(n_max,), dtype=np.float32),
+        }
+    )
 
 
 def make_observation(
@@ -38,8 +40,20 @@ def make_observation(
 ) -> dict[str, np.ndarray]:
     """Fresh arrays every call. Humans (N, 2) / (N,) for the N present humans, N <= n_max."""
     n = len(human_radii)
-    robot = np.array([robot_pos[0], robot_pos[1], robot_vel[0], robot_vel[1], robot_radius,
-                      robot_goal[0], robot_goal[1], robot_v_pref, theta], dtype=np.float32)
+    robot = np.array(
+        [
+            robot_pos[0],
+            robot_pos[1],
+            robot_vel[0],
+            robot_vel[1],
+            robot_radius,
+            robot_goal[0],
+            robot_goal[1],
+            robot_v_pref,
+            theta,
+        ],
+        dtype=np.float32,
+    )
     humans = np.zeros((n_max, len(HUMAN_FIELDS)), dtype=np.float32)
     humans[:n, 0:2] = human_pos
     humans[:n, 2:4] = human_vel

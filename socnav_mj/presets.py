@@ -9,29 +9,57 @@ from socnav_mj.errors import UnknownEnvError, suggest
 
 ENVIRONMENTS: dict[str, dict[str, Any]] = {
     # name: (training/test use in the study) -> partial EnvConfig
-    "SimpleCircle": {"time_limit": 25.0,
-                     "scenario": {"crossing": "circle", "n_humans": 5, "circle_radius": 4.0}},
-    "SimpleSquare": {"time_limit": 25.0,
-                     "scenario": {"crossing": "square", "n_humans": 10, "square_width": 10.0,
-                                  "circle_radius": 4.0}},
-    "LargeCircle": {"time_limit": 35.0,
-                    "scenario": {"crossing": "circle", "n_humans": 12, "circle_radius": 6.0}},
-    "LargeSquare": {"time_limit": 35.0,
-                    "scenario": {"crossing": "square", "n_humans": 20, "square_width": 14.0,
-                                 "circle_radius": 6.0}},
-    "DenseCircle": {"time_limit": 35.0,
-                    "scenario": {"crossing": "circle", "n_humans": 10, "circle_radius": 4.0}},
-    "DenseSquare": {"time_limit": 35.0,
-                    "scenario": {"crossing": "square", "n_humans": 20, "square_width": 10.0,
-                                 "circle_radius": 4.0}},
+    "SimpleCircle": {
+        "time_limit": 25.0,
+        "scenario": {"crossing": "circle", "n_humans": 5, "circle_radius": 4.0},
+    },
+    "SimpleSquare": {
+        "time_limit": 25.0,
+        "scenario": {
+            "crossing": "square",
+            "n_humans": 10,
+            "square_width": 10.0,
+            "circle_radius": 4.0,
+        },
+    },
+    "LargeCircle": {
+        "time_limit": 35.0,
+        "scenario": {"crossing": "circle", "n_humans": 12, "circle_radius": 6.0},
+    },
+    "LargeSquare": {
+        "time_limit": 35.0,
+        "scenario": {
+            "crossing": "square",
+            "n_humans": 20,
+            "square_width": 14.0,
+            "circle_radius": 6.0,
+        },
+    },
+    "DenseCircle": {
+        "time_limit": 35.0,
+        "scenario": {"crossing": "circle", "n_humans": 10, "circle_radius": 4.0},
+    },
+    "DenseSquare": {
+        "time_limit": 35.0,
+        "scenario": {
+            "crossing": "square",
+            "n_humans": 20,
+            "square_width": 10.0,
+            "circle_radius": 4.0,
+        },
+    },
 }
 
 # suite -> list of (env name, human model)
 SUITES: dict[str, list[tuple[str, str]]] = {
     "original": [("SimpleCircle", "orca")],
     "simple": [("SimpleCircle", "diverse"), ("SimpleSquare", "diverse")],
-    "diverse-4": [("LargeCircle", "diverse"), ("LargeSquare", "diverse"),
-                  ("DenseCircle", "diverse"), ("DenseSquare", "diverse")],
+    "diverse-4": [
+        ("LargeCircle", "diverse"),
+        ("LargeSquare", "diverse"),
+        ("DenseCircle", "diverse"),
+        ("DenseSquare", "diverse"),
+    ],
 }
 
 

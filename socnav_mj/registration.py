@@ -16,5 +16,9 @@ def env_id(name: str) -> str:
 def register_all() -> None:
     for name in ENVIRONMENTS:
         if env_id(name) not in gym.registry:
-            gym.register(id=env_id(name), entry_point="socnav_mj.env:SocNavEnv",
-                         kwargs={"env_name": name}, disable_env_checker=True)
+            gym.register(
+                id=env_id(name),
+                entry_point="socnav_mj.env:SocNavEnv",
+                kwargs={"env_name": name},
+                disable_env_checker=True,
+            )

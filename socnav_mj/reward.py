@@ -39,8 +39,11 @@ def reward(
         r_col = cfg.collision if collision else 0.0
         r_suc = cfg.success if success and not collision else 0.0
         quiet = not (collision or success or timeout)
-        r_dis = ((d_min - cfg.discomfort_dist) * cfg.discomfort_factor * dt
-                 if quiet and d_min < cfg.discomfort_dist else 0.0)
+        r_dis = (
+            (d_min - cfg.discomfort_dist) * cfg.discomfort_factor * dt
+            if quiet and d_min < cfg.discomfort_dist
+            else 0.0
+        )
         terms_s = {"reward_collision": r_col, "reward_success": r_suc, "reward_discomfort": r_dis}
         return r_col + r_suc + r_dis, terms_s
     collision = np.asarray(collision, dtype=bool)
@@ -52,7 +55,8 @@ def reward(
         "reward_collision": np.where(collision, cfg.collision, 0.0),
         "reward_success": np.where(success, cfg.success, 0.0),
         "reward_discomfort": np.where(
-            close, (d_min - cfg.discomfort_dist) * cfg.discomfort_factor * dt, 0.0),
+            close, (d_min - cfg.discomfort_dist) * cfg.discomfort_factor * dt, 0.0
+        ),
     }
     total = terms["reward_collision"] + terms["reward_success"] + terms["reward_discomfort"]
     return total, terms

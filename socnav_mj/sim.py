@@ -17,9 +17,17 @@ from socnav_mj.errors import SimulationError
 from socnav_mj.world import World
 from socnav_mj.world.handles import NOT_AGENT
 
-_DIVERGENCE = np.array([int(w) for w in (
-    mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADCTRL)])
+_DIVERGENCE = np.array(
+    [
+        int(w)
+        for w in (
+            mujoco.mjtWarning.mjWARN_BADQACC,
+            mujoco.mjtWarning.mjWARN_BADQPOS,
+            mujoco.mjtWarning.mjWARN_BADQVEL,
+            mujoco.mjtWarning.mjWARN_BADCTRL,
+        )
+    ]
+)
 _NO_PAIRS = np.zeros(0, dtype=np.int64)
 _NO_PAIRS.setflags(write=False)
 
@@ -75,7 +83,8 @@ class Simulator:
         # ctrl by ignoring it); its warning counters are the only trace left.
         if data.warning.number[_DIVERGENCE].any() or not np.isfinite(trace[-1]).all():
             raise SimulationError(
-                "MuJoCo diverged (non-finite or reset state); lower physics.timestep or check the scene"
+                "MuJoCo diverged (non-finite or reset state); "
+                "lower physics.timestep or check the scene"
             )
         human_pairs = np.unique(np.concatenate(pairs)) if pairs else _NO_PAIRS
         return PhysicsEvents(trace, robot_human, robot_obstacle, human_pairs)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from enum import Enum, IntEnum
+from enum import IntEnum, StrEnum
 
 
 class HumanModel(IntEnum):
@@ -12,7 +12,7 @@ class HumanModel(IntEnum):
     SOCIAL_FORCE = 1
 
 
-class CrowdMix(str, Enum):
+class CrowdMix(StrEnum):
     """The ``human_model`` option of an environment."""
 
     ORCA = "orca"
@@ -20,14 +20,14 @@ class CrowdMix(str, Enum):
     DIVERSE = "diverse"
 
 
-class Crossing(str, Enum):
+class Crossing(StrEnum):
     """Scenario layout (SPEC section 2)."""
 
     CIRCLE = "circle"
     SQUARE = "square"
 
 
-class Outcome(str, Enum):
+class Outcome(StrEnum):
     """How an episode ended; priority collision > success > timeout (SPEC section 4)."""
 
     SUCCESS = "success"

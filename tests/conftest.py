@@ -1,3 +1,7 @@
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering in tests; set before mujoco loads
+
 import numpy as np
 import pytest
 
@@ -5,8 +9,16 @@ from socnav_mj.scenarios import Scenario
 from socnav_mj.types import HumanModel
 
 
-def make_scenario(human_starts, human_goals, *, radii=None, v_pref=None, models=None,
-                  robot_start=(0.0, -4.0), robot_goal=(0.0, 4.0)) -> Scenario:
+def make_scenario(
+    human_starts,
+    human_goals,
+    *,
+    radii=None,
+    v_pref=None,
+    models=None,
+    robot_start=(0.0, -4.0),
+    robot_goal=(0.0, 4.0),
+) -> Scenario:
     """A hand-staged scenario for tests."""
     hs = np.asarray(human_starts, dtype=float).reshape(-1, 2)
     n = len(hs)
@@ -19,8 +31,11 @@ def make_scenario(human_starts, human_goals, *, radii=None, v_pref=None, models=
         human_goals=np.asarray(human_goals, dtype=float).reshape(-1, 2),
         human_radii=np.full(n, 0.3) if radii is None else np.asarray(radii, dtype=float),
         human_v_pref=np.full(n, 1.0) if v_pref is None else np.asarray(v_pref, dtype=float),
-        human_models=(np.full(n, HumanModel.ORCA, dtype=np.int8) if models is None
-                      else np.asarray(models, dtype=np.int8)),
+        human_models=(
+            np.full(n, HumanModel.ORCA, dtype=np.int8)
+            if models is None
+            else np.asarray(models, dtype=np.int8)
+        ),
     )
 
 

@@ -18,11 +18,17 @@ def test_defaults_are_the_published_numbers():
     assert cfg.crowd.robot_visible is True
 
 
-@pytest.mark.parametrize("name,crossing,n,size,limit", [
-    ("SimpleCircle", Crossing.CIRCLE, 5, 4.0, 25), ("SimpleSquare", Crossing.SQUARE, 10, 10.0, 25),
-    ("LargeCircle", Crossing.CIRCLE, 12, 6.0, 35), ("LargeSquare", Crossing.SQUARE, 20, 14.0, 35),
-    ("DenseCircle", Crossing.CIRCLE, 10, 4.0, 35), ("DenseSquare", Crossing.SQUARE, 20, 10.0, 35),
-])
+@pytest.mark.parametrize(
+    "name,crossing,n,size,limit",
+    [
+        ("SimpleCircle", Crossing.CIRCLE, 5, 4.0, 25),
+        ("SimpleSquare", Crossing.SQUARE, 10, 10.0, 25),
+        ("LargeCircle", Crossing.CIRCLE, 12, 6.0, 35),
+        ("LargeSquare", Crossing.SQUARE, 20, 14.0, 35),
+        ("DenseCircle", Crossing.CIRCLE, 10, 4.0, 35),
+        ("DenseSquare", Crossing.SQUARE, 20, 10.0, 35),
+    ],
+)
 def test_six_environments_match_spec_table(name, crossing, n, size, limit):
     cfg = env_config(name)
     s = cfg.scenario
@@ -33,8 +39,10 @@ def test_six_environments_match_spec_table(name, crossing, n, size, limit):
 
 
 def test_round_trip_and_overrides():
-    cfg = env_config("DenseSquare", parse_overrides(["crowd.social_force.v0=2.1",
-                                                     "scenario.human_model=diverse"]))
+    cfg = env_config(
+        "DenseSquare",
+        parse_overrides(["crowd.social_force.v0=2.1", "scenario.human_model=diverse"]),
+    )
     assert cfg.crowd.social_force.v0 == 2.1
     assert cfg.scenario.human_model == CrowdMix.DIVERSE
     assert from_dict(EnvConfig, to_dict(cfg)) == cfg
@@ -59,5 +67,11 @@ def test_bad_values_are_one_line_errors():
 def test_unknown_env_suggests():
     with pytest.raises(UnknownEnvError, match="SimpleCircle"):
         env_config("SimpleCircel")
-    assert set(ENVIRONMENTS) == {"SimpleCircle", "SimpleSquare", "LargeCircle", "LargeSquare",
-                                 "DenseCircle", "DenseSquare"}
+    assert set(ENVIRONMENTS) == {
+        "SimpleCircle",
+        "SimpleSquare",
+        "LargeCircle",
+        "LargeSquare",
+        "DenseCircle",
+        "DenseSquare",
+    }

@@ -19,19 +19,31 @@ def random_snapshot(rng, n):
 
 def crowdnav_orca(i, snap, crowd, cfg: OrcaConfig, dt, robot_visible=True):
     """CrowdNav's way: a fresh simulator for human i alone, others as plain agents."""
-    sim = rvo2.PyRVOSimulator(dt, cfg.neighbor_dist, cfg.max_neighbors, cfg.time_horizon,
-                              cfg.time_horizon_obst, 0.3, 1.0)
+    sim = rvo2.PyRVOSimulator(
+        dt, cfg.neighbor_dist, cfg.max_neighbors, cfg.time_horizon, cfg.time_horizon_obst, 0.3, 1.0
+    )
+
     def add(p, v, r, s):
-        sim.addAgent(tuple(p), cfg.neighbor_dist, cfg.max_neighbors, cfg.time_horizon,
-                     cfg.time_horizon_obst, r + cfg.radius_margin, s, tuple(v))
+        sim.addAgent(
+            tuple(p),
+            cfg.neighbor_dist,
+            cfg.max_neighbors,
+            cfg.time_horizon,
+            cfg.time_horizon_obst,
+            r + cfg.radius_margin,
+            s,
+            tuple(v),
+        )
+
     add(snap.human_pos[i], snap.human_vel[i], crowd.radii[i], crowd.v_pref[i])
     for j in range(crowd.n):
         if j != i:
             add(snap.human_pos[j], snap.human_vel[j], crowd.radii[j], 1.0)
     if robot_visible:
         add(snap.robot_pos, snap.robot_vel, crowd.robot_radius, 1.0)
-    pref = preferred_velocities(snap.human_pos[i:i + 1], crowd.goals[i:i + 1],
-                                crowd.v_pref[i:i + 1], cfg)[0]
+    pref = preferred_velocities(
+        snap.human_pos[i : i + 1], crowd.goals[i : i + 1], crowd.v_pref[i : i + 1], cfg
+    )[0]
     sim.setAgentPrefVelocity(0, tuple(pref))
     for k in range(1, sim.getNumAgents()):
         sim.setAgentPrefVelocity(k, (0.0, 0.0))
@@ -44,13 +56,17 @@ def test_one_simulator_matches_crowdnav_per_human_simulators(visible):
     rng = np.random.default_rng(0)
     cfg = env_config("DenseSquare", {"scenario": {"human_model": "orca"}})
     crowd = Crowd(CrowdConfig(robot_visible=visible), 0.25)
-    for trial in range(5):
+    for _trial in range(5):
         scen = sample(rng, cfg.scenario)
         crowd.start(scen)
         snap = random_snapshot(rng, scen.n_humans)
         ours = crowd.setpoints(snap)
-        ref = np.array([crowdnav_orca(i, snap, crowd, OrcaConfig(), 0.25, visible)
-                        for i in range(scen.n_humans)])
+        ref = np.array(
+            [
+                crowdnav_orca(i, snap, crowd, OrcaConfig(), 0.25, visible)
+                for i in range(scen.n_humans)
+            ]
+        )
         np.testing.assert_allclose(ours, ref, atol=1e-9)
         # solving again from the same snapshot gives the same answer (no hidden state)
         np.testing.assert_array_equal(crowd.setpoints(snap), ours)
@@ -58,11 +74,16 @@ def test_one_simulator_matches_crowdnav_per_human_simulators(visible):
 
 def test_preferred_velocity_rules():
     cfg = OrcaConfig()
-    pv = preferred_velocities(np.array([[0.0, 0.0], [0.0, 0.0]]), np.array([[3.0, 4.0], [0.3, 0.4]]),
-                              np.array([0.5, 1.2]), cfg)
+    pv = preferred_velocities(
+        np.array([[0.0, 0.0], [0.0, 0.0]]),
+        np.array([[3.0, 4.0], [0.3, 0.4]]),
+        np.array([0.5, 1.2]),
+        cfg,
+    )
     np.testing.assert_allclose(pv, [[0.3, 0.4], [0.3, 0.4]])
-    unit = preferred_velocities(np.zeros((1, 2)), np.array([[3.0, 4.0]]), np.array([0.5]),
-                                OrcaConfig(unit_pref_speed=True))
+    unit = preferred_velocities(
+        np.zeros((1, 2)), np.array([[3.0, 4.0]]), np.array([0.5]), OrcaConfig(unit_pref_speed=True)
+    )
     np.testing.assert_allclose(unit, [[0.6, 0.8]])
 
 
@@ -72,10 +93,12 @@ def test_preferred_velocity_rules():
 def reference_social_force(targets, pos, vel, radii, goals, v_pref, reached, dt, cfg):
     out = []
     for i in targets:
+
         def unit_to_goal(k):
             g = goals[k] - pos[k]
             n = np.linalg.norm(g)
             return np.zeros(2) if reached[k] or n < 1e-9 else g / n
+
         e_i = unit_to_goal(i)
         force = (v_pref[i] * e_i - vel[i]) / cfg.tau
         for j in range(len(pos)):
@@ -84,9 +107,10 @@ def reference_social_force(targets, pos, vel, radii, goals, v_pref, reached, dt,
             e_j = unit_to_goal(j)
             step = cfg.delta * np.linalg.norm(vel[j]) * e_j
 
-            def potential(d):
-                b = 0.5 * np.sqrt((np.linalg.norm(d) + np.linalg.norm(d - step)) ** 2
-                                  - np.dot(step, step))
+            def potential(d, step=step, j=j):
+                b = 0.5 * np.sqrt(
+                    (np.linalg.norm(d) + np.linalg.norm(d - step)) ** 2 - np.dot(step, step)
+                )
                 v0 = v_pref[j] if cfg.v0 is None else cfg.v0
                 return v0 * np.exp(-b / cfg.sigma)
 
@@ -94,8 +118,9 @@ def reference_social_force(targets, pos, vel, radii, goals, v_pref, reached, dt,
             dist = np.linalg.norm(r)
             d = max(cfg.epsilon, dist - radii[i] - radii[j]) * r / dist
             h = 1e-7
-            grad = np.array([(potential(d + h * ax) - potential(d - h * ax)) / (2 * h)
-                             for ax in np.eye(2)])
+            grad = np.array(
+                [(potential(d + h * ax) - potential(d - h * ax)) / (2 * h) for ax in np.eye(2)]
+            )
             f = -grad
             seen = np.dot(e_i, -f) > np.linalg.norm(f) * np.cos(np.radians(cfg.fov_degrees / 2))
             force = force + (1.0 if seen else cfg.out_of_view_factor) * f
@@ -137,10 +162,20 @@ def test_social_force_pushes_apart_and_looks_ahead():
     goals = np.array([[10.0, 0.0], [1.5, 0.0], [-1.5, 0.0]])
     v_pref = np.ones(3)
     reached = np.array([False, True, True])
-    both = social_force_setpoints(np.array([0]), pos, vel, np.full(3, 0.3), goals, v_pref,
-                                  reached, 0.25, cfg)[0]
-    free = social_force_setpoints(np.array([0]), pos[:1], vel[:1], np.full(1, 0.3), goals[:1],
-                                  v_pref[:1], reached[:1], 0.25, cfg)[0]
+    both = social_force_setpoints(
+        np.array([0]), pos, vel, np.full(3, 0.3), goals, v_pref, reached, 0.25, cfg
+    )[0]
+    free = social_force_setpoints(
+        np.array([0]),
+        pos[:1],
+        vel[:1],
+        np.full(1, 0.3),
+        goals[:1],
+        v_pref[:1],
+        reached[:1],
+        0.25,
+        cfg,
+    )[0]
     assert both[0] < free[0]  # net push backwards: the one ahead (weight 1) beats behind (0.5)
 
 
@@ -182,8 +217,17 @@ def test_overlapping_agents_get_a_finite_strong_push_apart():
     cfg = SocialForceConfig()
     pos = np.array([[0.0, 0.0], [0.5, 0.0]])  # radii sum 0.6: overlapping
     vel = np.zeros((2, 2))
-    sp = social_force_setpoints(np.array([0, 1]), pos, vel, np.full(2, 0.3),
-                                pos.copy(), np.ones(2), np.ones(2, dtype=bool), 0.25, cfg)
+    sp = social_force_setpoints(
+        np.array([0, 1]),
+        pos,
+        vel,
+        np.full(2, 0.3),
+        pos.copy(),
+        np.ones(2),
+        np.ones(2, dtype=bool),
+        0.25,
+        cfg,
+    )
     assert np.all(np.isfinite(sp))
     assert sp[0, 0] < 0 < sp[1, 0]  # pushed apart
     # at the eps clamp b ~ 0 and |grad b| = 1 (standing source): |f| = V0 / sigma, v = dt |f|

@@ -33,10 +33,10 @@ def rollout(env, seed, actions):
 def assert_same(run_a, run_b):
     (obs_a, inf_a), (obs_b, inf_b) = run_a, run_b
     assert len(obs_a) == len(obs_b)
-    for a, b in zip(obs_a, obs_b):
+    for a, b in zip(obs_a, obs_b, strict=False):
         for k in a:
             np.testing.assert_array_equal(a[k], b[k])
-    for (ra, ia), (rb, ib) in zip(inf_a, inf_b):
+    for (ra, ia), (rb, ib) in zip(inf_a, inf_b, strict=False):
         assert ra == rb
         assert ia.keys() == ib.keys()
         for k in ia:
@@ -91,7 +91,7 @@ def test_info_every_step_and_reward_is_the_sum_of_its_terms():
 def test_time_limit_truncates(staged):
     env = SocNavEnv("SimpleCircle", n_humans=1, time_limit=2.0)
     env.reset(options={"scenario": staged([[3.0, 3.0]], [[3.0, 3.0]])})
-    for k in range(8):
+    for _k in range(8):
         _, r, term, trunc, info = env.step([0.0, 0.0])
     assert trunc and not term and info["outcome"] == "timeout" and r == 0.0
     assert info["time"] == pytest.approx(2.0)
@@ -145,7 +145,7 @@ def test_predict_humans_is_side_effect_free_and_matches_the_step():
         np.testing.assert_array_equal(pred1[k], pred2[k])
     n = env.scenario.n_humans
     env.step([0.0, 0.5])
-    np.testing.assert_array_equal(env.world.state.ctrl[1: n + 1], pred1["velocities"][:n])
+    np.testing.assert_array_equal(env.world.state.ctrl[1 : n + 1], pred1["velocities"][:n])
     # and a run that queries every step equals one that never does
     a = SocNavEnv("SimpleSquare", human_model="diverse")
     b = SocNavEnv("SimpleSquare", human_model="diverse")

@@ -10,14 +10,26 @@ from socnav_mj.evaluation import EvalTask, evaluate
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.recording import Recorder, run_episode
 
-KEYS = ("success", "collision", "timeout", "time_to_goal_mean", "time_to_goal_std",
-        "discomfort_rate", "closest_distance_mean", "closest_distance_std", "danger_distance_mean",
-        "success_ci95", "collision_ci95", "timeout_ci95")
+KEYS = (
+    "success",
+    "collision",
+    "timeout",
+    "time_to_goal_mean",
+    "time_to_goal_std",
+    "discomfort_rate",
+    "closest_distance_mean",
+    "closest_distance_std",
+    "danger_distance_mean",
+    "success_ci95",
+    "collision_ci95",
+    "timeout_ci95",
+)
 
 
 def cli(*args):
-    return subprocess.run([sys.executable, "-m", "socnav_mj.cli.eval", *args],
-                          capture_output=True, text=True)
+    return subprocess.run(
+        [sys.executable, "-m", "socnav_mj.cli.eval", *args], capture_output=True, text=True
+    )
 
 
 def test_orca_robot_reaches_goal_among_orca_humans():
@@ -47,9 +59,23 @@ def test_evaluate_is_deterministic_and_parallel_equals_serial():
 
 def test_socnav_eval_cli_writes_table_and_json(tmp_path):
     out = tmp_path / "m.json"
-    r = cli("--policy", "orca", "--env", "socnav_mj/DenseCircle-v0", "--human-model", "diverse",
-            "--episodes", "3", "--seed", "1000", "--workers", "1", "--json", str(out),
-            "--no-progress")
+    r = cli(
+        "--policy",
+        "orca",
+        "--env",
+        "socnav_mj/DenseCircle-v0",
+        "--human-model",
+        "diverse",
+        "--episodes",
+        "3",
+        "--seed",
+        "1000",
+        "--workers",
+        "1",
+        "--json",
+        str(out),
+        "--no-progress",
+    )
     assert r.returncode == 0, r.stderr
     assert "| DenseCircle/diverse | orca |" in r.stdout
     doc = json.loads(out.read_text())
@@ -61,15 +87,20 @@ def test_socnav_eval_cli_writes_table_and_json(tmp_path):
     assert [e["seed"] for e in doc["per_episode"]["DenseCircle/diverse"]] == [1000, 1001, 1002]
 
 
-@pytest.mark.parametrize("args,message", [
-    (["--env", "SimpleCirc"], "unknown environment 'SimpleCirc' (did you mean 'SimpleCircle'"),
-    (["--policy", "sarl"], "unknown policy 'sarl'"),
-    (["--set", "scenario.n_humens=3"], "did you mean 'n_humans'"),
-    (["--env", "SimpleCircle", "--set", "scenario.n_humans=-4"], "n_humans must be >= 0"),
-    (["--env", "SimpleCircle", "--set", "scenario.n_humans=150", "--episodes", "1"],
-     "could not place human"),
-    (["--episodes", "0"], "--episodes must be >= 1"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--env", "SimpleCirc"], "unknown environment 'SimpleCirc' (did you mean 'SimpleCircle'"),
+        (["--policy", "sarl"], "unknown policy 'sarl'"),
+        (["--set", "scenario.n_humens=3"], "did you mean 'n_humans'"),
+        (["--env", "SimpleCircle", "--set", "scenario.n_humans=-4"], "n_humans must be >= 0"),
+        (
+            ["--env", "SimpleCircle", "--set", "scenario.n_humans=150", "--episodes", "1"],
+            "could not place human",
+        ),
+        (["--episodes", "0"], "--episodes must be >= 1"),
+    ],
+)
 def test_bad_input_is_one_line_with_exit_code_2(args, message):
     r = cli(*args, "--no-progress", "--workers", "1")
     assert r.returncode == 2
@@ -80,6 +111,12 @@ def test_bad_input_is_one_line_with_exit_code_2(args, message):
 
 @pytest.mark.slow
 def test_orca_success_on_original_suite_is_at_least_0_9():
-    res = evaluate([EvalTask("SimpleCircle", "orca")], OrcaRobotPolicy, episodes=100, seed=1000,
-                   workers=2, progress=False)
+    res = evaluate(
+        [EvalTask("SimpleCircle", "orca")],
+        OrcaRobotPolicy,
+        episodes=100,
+        seed=1000,
+        workers=2,
+        progress=False,
+    )
     assert res["envs"]["SimpleCircle/orca"]["success"] >= 0.9

@@ -9,22 +9,31 @@ from socnav_mj.reward import TERMS, reward
 CFG = RewardConfig()
 
 
-@pytest.mark.parametrize("collision,success,d_min,timeout,expected", [
-    (True, False, -0.01, False, -0.25),
-    (True, True, -0.01, False, -0.25),         # collision wins over success
-    (False, True, 0.1, False, 1.0),
-    (False, False, 0.1, False, (0.1 - 0.2) * 0.5 * 0.25),
-    (False, False, 0.0, False, -0.025),
-    (False, False, 0.2, False, 0.0),
-    (False, False, 3.0, False, 0.0),
-    (False, False, 0.1, True, 0.0),            # timeout step: CrowdNav gives 0
-])
+@pytest.mark.parametrize(
+    "collision,success,d_min,timeout,expected",
+    [
+        (True, False, -0.01, False, -0.25),
+        (True, True, -0.01, False, -0.25),  # collision wins over success
+        (False, True, 0.1, False, 1.0),
+        (False, False, 0.1, False, (0.1 - 0.2) * 0.5 * 0.25),
+        (False, False, 0.0, False, -0.025),
+        (False, False, 0.2, False, 0.0),
+        (False, False, 3.0, False, 0.0),
+        (False, False, 0.1, True, 0.0),  # timeout step: CrowdNav gives 0
+    ],
+)
 def test_reward_hand_values_and_both_paths_agree(collision, success, d_min, timeout, expected):
     r, terms = reward(collision, success, d_min, 0.25, CFG, timeout=timeout)
     assert r == pytest.approx(expected, abs=1e-15)
     assert r == pytest.approx(sum(terms[t] for t in TERMS), abs=0)
-    rb, tb = reward(np.array([collision]), np.array([success]), np.array([d_min]), 0.25, CFG,
-                    timeout=np.array([timeout]))
+    rb, tb = reward(
+        np.array([collision]),
+        np.array([success]),
+        np.array([d_min]),
+        0.25,
+        CFG,
+        timeout=np.array([timeout]),
+    )
     assert rb[0] == pytest.approx(r, abs=1e-15)
     for t in TERMS:
         assert tb[t][0] == pytest.approx(terms[t], abs=1e-15)
@@ -40,17 +49,35 @@ def test_reward_batches_over_any_shape():
 
 def make_traj(d_min, outcome, *, dt=0.25, robot_path=None, pair_steps=(), pair_codes=()):
     t = len(d_min)
-    robot = (np.stack([np.zeros(t + 1), np.linspace(-4, -4 + t * 0.25, t + 1)], axis=1)
-             if robot_path is None else np.asarray(robot_path, float))
+    robot = (
+        np.stack([np.zeros(t + 1), np.linspace(-4, -4 + t * 0.25, t + 1)], axis=1)
+        if robot_path is None
+        else np.asarray(robot_path, float)
+    )
     z = np.zeros((t + 1, 1, 2))
     return Trajectory(
-        env_name="X", seed=0, dt=dt, time_limit=25.0, robot_radius=0.3, robot_v_pref=1.0,
-        robot_start=robot[0], robot_goal=np.array([0.0, 4.0]), human_radii=np.array([0.3]),
-        human_goals=np.zeros((1, 2)), human_models=np.zeros(1, np.int8),
-        robot_pos=robot, robot_vel=np.zeros((t + 1, 2)), human_pos=z, human_vel=z,
-        standing=np.zeros((t + 1, 1), bool), actions=np.zeros((t, 2)), rewards=np.zeros(t),
-        d_min=np.asarray(d_min, float), collision=np.zeros(t, bool),
-        pair_steps=np.asarray(pair_steps, int), pair_codes=np.asarray(pair_codes, int),
+        env_name="X",
+        seed=0,
+        dt=dt,
+        time_limit=25.0,
+        robot_radius=0.3,
+        robot_v_pref=1.0,
+        robot_start=robot[0],
+        robot_goal=np.array([0.0, 4.0]),
+        human_radii=np.array([0.3]),
+        human_goals=np.zeros((1, 2)),
+        human_models=np.zeros(1, np.int8),
+        robot_pos=robot,
+        robot_vel=np.zeros((t + 1, 2)),
+        human_pos=z,
+        human_vel=z,
+        standing=np.zeros((t + 1, 1), bool),
+        actions=np.zeros((t, 2)),
+        rewards=np.zeros(t),
+        d_min=np.asarray(d_min, float),
+        collision=np.zeros(t, bool),
+        pair_steps=np.asarray(pair_steps, int),
+        pair_codes=np.asarray(pair_codes, int),
         outcome=outcome,
     )
 
@@ -74,13 +101,17 @@ def test_contact_onsets_count_new_touches_only():
 
 
 def test_aggregate_by_hand():
-    eps = [episode_metrics(make_traj([0.5] * 40, "success")),
-           episode_metrics(make_traj([0.5] * 60, "success")),
-           episode_metrics(make_traj([0.1] * 10, "collision")),
-           episode_metrics(make_traj([0.5] * 100, "timeout"))]
+    eps = [
+        episode_metrics(make_traj([0.5] * 40, "success")),
+        episode_metrics(make_traj([0.5] * 60, "success")),
+        episode_metrics(make_traj([0.1] * 10, "collision")),
+        episode_metrics(make_traj([0.5] * 100, "timeout")),
+    ]
     m = aggregate(eps)
     assert m["success"] == 0.5 and m["collision"] == 0.25 and m["timeout"] == 0.25
-    assert m["time_to_goal_mean"] == pytest.approx(12.5) and m["time_to_goal_std"] == pytest.approx(2.5)
+    assert m["time_to_goal_mean"] == pytest.approx(12.5) and m["time_to_goal_std"] == pytest.approx(
+        2.5
+    )
     assert m["discomfort_rate"] == pytest.approx(9 / 210)
     assert m["danger_distance_mean"] == pytest.approx(0.1)
     assert m["closest_distance_mean"] == pytest.approx((0.5 * 3 + 0.1) / 4)

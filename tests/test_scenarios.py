@@ -71,11 +71,14 @@ def test_attribute_randomisation():
 
 
 def test_diverse_assignment_is_a_fair_coin():
-    models = np.concatenate([scen("DenseSquare", s, human_model="diverse")[0].human_models
-                             for s in range(100)])
+    models = np.concatenate(
+        [scen("DenseSquare", s, human_model="diverse")[0].human_models for s in range(100)]
+    )
     frac = np.mean(models == HumanModel.SOCIAL_FORCE)
     assert 0.45 < frac < 0.55  # 2000 coins: +-0.022 at 95 %
-    assert np.all(scen("DenseSquare", 0, human_model="sf")[0].human_models == HumanModel.SOCIAL_FORCE)
+    assert np.all(
+        scen("DenseSquare", 0, human_model="sf")[0].human_models == HumanModel.SOCIAL_FORCE
+    )
     assert np.all(scen("DenseSquare", 0)[0].human_models == HumanModel.ORCA)
 
 

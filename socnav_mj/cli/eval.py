@@ -22,19 +22,36 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="socnav-eval", description=__doc__.split("\n")[0])
     p.add_argument("--policy", default="orca", help="robot policy (default: orca)")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--suite", choices=sorted(presets.SUITES),
-                       help="evaluation suite (default: diverse-4)")
+    where.add_argument(
+        "--suite", choices=sorted(presets.SUITES), help="evaluation suite (default: diverse-4)"
+    )
     where.add_argument("--env", help="one environment, e.g. socnav_mj/LargeCircle-v0")
-    p.add_argument("--human-model", choices=["orca", "sf", "diverse"],
-                   help="crowd model with --env (default: the env's own, orca)")
-    p.add_argument("--episodes", type=int, default=500,
-                   help="episodes per environment (default: 500; the study ran 50-200)")
+    p.add_argument(
+        "--human-model",
+        choices=["orca", "sf", "diverse"],
+        help="crowd model with --env (default: the env's own, orca)",
+    )
+    p.add_argument(
+        "--episodes",
+        type=int,
+        default=500,
+        help="episodes per environment (default: 500; the study ran 50-200)",
+    )
     p.add_argument("--seed", type=int, default=1000, help="test case i uses seed SEED + i")
-    p.add_argument("--workers", type=int, default=evaluation.default_workers(),
-                   help="parallel worker processes (default: CPU count)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=evaluation.default_workers(),
+        help="parallel worker processes (default: CPU count)",
+    )
     p.add_argument("--json", metavar="PATH", help="write the metrics as JSON (atomically)")
-    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
-                   help="override an env config value, e.g. crowd.social_force.v0=2.1")
+    p.add_argument(
+        "--set",
+        metavar="KEY=VALUE",
+        action="append",
+        default=[],
+        help="override an env config value, e.g. crowd.social_force.v0=2.1",
+    )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return p
 
@@ -60,18 +77,32 @@ def main(argv: list[str] | None = None) -> int:
         t.validate()
     factory = functools.partial(make_policy, args.policy)
     factory()  # fail fast on an unknown policy, before any worker starts
-    result = evaluation.evaluate(tasks, factory, episodes=args.episodes, seed=args.seed,
-                                 workers=min(args.workers, len(tasks) * args.episodes),
-                                 progress=not args.no_progress)
+    result = evaluation.evaluate(
+        tasks,
+        factory,
+        episodes=args.episodes,
+        seed=args.seed,
+        workers=min(args.workers, len(tasks) * args.episodes),
+        progress=not args.no_progress,
+    )
     title = suite if suite else tasks[0].label
-    print(f"\n{args.policy} on {title}: {args.episodes} episodes per env, seeds "
-          f"{args.seed}..{args.seed + args.episodes - 1}\n")
+    print(
+        f"\n{args.policy} on {title}: {args.episodes} episodes per env, seeds "
+        f"{args.seed}..{args.seed + args.episodes - 1}\n"
+    )
     print(evaluation.markdown_table(result, policy=args.policy))
     if args.json:
-        doc = {"policy": args.policy, "suite": suite, "env": None if suite else tasks[0].label,
-               "episodes": args.episodes, "seed": args.seed, "overrides": updates,
-               "envs": result["envs"], "aggregate": result["aggregate"],
-               "per_episode": result["episodes"]}
+        doc = {
+            "policy": args.policy,
+            "suite": suite,
+            "env": None if suite else tasks[0].label,
+            "episodes": args.episodes,
+            "seed": args.seed,
+            "overrides": updates,
+            "envs": result["envs"],
+            "aggregate": result["aggregate"],
+            "per_episode": result["episodes"],
+        }
         write_json_atomic(args.json, doc)
         print(f"\nwrote {args.json}")
     return 0

@@ -90,7 +90,14 @@ class Crowd:
         if len(self.sf_idx):
             reached = np.append(self.reached, False) if self.cfg.robot_visible else self.reached
             out[self.sf_idx] = social_force_setpoints(
-                self.sf_idx, pos, vel, self._radii, self._goals, self._v_pref, reached, self.dt,
+                self.sf_idx,
+                pos,
+                vel,
+                self._radii,
+                self._goals,
+                self._v_pref,
+                reached,
+                self.dt,
                 self.cfg.social_force,
             )
         out[self.reached] = 0.0

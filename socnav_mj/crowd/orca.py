@@ -35,8 +35,13 @@ class OrcaSolver:
     def __init__(self, cfg: OrcaConfig, dt: float) -> None:
         self.cfg = cfg
         self.sim = rvo2.PyRVOSimulator(
-            dt, cfg.neighbor_dist, cfg.max_neighbors, cfg.time_horizon, cfg.time_horizon_obst,
-            0.3, 1.0,
+            dt,
+            cfg.neighbor_dist,
+            cfg.max_neighbors,
+            cfg.time_horizon,
+            cfg.time_horizon_obst,
+            0.3,
+            1.0,
         )
         self._radii = np.zeros(0)
         self._max_speeds = np.zeros(0)
@@ -51,24 +56,40 @@ class OrcaSolver:
             raise ValueError("ORCA radii and max speeds must be finite")
         sim, c = self.sim, self.cfg
         sim.clearAgents()
-        for r, s in zip(radii, max_speeds):
-            sim.addAgent((0.0, 0.0), c.neighbor_dist, c.max_neighbors, c.time_horizon,
-                         c.time_horizon_obst, float(r) + c.radius_margin, float(s), (0.0, 0.0))
+        for r, s in zip(radii, max_speeds, strict=False):
+            sim.addAgent(
+                (0.0, 0.0),
+                c.neighbor_dist,
+                c.max_neighbors,
+                c.time_horizon,
+                c.time_horizon_obst,
+                float(r) + c.radius_margin,
+                float(s),
+                (0.0, 0.0),
+            )
         self._radii, self._max_speeds = radii.copy(), max_speeds.copy()
 
     @property
     def n_agents(self) -> int:
         return len(self._radii)
 
-    def solve(self, positions: np.ndarray, velocities: np.ndarray,
-              pref_velocities: np.ndarray) -> np.ndarray:
+    def solve(
+        self, positions: np.ndarray, velocities: np.ndarray, pref_velocities: np.ndarray
+    ) -> np.ndarray:
         """New velocities (K, 2) for all configured agents from one state. No side effects
         beyond the simulator's scratch state, which every call overwrites completely."""
         k = self.n_agents
-        if positions.shape != (k, 2) or velocities.shape != (k, 2) or pref_velocities.shape != (k, 2):
+        if (
+            positions.shape != (k, 2)
+            or velocities.shape != (k, 2)
+            or pref_velocities.shape != (k, 2)
+        ):
             raise ValueError(f"ORCA solve expects ({k}, 2) arrays")
-        if not (np.isfinite(positions).all() and np.isfinite(velocities).all()
-                and np.isfinite(pref_velocities).all()):
+        if not (
+            np.isfinite(positions).all()
+            and np.isfinite(velocities).all()
+            and np.isfinite(pref_velocities).all()
+        ):
             raise ValueError("ORCA input contains NaN or inf")
         sim = self.sim
         set_p, set_v, set_pv = sim.setAgentPosition, sim.setAgentVelocity, sim.setAgentPrefVelocity

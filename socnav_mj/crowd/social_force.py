@@ -69,7 +69,9 @@ def pedestrian_forces(
     return f
 
 
-def field_of_view_weights(directions: np.ndarray, forces: np.ndarray, cfg: SocialForceConfig) -> np.ndarray:
+def field_of_view_weights(
+    directions: np.ndarray, forces: np.ndarray, cfg: SocialForceConfig
+) -> np.ndarray:
     """(T, K) weights: 1 when the source lies within the target's field of view, else
     ``out_of_view_factor``. "Within" as in Kreiss: e_i . (-f_ij) > |f_ij| cos(fov / 2)."""
     cosphi = np.cos(np.radians(cfg.fov_degrees) / 2.0)

@@ -20,8 +20,9 @@ class OrcaRobotPolicy:
 
     name = "orca"
 
-    def __init__(self, *, dt: float = 0.25, safety_space: float = 0.0,
-                 cfg: OrcaConfig | None = None) -> None:
+    def __init__(
+        self, *, dt: float = 0.25, safety_space: float = 0.0, cfg: OrcaConfig | None = None
+    ) -> None:
         self.cfg = cfg or OrcaConfig()
         self.safety_space = safety_space
         self.solver = OrcaSolver(self.cfg, dt)

@@ -26,8 +26,20 @@ class Recorder(gym.Wrapper):
         obs, info = self.env.reset(seed=seed, options=options)
         self._seed = seed
         self.trajectory = None
-        self._buf = {k: [] for k in ("robot_pos", "robot_vel", "human_pos", "human_vel",
-                                     "standing", "actions", "rewards", "d_min", "collision")}
+        self._buf = {
+            k: []
+            for k in (
+                "robot_pos",
+                "robot_vel",
+                "human_pos",
+                "human_vel",
+                "standing",
+                "actions",
+                "rewards",
+                "d_min",
+                "collision",
+            )
+        }
         self._pairs: list[tuple[int, np.ndarray]] = []
         self._extras: dict[str, list] = {}
         self._push_state(obs)
@@ -40,8 +52,8 @@ class Recorder(gym.Wrapper):
         b = self._buf
         b["robot_pos"].append(pos[0].copy())
         b["robot_vel"].append(vel[0].copy())
-        b["human_pos"].append(pos[1: n + 1].copy())
-        b["human_vel"].append(vel[1: n + 1].copy())
+        b["human_pos"].append(pos[1 : n + 1].copy())
+        b["human_vel"].append(vel[1 : n + 1].copy())
         b["standing"].append(base.standing_humans())
 
     def step(self, action: Any, extras: dict[str, np.ndarray] | None = None):
@@ -67,20 +79,32 @@ class Recorder(gym.Wrapper):
         n = s.n_humans
         steps = [np.full(len(c), t) for t, c in self._pairs]
         return Trajectory(
-            env_name=base.cfg.name, seed=self._seed, dt=base.dt, time_limit=base.cfg.time_limit,
-            robot_radius=s.robot_radius, robot_v_pref=s.robot_v_pref,
-            robot_start=np.array(s.robot_start), robot_goal=np.array(s.robot_goal),
-            human_radii=np.array(s.human_radii), human_goals=np.array(s.human_goals),
+            env_name=base.cfg.name,
+            seed=self._seed,
+            dt=base.dt,
+            time_limit=base.cfg.time_limit,
+            robot_radius=s.robot_radius,
+            robot_v_pref=s.robot_v_pref,
+            robot_start=np.array(s.robot_start),
+            robot_goal=np.array(s.robot_goal),
+            human_radii=np.array(s.human_radii),
+            human_goals=np.array(s.human_goals),
             human_models=np.array(s.human_models),
-            robot_pos=np.array(b["robot_pos"]), robot_vel=np.array(b["robot_vel"]),
+            robot_pos=np.array(b["robot_pos"]),
+            robot_vel=np.array(b["robot_vel"]),
             human_pos=np.array(b["human_pos"]).reshape(-1, n, 2),
             human_vel=np.array(b["human_vel"]).reshape(-1, n, 2),
             standing=np.array(b["standing"]).reshape(-1, n),
-            actions=np.array(b["actions"]), rewards=np.array(b["rewards"]),
-            d_min=np.array(b["d_min"]), collision=np.array(b["collision"], dtype=bool),
+            actions=np.array(b["actions"]),
+            rewards=np.array(b["rewards"]),
+            d_min=np.array(b["d_min"]),
+            collision=np.array(b["collision"], dtype=bool),
             pair_steps=np.concatenate(steps) if steps else np.zeros(0, dtype=np.int64),
-            pair_codes=(np.concatenate([c for _, c in self._pairs]) if self._pairs
-                        else np.zeros(0, dtype=np.int64)),
+            pair_codes=(
+                np.concatenate([c for _, c in self._pairs])
+                if self._pairs
+                else np.zeros(0, dtype=np.int64)
+            ),
             outcome=outcome,
             extras={k: np.stack(v) for k, v in self._extras.items()},
             meta={"config": to_dict(base.cfg)},

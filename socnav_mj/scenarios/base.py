@@ -44,8 +44,15 @@ class Scenario:
         return len(self.human_radii)
 
     def __post_init__(self) -> None:
-        for name in ("robot_start", "robot_goal", "human_starts", "human_goals", "human_radii",
-                     "human_v_pref", "human_models"):
+        for name in (
+            "robot_start",
+            "robot_goal",
+            "human_starts",
+            "human_goals",
+            "human_radii",
+            "human_v_pref",
+            "human_models",
+        ):
             getattr(self, name).setflags(write=False)
 
 

@@ -71,7 +71,9 @@ class World:
     n_substeps: int
 
 
-def _add_agent(spec: mujoco.MjSpec, name: str, mass: float, rgba: tuple, cfg: PhysicsConfig) -> None:
+def _add_agent(
+    spec: mujoco.MjSpec, name: str, mass: float, rgba: tuple, cfg: PhysicsConfig
+) -> None:
     half = cfg.agent_height / 2
     body = spec.worldbody.add_body(name=name, pos=[0, 0, half])
     body.explicitinertial = True
@@ -81,22 +83,35 @@ def _add_agent(spec: mujoco.MjSpec, name: str, mass: float, rgba: tuple, cfg: Ph
         body.add_joint(name=name + suffix, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
     # Capsule end caps stay inside the cylinder's height; only the flanks ever touch.
     body.add_geom(
-        name=name + COLLIDER, type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.3, half - 0.3, 0],
-        contype=AGENT_CONTYPE, conaffinity=AGENT_CONAFFINITY, condim=1, group=COLLIDER_GROUP,
+        name=name + COLLIDER,
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        size=[0.3, half - 0.3, 0],
+        contype=AGENT_CONTYPE,
+        conaffinity=AGENT_CONAFFINITY,
+        condim=1,
+        group=COLLIDER_GROUP,
         rgba=[1, 0, 0, 0.3],
     )
     body.add_geom(
-        name=name + VISUAL, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.3, half, 0],
-        contype=0, conaffinity=0, rgba=list(rgba), group=0,
+        name=name + VISUAL,
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[0.3, half, 0],
+        contype=0,
+        conaffinity=0,
+        rgba=list(rgba),
+        group=0,
     )
     kv = mass / cfg.actuator_time_constant
     for suffix in ("_x", "_y"):
-        act = spec.add_actuator(name=name + "_v" + suffix[1], target=name + suffix,
-                                trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act = spec.add_actuator(
+            name=name + "_v" + suffix[1], target=name + suffix, trntype=mujoco.mjtTrn.mjTRN_JOINT
+        )
         act.set_to_velocity(kv=kv)
 
 
-def build_spec(n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None = None) -> mujoco.MjSpec:
+def build_spec(
+    n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None = None
+) -> mujoco.MjSpec:
     """Arena plus one robot and ``n_max`` humans, robot first (agent index 0)."""
     cfg.validate()
     spec = arena if arena is not None else mujoco.MjSpec.from_file(str(arena_path()))
@@ -118,6 +133,9 @@ def build_world(n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None =
     data = mujoco.MjData(model)
     handles = Handles.resolve(model, n_max)
     state = AgentState(model, data, handles)
-    state.reset(np.zeros((handles.n_agents, 2)), np.full(handles.n_agents, 0.3),
-                np.zeros(handles.n_agents, dtype=bool))
+    state.reset(
+        np.zeros((handles.n_agents, 2)),
+        np.full(handles.n_agents, 0.3),
+        np.zeros(handles.n_agents, dtype=bool),
+    )
     return World(spec, model, data, handles, state, cfg.n_substeps)

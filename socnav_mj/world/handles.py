@@ -49,11 +49,14 @@ class Handles:
         jy = [model.joint(n + "_y").id for n in names]
         qpos = np.stack([model.jnt_qposadr[jx], model.jnt_qposadr[jy]], axis=1).ravel()
         dofs = np.stack([model.jnt_dofadr[jx], model.jnt_dofadr[jy]], axis=1).ravel()
-        acts = np.array([[model.actuator(n + "_vx").id, model.actuator(n + "_vy").id]
-                         for n in names]).ravel()
+        acts = np.array(
+            [[model.actuator(n + "_vx").id, model.actuator(n + "_vy").id] for n in names]
+        ).ravel()
         for what, addr in (("qpos", qpos), ("dof", dofs), ("actuator", acts)):
             if not np.array_equal(addr, addr[0] + np.arange(len(addr))):
-                raise RuntimeError(f"agent {what} addresses are not contiguous; builder order broke")
+                raise RuntimeError(
+                    f"agent {what} addresses are not contiguous; builder order broke"
+                )
         geom_agent = np.full(model.ngeom, NOT_AGENT, dtype=np.int64)
         geom_agent[colliders] = np.arange(len(names))
         return cls(

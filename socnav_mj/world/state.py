@@ -23,9 +23,9 @@ class AgentState:
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, handles: Handles) -> None:
         n = handles.n_agents
         self.model, self.data, self.handles = model, data, handles
-        self.pos = data.qpos[handles.qpos_start: handles.qpos_start + 2 * n].reshape(n, 2)
-        self.vel = data.qvel[handles.dof_start: handles.dof_start + 2 * n].reshape(n, 2)
-        self.ctrl = data.ctrl[handles.ctrl_start: handles.ctrl_start + 2 * n].reshape(n, 2)
+        self.pos = data.qpos[handles.qpos_start : handles.qpos_start + 2 * n].reshape(n, 2)
+        self.vel = data.qvel[handles.dof_start : handles.dof_start + 2 * n].reshape(n, 2)
+        self.ctrl = data.ctrl[handles.ctrl_start : handles.ctrl_start + 2 * n].reshape(n, 2)
 
     def snapshot(self) -> tuple[np.ndarray, np.ndarray]:
         """Copies of (positions, velocities), each (n_agents, 2)."""

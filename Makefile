@@ -1,0 +1,36 @@
+# Two commands do everything on a fresh machine with Python >= 3.11 (see README.md):
+#   make demo   set up .venv (if missing) and evaluate the ORCA robot on Diverse-4
+#   make test   set up .venv (if missing) and run the default test suite
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: demo test test-slow bench lint clean
+
+$(STAMP): pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "socnav_mj needs Python >= 3.11 (mujoco 4); set PYTHON=python3.11")'
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	# torch first and pinned: an unpinned torch pulls a multi-GB CUDA build
+	$(BIN)/pip install --quiet torch==2.13.0
+	$(BIN)/pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	MUJOCO_GL=egl $(BIN)/socnav-eval --policy orca --suite diverse-4 --episodes 200 --json out/orca_diverse4.json
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -m slow
+
+bench: $(STAMP)
+	$(BIN)/python bench/bench_step.py
+
+lint: $(STAMP)
+	$(BIN)/ruff check socnav_mj tests bench eval
+
+clean:
+	rm -rf $(VENV) out .pytest_cache
