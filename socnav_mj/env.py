@@ -6,6 +6,7 @@ events / reward / observation. See ``socnav_mj.registration`` for the ids.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
@@ -214,7 +215,7 @@ class SocNavEnv(gym.Env):
 
     def _validate_action(self, action: Any) -> np.ndarray:
         try:
-            a = np.asarray(action, dtype=float).reshape(-1)
+            a = np.asarray(action, dtype=float)
         except (TypeError, ValueError):
             raise InvalidActionError(
                 f"action must be 2 numbers (vx, vy) in m/s, got {action!r}"
@@ -224,11 +225,13 @@ class SocNavEnv(gym.Env):
                 "action must have shape (2,) (world-frame vx, vy in m/s), "
                 f"got shape {np.shape(action)}"
             )
-        if not np.all(np.isfinite(a)):
-            raise InvalidActionError(f"action contains NaN or inf: {a.tolist()}")
-        speed = float(np.hypot(a[0], a[1]))
+        vx, vy = a.tolist()
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            raise InvalidActionError(f"action contains NaN or inf: {[vx, vy]}")
+        speed = math.hypot(vx, vy)
         v_pref = self.scenario.robot_v_pref
-        return a * (v_pref / speed) if speed > v_pref else a
+        scale = v_pref / speed if speed > v_pref else 1.0
+        return np.array([vx * scale, vy * scale])
 
     def _observation(self) -> dict[str, np.ndarray]:
         s, n = self.scenario, self.scenario.n_humans

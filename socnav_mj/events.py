@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from socnav_mj.types import Outcome
@@ -31,7 +33,7 @@ def min_surface_distances(trace: np.ndarray, radii: np.ndarray, n_humans: int) -
 
 def reached(position: np.ndarray, goal: np.ndarray, radius: float) -> bool:
     """Centre within ``radius`` of the goal."""
-    return bool(np.hypot(*(position - goal)) < radius)
+    return math.hypot(position[0] - goal[0], position[1] - goal[1]) < radius
 
 
 def outcome(collision: bool, success: bool, time: float, time_limit: float) -> Outcome | None:
