@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from socnav_mj import metrics
+from socnav_mj.config import EnvConfig, to_dict
 from socnav_mj.metrics import EpisodeMetrics
 from socnav_mj.presets import env_config
 
@@ -41,11 +42,15 @@ class EvalTask:
         opts = {} if self.human_model is None else {"human_model": self.human_model}
         return Recorder(SocNavEnv(self.env_name, config=self.updates, **opts))
 
-    def validate(self) -> None:
+    def resolved_config(self) -> EnvConfig:
+        """The fully resolved env config (validates the task)."""
         upd = dict(self.updates)
         if self.human_model is not None:
             upd = {**upd, "scenario": {**upd.get("scenario", {}), "human_model": self.human_model}}
-        env_config(self.env_name, upd)
+        return env_config(self.env_name, upd)
+
+    def validate(self) -> None:
+        self.resolved_config()
 
 
 def _run_chunk(
@@ -93,7 +98,8 @@ def evaluate(
     ``policy_factory`` must be picklable when ``workers > 1`` (a module-level
     function or a ``functools.partial`` of one).
 
-    Returns ``{"envs": {label: metrics}, "aggregate": metrics, "episodes": {label: [...]}}``.
+    Returns ``{"configs": {label: resolved env config}, "envs": {label: metrics},
+    "aggregate": metrics, "episodes": {label: [per-episode metrics]}}``.
     """
     from tqdm import tqdm
 
@@ -134,6 +140,7 @@ def evaluate(
         per_env[t.label].extend(results[j])
     envs = {label: metrics.aggregate(eps) for label, eps in per_env.items()}
     return {
+        "configs": {t.label: to_dict(t.resolved_config()) for t in tasks},
         "envs": envs,
         "aggregate": metrics.combine(envs),
         "episodes": {label: [e.to_dict() for e in eps] for label, eps in per_env.items()},

@@ -80,6 +80,7 @@ def test_socnav_eval_cli_writes_table_and_json(tmp_path):
     assert "| DenseCircle/diverse | orca |" in r.stdout
     doc = json.loads(out.read_text())
     assert doc["policy"] == "orca" and doc["episodes"] == 3
+    assert doc["configs"]["DenseCircle/diverse"]["scenario"]["human_model"] == "diverse"
     m = doc["envs"]["DenseCircle/diverse"]
     for k in KEYS:
         assert k in m and k in doc["aggregate"]
@@ -120,3 +121,13 @@ def test_orca_success_on_original_suite_is_at_least_0_9():
         progress=False,
     )
     assert res["envs"]["SimpleCircle/orca"]["success"] >= 0.9
+
+
+@pytest.mark.slow
+def test_orca_is_fragile_among_social_force_humans_on_diverse_4():
+    from socnav_mj.presets import suite
+
+    tasks = [EvalTask(e, m) for e, m in suite("diverse-4")]
+    res = evaluate(tasks, OrcaRobotPolicy, episodes=50, seed=1000, workers=2, progress=False)
+    agg = res["aggregate"]
+    assert agg["success"] < 0.8 and agg["collision"] > 0.2

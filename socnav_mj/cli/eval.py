@@ -99,6 +99,7 @@ def main(argv: list[str] | None = None) -> int:
             "episodes": args.episodes,
             "seed": args.seed,
             "overrides": updates,
+            "configs": result["configs"],
             "envs": result["envs"],
             "aggregate": result["aggregate"],
             "per_episode": result["episodes"],
