@@ -268,19 +268,30 @@ def from_dict(cls: type[T], data: dict[str, Any], *, prefix: str = "") -> T:
     return cls(**kwargs)
 
 
+def deep_merge(base: dict[str, Any], updates: dict[str, Any]) -> dict[str, Any]:
+    """A new nested dict: ``base`` with ``updates`` laid over it, key by key."""
+    out = dict(base)
+    for k, v in updates.items():
+        both = isinstance(v, dict) and isinstance(out.get(k), dict)
+        out[k] = deep_merge(out[k], v) if both else v
+    return out
+
+
+def nest(dotted: dict[str, Any]) -> dict[str, Any]:
+    """``{"crowd.robot_visible": False}`` -> ``{"crowd": {"robot_visible": False}}``."""
+    nested: dict[str, Any] = {}
+    for key, value in dotted.items():
+        node = nested
+        *parents, leaf = key.strip().split(".")
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return nested
+
+
 def merge(cfg: T, updates: dict[str, Any]) -> T:
     """Return ``cfg`` with a nested dict of updates applied (validated like from_dict)."""
-    base = to_dict(cfg)
-
-    def deep(dst: dict, src: dict) -> None:
-        for k, v in src.items():
-            if isinstance(v, dict) and isinstance(dst.get(k), dict):
-                deep(dst[k], v)
-            else:
-                dst[k] = v
-
-    deep(base, updates)
-    return from_dict(type(cfg), base)
+    return from_dict(type(cfg), deep_merge(to_dict(cfg), updates))
 
 
 def parse_overrides(items: list[str]) -> dict[str, Any]:
@@ -289,18 +300,13 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
     Values are parsed as JSON when possible (numbers, booleans, lists, null),
     else kept as strings.
     """
-    nested: dict[str, Any] = {}
+    flat: dict[str, Any] = {}
     for item in items:
         if "=" not in item:
             raise ConfigError(f"override {item!r} must look like key.subkey=value")
         key, raw = item.split("=", 1)
         try:
-            value = json.loads(raw)
+            flat[key] = json.loads(raw)
         except json.JSONDecodeError:
-            value = raw
-        node = nested
-        parts = key.strip().split(".")
-        for p in parts[:-1]:
-            node = node.setdefault(p, {})
-        node[parts[-1]] = value
-    return nested
+            flat[key] = raw
+    return nest(flat)

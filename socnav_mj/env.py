@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 from socnav_mj import events, observation
-from socnav_mj.config import EnvConfig, to_dict
+from socnav_mj.config import EnvConfig, deep_merge, nest, to_dict
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError, suggest
 from socnav_mj.presets import env_config
@@ -32,26 +32,6 @@ SHORTCUTS = {
     "n_max": "n_max",
     "time_limit": "time_limit",
 }
-
-
-def _nest(dotted: dict[str, Any]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in dotted.items():
-        node = out
-        *parents, leaf = key.split(".")
-        for p in parents:
-            node = node.setdefault(p, {})
-        node[leaf] = value
-    return out
-
-
-def _deep_merge(a: dict, b: dict) -> dict:
-    out = dict(a)
-    for k, v in b.items():
-        out[k] = (
-            _deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-        )
-    return out
 
 
 class SocNavEnv(gym.Env):
@@ -88,7 +68,7 @@ class SocNavEnv(gym.Env):
             env_name = config.name
         else:
             base = config or {}
-        updates = _deep_merge(base, _nest({SHORTCUTS[k]: v for k, v in options.items()}))
+        updates = deep_merge(base, nest({SHORTCUTS[k]: v for k, v in options.items()}))
         updates.pop("name", None)
         self.cfg: EnvConfig = env_config(env_name, updates)
         self.render_mode = render_mode

@@ -83,6 +83,29 @@ def too_close(point: np.ndarray, others: np.ndarray, min_dist: np.ndarray) -> bo
     return bool(np.any(np.hypot(*(others - point).T) < min_dist))
 
 
+def assemble(
+    rng: np.random.Generator,
+    cfg: ScenarioConfig,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    radii: np.ndarray,
+    v_pref: np.ndarray,
+) -> Scenario:
+    """The Scenario of placed humans, with the robot's fixed endpoints and drawn crowd models."""
+    robot_start, robot_goal = robot_endpoints(cfg)
+    return Scenario(
+        robot_start=robot_start,
+        robot_goal=robot_goal,
+        robot_radius=cfg.robot_radius,
+        robot_v_pref=cfg.robot_v_pref,
+        human_starts=starts,
+        human_goals=goals,
+        human_radii=radii,
+        human_v_pref=v_pref,
+        human_models=draw_models(rng, cfg),
+    )
+
+
 def placement_error(cfg: ScenarioConfig, index: int) -> ScenarioError:
     return ScenarioError(
         f"could not place human {index + 1} of {cfg.n_humans} ({cfg.max_tries} tries, "

@@ -7,8 +7,8 @@ import numpy as np
 from socnav_mj.config import ScenarioConfig
 from socnav_mj.scenarios.base import (
     Scenario,
+    assemble,
     draw_attributes,
-    draw_models,
     placement_error,
     robot_endpoints,
     too_close,
@@ -41,14 +41,4 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig) -> Scenario:
         starts[i], goals[i] = p, -p
         taken += [p, -p]
         taken_r += [radii[i], radii[i]]
-    return Scenario(
-        robot_start=robot_start,
-        robot_goal=robot_goal,
-        robot_radius=cfg.robot_radius,
-        robot_v_pref=cfg.robot_v_pref,
-        human_starts=starts,
-        human_goals=goals,
-        human_radii=radii,
-        human_v_pref=v_pref,
-        human_models=draw_models(rng, cfg),
-    )
+    return assemble(rng, cfg, starts, goals, radii, v_pref)

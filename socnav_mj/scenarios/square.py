@@ -7,8 +7,8 @@ import numpy as np
 from socnav_mj.config import ScenarioConfig
 from socnav_mj.scenarios.base import (
     Scenario,
+    assemble,
     draw_attributes,
-    draw_models,
     placement_error,
     robot_endpoints,
     too_close,
@@ -42,14 +42,4 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig) -> Scenario:
         start_pts.append(starts[i])
         goal_pts.append(goals[i])
         owner_r.append(radii[i])
-    return Scenario(
-        robot_start=robot_start,
-        robot_goal=robot_goal,
-        robot_radius=cfg.robot_radius,
-        robot_v_pref=cfg.robot_v_pref,
-        human_starts=starts,
-        human_goals=goals,
-        human_radii=radii,
-        human_v_pref=v_pref,
-        human_models=draw_models(rng, cfg),
-    )
+    return assemble(rng, cfg, starts, goals, radii, v_pref)
