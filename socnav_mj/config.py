@@ -263,7 +263,8 @@ def from_dict(cls: type[T], data: dict[str, Any], *, prefix: str = "") -> T:
     kwargs = {}
     for key, value in data.items():
         if key not in names:
-            raise ConfigError(f"unknown config key {prefix + key!r}{suggest(key, names)}")
+            full = [prefix + n for n in names]
+            raise ConfigError(f"unknown config key {prefix + key!r}{suggest(prefix + key, full)}")
         kwargs[key] = _coerce(value, hints[key], prefix + key)
     return cls(**kwargs)
 

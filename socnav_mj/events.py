@@ -45,3 +45,17 @@ def outcome(collision: bool, success: bool, time: float, time_limit: float) -> O
     if time >= time_limit - 1e-9:
         return Outcome.TIMEOUT
     return None
+
+
+def closest_approach(rel_start: np.ndarray, rel_end: np.ndarray) -> np.ndarray:
+    """Smallest |r| along straight segments from ``rel_start`` to ``rel_end`` (..., 2).
+
+    CrowdNav's collision check for one linear step; the planner's lookahead uses it
+    for predicted (straight-line) motion.
+    """
+    d = rel_end - rel_start
+    dd = np.einsum("...k,...k->...", d, d)
+    t = -np.einsum("...k,...k->...", rel_start, d) / np.where(dd > 0.0, dd, 1.0)
+    t = np.clip(t, 0.0, 1.0)
+    closest = rel_start + t[..., None] * d
+    return np.sqrt(np.einsum("...k,...k->...", closest, closest))

@@ -2,11 +2,14 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering in tests; set before mujoco loads
 
-import numpy as np
-import pytest
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import torch  # noqa: E402
 
-from socnav_mj.scenarios import Scenario
-from socnav_mj.types import HumanModel
+from socnav_mj.scenarios import Scenario  # noqa: E402
+from socnav_mj.types import HumanModel  # noqa: E402
+
+torch.set_num_threads(1)  # tests also run subprocesses; no oversubscription on 2 cores
 
 
 def make_scenario(

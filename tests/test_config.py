@@ -49,7 +49,7 @@ def test_round_trip_and_overrides():
 
 
 def test_unknown_key_suggests_nearest():
-    with pytest.raises(ConfigError, match="did you mean 'n_humans'"):
+    with pytest.raises(ConfigError, match="did you mean 'scenario.n_humans'"):
         merge(EnvConfig(), {"scenario": {"n_human": 3}})
 
 

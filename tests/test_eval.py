@@ -93,7 +93,7 @@ def test_socnav_eval_cli_writes_table_and_json(tmp_path):
     [
         (["--env", "SimpleCirc"], "unknown environment 'SimpleCirc' (did you mean 'SimpleCircle'"),
         (["--policy", "sarl"], "unknown policy 'sarl'"),
-        (["--set", "scenario.n_humens=3"], "did you mean 'n_humans'"),
+        (["--set", "scenario.n_humens=3"], "did you mean 'scenario.n_humans'"),
         (["--env", "SimpleCircle", "--set", "scenario.n_humans=-4"], "n_humans must be >= 0"),
         (
             ["--env", "SimpleCircle", "--set", "scenario.n_humans=150", "--episodes", "1"],

@@ -20,7 +20,12 @@ from socnav_mj.policies.orca_robot import make_policy
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="socnav-eval", description=__doc__.split("\n")[0])
-    p.add_argument("--policy", default="orca", help="robot policy (default: orca)")
+    p.add_argument(
+        "--policy",
+        help="orca, or with --model the expected kind "
+        "(cadrl, lstm_rl, sarl) (default: orca, or the model's own)",
+    )
+    p.add_argument("--model", metavar="DIR", help="a trained run directory or model .pt file")
     where = p.add_mutually_exclusive_group()
     where.add_argument(
         "--suite", choices=sorted(presets.SUITES), help="evaluation suite (default: diverse-4)"
@@ -56,6 +61,20 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def policy_factory(policy: str | None, model: str | None) -> functools.partial:
+    """A picklable factory of the requested policy (for worker processes)."""
+    if model is None:
+        return functools.partial(make_policy, policy or "orca")
+    from socnav_mj.policies.checkpoint import load_model
+    from socnav_mj.policies.value_policy import load_value_policy
+
+    if policy == "orca":
+        raise ConfigError("--policy orca takes no --model (ORCA is rule-based)")
+    net, meta = load_model(model, expected_kind=policy)
+    label = meta.get("name", net.kind)
+    return functools.partial(load_value_policy, model, name=label)
+
+
 @one_line_errors
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
@@ -75,8 +94,9 @@ def main(argv: list[str] | None = None) -> int:
         tasks = [evaluation.EvalTask(e, m, updates) for e, m in presets.suite(suite)]
     for t in tasks:
         t.validate()
-    factory = functools.partial(make_policy, args.policy)
-    factory()  # fail fast on an unknown policy, before any worker starts
+    factory = policy_factory(args.policy, args.model)
+    name = factory().name  # fail fast on an unknown policy or a bad model, before any worker
+    args.policy = name
     result = evaluation.evaluate(
         tasks,
         factory,

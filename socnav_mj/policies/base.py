@@ -11,11 +11,13 @@ class Policy(Protocol):
     """Maps an observation (see ``socnav_mj.observation``) to a world-frame velocity (2,)."""
 
     name: str
+    needs_prediction: bool
+    """True if ``act`` wants the env's ``predict_humans()`` as its second argument."""
 
     def reset(self) -> None:
         """Forget anything held from the previous episode."""
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+    def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
         """Velocity command in m/s."""
 
     def last_extras(self) -> dict[str, Any]:

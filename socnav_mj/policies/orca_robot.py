@@ -19,6 +19,7 @@ class OrcaRobotPolicy:
     """Robot velocity from an RVO2 solve over robot + observed humans."""
 
     name = "orca"
+    needs_prediction = False
 
     def __init__(
         self, *, dt: float = 0.25, safety_space: float = 0.0, cfg: OrcaConfig | None = None
@@ -30,7 +31,7 @@ class OrcaRobotPolicy:
     def reset(self) -> None:
         pass
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+    def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
         robot = obs["robot"].astype(float)
         present = obs["humans_mask"] > 0.5
         humans = obs["humans"][present].astype(float)

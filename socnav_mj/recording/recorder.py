@@ -115,8 +115,9 @@ def run_episode(env: Recorder, policy: Any, seed: int | None) -> Trajectory:
     """Run one episode of ``policy`` in a recorded env and return its trajectory."""
     obs, _ = env.reset(seed=seed)
     policy.reset()
+    query = getattr(policy, "needs_prediction", False)
     while True:
-        action = policy.act(obs)
+        action = policy.act(obs, env.unwrapped.predict_humans()) if query else policy.act(obs)
         obs, _, terminated, truncated, _ = env.step(action, extras=policy.last_extras() or None)
         if terminated or truncated:
             return env.trajectory

@@ -1,0 +1,1 @@
+"""Imitation learning and deep V-learning (CrowdNav's schedule, SPEC section 6)."""

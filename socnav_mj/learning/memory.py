@@ -1,0 +1,64 @@
+"""Replay memory of (features, mask, target) in preallocated tensors.
+
+Crowds of different sizes share one buffer: every state is padded to ``n_max``
+humans with a mask, so a curriculum can switch crowd sizes inside one process.
+Minibatches are drawn by index (no DataLoader rebuilt per batch).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+
+from socnav_mj.policies.features import N_FEATURES
+
+
+class ReplayMemory:
+    """A ring buffer: once full, new samples overwrite the oldest."""
+
+    def __init__(self, capacity: int, n_max: int) -> None:
+        self.capacity, self.n_max = capacity, n_max
+        self.x = torch.zeros(capacity, n_max, N_FEATURES)
+        self.mask = torch.zeros(capacity, n_max, dtype=torch.bool)
+        self.y = torch.zeros(capacity)
+        self.size = 0
+        self.head = 0
+
+    def __len__(self) -> int:
+        return self.size
+
+    def push(self, x: torch.Tensor, mask: torch.Tensor, y: torch.Tensor) -> None:
+        """Add B samples: x (B, n, 13) with n <= n_max, mask (B, n), y (B,)."""
+        b, n = mask.shape
+        if n > self.n_max:
+            raise ValueError(f"state has {n} humans but the memory holds at most {self.n_max}")
+        idx = (self.head + torch.arange(b)) % self.capacity
+        self.x[idx] = 0.0
+        self.mask[idx] = False
+        self.x[idx, :n] = x
+        self.mask[idx, :n] = mask
+        self.y[idx] = y
+        self.head = int((self.head + b) % self.capacity)
+        self.size = min(self.capacity, self.size + b)
+
+    def sample(self, batch: int, generator: torch.Generator) -> tuple[torch.Tensor, ...]:
+        idx = torch.randint(self.size, (batch,), generator=generator)
+        return self.x[idx], self.mask[idx], self.y[idx]
+
+    def state_dict(self) -> dict[str, Any]:
+        s = self.size
+        return {
+            "capacity": self.capacity,
+            "n_max": self.n_max,
+            "size": s,
+            "head": self.head,
+            "x": self.x[:s].clone(),
+            "mask": self.mask[:s].clone(),
+            "y": self.y[:s].clone(),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        s = state["size"]
+        self.x[:s], self.mask[:s], self.y[:s] = state["x"], state["mask"], state["y"]
+        self.size, self.head = s, state["head"]

@@ -1,0 +1,97 @@
+"""Deep V-learning pieces (CrowdNav, Chen et al. 2019): targets and the SGD learner.
+
+Targets (SPEC section 6): imitation uses the discounted return
+sum_t gamma_bar^(t - i) r_t; RL uses y_i = r_i + gamma_bar V_target(s_{i+1})
+(y = r at the terminal step), computed when the episode is pushed, with
+gamma_bar = gamma^(dt v_pref).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+from socnav_mj.learning.explorer import Episode
+from socnav_mj.learning.memory import ReplayMemory
+
+
+def discounted_returns(rewards: np.ndarray, gamma_bar: float) -> np.ndarray:
+    """(T,) value of each state: sum over t >= i of gamma_bar^(t - i) r_t."""
+    out = np.zeros(len(rewards))
+    acc = 0.0
+    for i in range(len(rewards) - 1, -1, -1):
+        acc = rewards[i] + gamma_bar * acc
+        out[i] = acc
+    return out
+
+
+def td_targets(rewards: np.ndarray, next_values: np.ndarray, gamma_bar: float) -> np.ndarray:
+    """(T,) r_i + gamma_bar V(s_{i+1}); the last step is terminal (success or collision)."""
+    y = rewards + gamma_bar * next_values
+    y[-1] = rewards[-1]
+    return y
+
+
+def push_imitation(memory: ReplayMemory, ep: Episode, gamma_bar: float) -> None:
+    y = torch.as_tensor(discounted_returns(ep.rewards, gamma_bar), dtype=torch.float32)
+    memory.push(ep.features, ep.masks, y)
+
+
+def push_td(memory: ReplayMemory, ep: Episode, target: nn.Module, gamma_bar: float) -> None:
+    nxt = torch.cat([ep.features[1:], ep.final_features])
+    nxt_m = torch.cat([ep.masks[1:], ep.final_mask])
+    with torch.inference_mode():
+        v = target(nxt, nxt_m).double().numpy()
+    y = torch.as_tensor(td_targets(ep.rewards, v, gamma_bar), dtype=torch.float32)
+    memory.push(ep.features, ep.masks, y)
+
+
+class ValueLearner:
+    """MSE regression of V on memory targets with SGD + momentum."""
+
+    def __init__(self, net: nn.Module, lr: float, momentum: float) -> None:
+        self.net = net
+        self.lr, self.momentum = lr, momentum
+        self.reset_optimizer()
+        self.loss_fn = nn.MSELoss()
+
+    def reset_optimizer(self, lr: float | None = None) -> None:
+        if lr is not None:
+            self.lr = lr
+        self.optimizer = torch.optim.SGD(self.net.parameters(), lr=self.lr, momentum=self.momentum)
+
+    def step(self, x: torch.Tensor, mask: torch.Tensor, y: torch.Tensor) -> float:
+        self.optimizer.zero_grad(set_to_none=True)
+        loss = self.loss_fn(self.net(x, mask), y)
+        loss.backward()
+        self.optimizer.step()
+        return float(loss.detach())
+
+    def optimize(
+        self, memory: ReplayMemory, n_batches: int, batch: int, generator: torch.Generator
+    ) -> float:
+        """Mean loss over ``n_batches`` minibatches drawn uniformly from memory."""
+        self.net.train()
+        total = 0.0
+        for _ in range(n_batches):
+            total += self.step(*memory.sample(batch, generator))
+        self.net.eval()
+        return total / max(n_batches, 1)
+
+    def epochs(
+        self, memory: ReplayMemory, n_epochs: int, batch: int, generator: torch.Generator
+    ) -> float:
+        """Imitation: full passes over the memory in shuffled minibatches."""
+        self.net.train()
+        loss = 0.0
+        for _ in range(n_epochs):
+            perm = torch.randperm(len(memory), generator=generator)
+            total, count = 0.0, 0
+            for i in range(0, len(perm), batch):
+                idx = perm[i : i + batch]
+                total += self.step(memory.x[idx], memory.mask[idx], memory.y[idx])
+                count += 1
+            loss = total / max(count, 1)
+        self.net.eval()
+        return loss

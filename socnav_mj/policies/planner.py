@@ -1,0 +1,154 @@
+"""One-step lookahead over the 81 actions in one batched forward pass (SPEC section 5).
+
+For every action a: value(a) = r(s, a) + gamma^(dt v_pref) V(s'_a), where the
+humans' next states are predicted once per decision (they react to the robot's
+current state, not to the action): by the crowd models themselves ("query env",
+``env.predict_humans()``, as CrowdNav) or at constant velocity. r is the env's
+own reward function (socnav_mj.reward) on the predicted straight-line motion.
+The planner holds a network, never the env.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+import torch
+
+from socnav_mj import events
+from socnav_mj.config import RewardConfig
+from socnav_mj.policies.features import rotate
+from socnav_mj.reward import reward
+from socnav_mj.robot import N_ACTIONS, Kinematics, action_velocities
+
+
+class Prediction(StrEnum):
+    QUERY = "query"
+    CONSTANT_VELOCITY = "constant_velocity"
+
+
+@dataclass(frozen=True)
+class Decision:
+    """Chosen action (2,) m/s, its index, all 81 lookahead values and, for SARL, the
+    attention weights (N,) of the chosen action's next state."""
+
+    action: np.ndarray
+    index: int
+    values: np.ndarray
+    attention: np.ndarray | None
+    explored: bool = False
+
+
+def present(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """(robot (9,), humans (N, 5)) in float64, padding dropped."""
+    mask = obs["humans_mask"] > 0.5
+    return obs["robot"].astype(np.float64), obs["humans"][mask].astype(np.float64)
+
+
+def state_features(
+    obs: dict[str, np.ndarray], *, holonomic: bool = True
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Features (n_max, 13) float32 and mask (n_max,) bool of the observed state itself."""
+    robot = torch.as_tensor(obs["robot"], dtype=torch.float32)[None]
+    humans = torch.as_tensor(obs["humans"], dtype=torch.float32)[None]
+    mask = torch.as_tensor(obs["humans_mask"] > 0.5)
+    return rotate(robot, humans, holonomic=holonomic)[0], mask
+
+
+class Planner:
+    """Batched one-step lookahead with a value network."""
+
+    def __init__(
+        self,
+        net: torch.nn.Module,
+        *,
+        dt: float = 0.25,
+        gamma: float = 0.9,
+        kinematics: Kinematics = Kinematics.HOLONOMIC,
+        prediction: Prediction = Prediction.QUERY,
+        reward_cfg: RewardConfig | None = None,
+    ) -> None:
+        self.net = net
+        self.dt = dt
+        self.gamma = gamma
+        self.kinematics = Kinematics(kinematics)
+        self.prediction = Prediction(prediction)
+        self.reward_cfg = reward_cfg or RewardConfig()
+        self._velocities: dict[tuple[float, float], np.ndarray] = {}
+
+    def _actions(self, v_pref: float, theta: float) -> np.ndarray:
+        if self.kinematics == Kinematics.UNICYCLE:
+            return action_velocities(v_pref, theta, self.kinematics)
+        key = (v_pref, 0.0)
+        if key not in self._velocities:
+            self._velocities[key] = action_velocities(v_pref)
+        return self._velocities[key]
+
+    def predict_humans(self, humans: np.ndarray, predicted: dict | None) -> np.ndarray:
+        """Next human states (N, 5): the crowd's own prediction, or constant velocity."""
+        n = len(humans)
+        nxt = humans.copy()
+        if self.prediction == Prediction.QUERY and predicted is not None:
+            nxt[:, 0:2] = predicted["positions"][:n]
+            nxt[:, 2:4] = predicted["velocities"][:n]
+        else:
+            nxt[:, 0:2] = humans[:, 0:2] + humans[:, 2:4] * self.dt
+        return nxt
+
+    def evaluate(
+        self, obs: dict[str, np.ndarray], predicted: dict | None = None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Lookahead values (81,) of every action and SARL attention (81, N) if any."""
+        robot, humans = present(obs)
+        v_pref, theta = float(robot[7]), float(robot[8])
+        vel = self._actions(v_pref, theta)
+        nxt_pos = robot[0:2] + vel * self.dt
+        h_next = self.predict_humans(humans, predicted)
+        # immediate reward of each action on straight-line motion
+        if len(humans):
+            rel0 = humans[None, :, 0:2] - robot[None, None, 0:2]
+            rel1 = h_next[None, :, 0:2] - nxt_pos[:, None, :]
+            d = events.closest_approach(np.broadcast_to(rel0, rel1.shape), rel1)
+            d_min = (d - humans[None, :, 4] - robot[4]).min(axis=1)
+        else:
+            d_min = np.full(N_ACTIONS, np.inf)
+        goal_dist = np.hypot(*(nxt_pos - robot[5:7]).T)
+        r, _ = reward(d_min < 0.0, goal_dist < robot[4], d_min, self.dt, self.reward_cfg)
+        # value of each next state, all 81 in one forward pass
+        nxt_robot = np.repeat(robot[None], N_ACTIONS, axis=0)
+        nxt_robot[:, 0:2], nxt_robot[:, 2:4] = nxt_pos, vel
+        if self.kinematics == Kinematics.UNICYCLE:
+            nxt_robot[:, 8] = np.where(
+                np.hypot(*vel.T) > 0, np.arctan2(vel[:, 1], vel[:, 0]), theta
+            )
+        rb = torch.as_tensor(nxt_robot, dtype=torch.float32)
+        hb = torch.as_tensor(h_next, dtype=torch.float32)[None].expand(N_ACTIONS, -1, -1)
+        mask = torch.ones(hb.shape[:2], dtype=torch.bool)
+        with torch.inference_mode():
+            x = rotate(rb, hb, holonomic=self.kinematics == Kinematics.HOLONOMIC)
+            v = self.net(x, mask).double().numpy()
+        attention = getattr(self.net, "last_weights", None)
+        values = r + self.gamma ** (self.dt * v_pref) * v
+        return values, None if attention is None else attention.numpy()
+
+    def decide(
+        self,
+        obs: dict[str, np.ndarray],
+        predicted: dict | None = None,
+        *,
+        epsilon: float = 0.0,
+        rng: np.random.Generator | None = None,
+    ) -> Decision:
+        """Greedy (or epsilon-greedy) action of the lookahead."""
+        robot = obs["robot"]
+        explore = epsilon > 0.0 and rng is not None and rng.random() < epsilon
+        if explore:
+            index = int(rng.integers(N_ACTIONS))
+            values, attention = np.full(N_ACTIONS, np.nan), None
+        else:
+            values, attention = self.evaluate(obs, predicted)
+            index = int(np.argmax(values))
+        vel = self._actions(float(robot[7]), float(robot[8]))[index]
+        att = None if attention is None else attention[index]
+        return Decision(vel.copy(), index, values, att, explore)

@@ -1,0 +1,45 @@
+"""A trained value network plus its planner, as a Policy for evaluation and recording."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+
+from socnav_mj.policies.checkpoint import load_model
+from socnav_mj.policies.planner import Decision, Planner
+
+
+class ValuePolicy:
+    """Greedy one-step-lookahead policy. Needs the env's human prediction ("query env")."""
+
+    needs_prediction = True
+
+    def __init__(self, net: torch.nn.Module, planner: Planner, *, name: str | None = None) -> None:
+        self.net, self.planner = net, planner
+        self.name = name or net.kind
+        self.last: Decision | None = None
+
+    def reset(self) -> None:
+        self.last = None
+
+    def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
+        self.last = self.planner.decide(obs, prediction)
+        return self.last.action
+
+    def last_extras(self) -> dict[str, Any]:
+        if self.last is None:
+            return {}
+        out: dict[str, Any] = {"values": self.last.values, "action_index": self.last.index}
+        if self.last.attention is not None:
+            out["attention"] = self.last.attention
+        return out
+
+
+def load_value_policy(path: str, *, name: str | None = None) -> ValuePolicy:
+    """ValuePolicy from a model file or run directory (picklable factory for eval workers)."""
+    torch.set_num_threads(1)
+    net, meta = load_model(path)
+    planner = Planner(net, **meta.get("planner", {}))
+    return ValuePolicy(net, planner, name=name or meta.get("name", net.kind))

@@ -1,0 +1,55 @@
+"""Robot kinematics and the discrete action set of the value-based policies (SPEC section 5).
+
+81 actions: index 0 stops, then 16 headings evenly spaced over [0, 2 pi) times 5
+speeds (e^(k/5) - 1) / (e - 1) * v_pref, k = 1..5, heading-major (index
+1 + 5 h + k - 1). Holonomic headings are world-frame directions; unicycle
+headings are turns relative to the current heading, spread over [-pi/4, pi/4]
+(CrowdNav's rotation set), and the action becomes a velocity along the new heading.
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+import numpy as np
+
+N_HEADINGS = 16
+N_SPEEDS = 5
+N_ACTIONS = 1 + N_HEADINGS * N_SPEEDS
+
+
+class Kinematics(StrEnum):
+    HOLONOMIC = "holonomic"
+    UNICYCLE = "unicycle"
+
+
+def speed_fractions() -> np.ndarray:
+    """(5,) exponentially spaced fractions of v_pref: [0.129, 0.286, 0.479, 0.713, 1.0]."""
+    k = np.arange(1, N_SPEEDS + 1)
+    return (np.exp(k / N_SPEEDS) - 1.0) / (np.e - 1.0)
+
+
+def headings(kinematics: Kinematics = Kinematics.HOLONOMIC) -> np.ndarray:
+    """(16,) heading angles in rad: absolute (holonomic) or relative turns (unicycle)."""
+    if Kinematics(kinematics) == Kinematics.HOLONOMIC:
+        return np.linspace(0.0, 2.0 * np.pi, N_HEADINGS, endpoint=False)
+    return np.linspace(-np.pi / 4, np.pi / 4, N_HEADINGS)
+
+
+def action_table(v_pref: float, kinematics: Kinematics = Kinematics.HOLONOMIC) -> np.ndarray:
+    """(81, 2) table of (speed, angle): row 0 stops, then heading-major."""
+    speeds = speed_fractions() * v_pref
+    angles = headings(kinematics)
+    table = np.zeros((N_ACTIONS, 2))
+    table[1:, 0] = np.tile(speeds, N_HEADINGS)
+    table[1:, 1] = np.repeat(angles, N_SPEEDS)
+    return table
+
+
+def action_velocities(
+    v_pref: float, theta: float = 0.0, kinematics: Kinematics = Kinematics.HOLONOMIC
+) -> np.ndarray:
+    """(81, 2) world-frame velocities in m/s of every action from heading ``theta``."""
+    table = action_table(v_pref, kinematics)
+    angle = table[:, 1] + (theta if Kinematics(kinematics) == Kinematics.UNICYCLE else 0.0)
+    return table[:, :1] * np.stack([np.cos(angle), np.sin(angle)], axis=1)

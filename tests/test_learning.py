@@ -1,0 +1,240 @@
+import json
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from socnav_mj.env import SocNavEnv
+from socnav_mj.errors import ConfigError
+from socnav_mj.learning.explorer import run_episode
+from socnav_mj.learning.memory import ReplayMemory
+from socnav_mj.learning.regimes import parse_curriculum, regime_stages, stage_at
+from socnav_mj.learning.schedule import epsilon
+from socnav_mj.learning.value_learning import (
+    ValueLearner,
+    discounted_returns,
+    push_imitation,
+    push_td,
+    td_targets,
+)
+from socnav_mj.policies.networks import make_network
+from socnav_mj.policies.orca_robot import OrcaRobotPolicy
+from socnav_mj.policies.planner import Planner
+
+
+def test_targets_by_hand():
+    g = 0.9**0.25
+    np.testing.assert_allclose(
+        discounted_returns(np.array([0.0, -0.01, 1.0]), g), [-0.01 * g + g * g, -0.01 + g, 1.0]
+    )
+    np.testing.assert_allclose(
+        td_targets(np.array([0.0, -0.01, 1.0]), np.array([0.5, 0.6, 0.7]), g),
+        [0.5 * g, -0.01 + 0.6 * g, 1.0],
+    )
+
+
+def test_epsilon_schedule():
+    assert epsilon(0, 0.5, 0.1, 4000) == 0.5
+    assert epsilon(2000, 0.5, 0.1, 4000) == pytest.approx(0.3)
+    assert epsilon(4000, 0.5, 0.1, 4000) == epsilon(9999, 0.5, 0.1, 4000) == 0.1
+
+
+def test_regimes_switch_at_half():
+    st = regime_stages("curriculum_diverse", 10000)
+    assert [(s.env, s.human_model, s.episodes) for s in st] == [
+        ("SimpleCircle", "orca", 5000),
+        ("SimpleSquare", "diverse", 5000),
+    ]
+    assert stage_at(st, 4999) == 0 and stage_at(st, 5000) == 1
+    assert [s.episodes for s in regime_stages("baseline", 7)] == [7]
+    assert parse_curriculum("SimpleCircle:sf:10,DenseSquare:diverse:5")[1].episodes == 5
+    with pytest.raises(ConfigError, match="ENV:MODEL:EPISODES"):
+        parse_curriculum("SimpleCircle:orca")
+
+
+def test_memory_mixes_crowd_sizes_and_wraps():
+    mem = ReplayMemory(5, 4)
+    mem.push(torch.ones(3, 2, 13), torch.ones(3, 2, dtype=torch.bool), torch.arange(3.0))
+    mem.push(torch.full((3, 4, 13), 2.0), torch.ones(3, 4, dtype=torch.bool), torch.arange(3.0, 6))
+    assert len(mem) == 5 and mem.head == 1
+    np.testing.assert_array_equal(mem.y.numpy(), [5, 1, 2, 3, 4])
+    assert mem.mask[1].tolist() == [True, True, False, False]
+    assert mem.mask[0].all()  # the newest sample overwrote the oldest, mask and all
+    x, m, y = mem.sample(7, torch.Generator().manual_seed(0))
+    assert x.shape == (7, 4, 13)
+
+
+class StaticHuman(gym.Wrapper):
+    """One standing human near the robot's straight path, placed by the episode seed."""
+
+    def __init__(self, env, make_scenario):
+        super().__init__(env)
+        self.make_scenario = make_scenario
+
+    def reset(self, *, seed=None, options=None):
+        rng = np.random.default_rng(seed)
+        p = [rng.uniform(-0.4, 0.4), rng.uniform(-1.0, 1.0)]
+        return self.env.reset(seed=seed, options={"scenario": self.make_scenario([p], [p])})
+
+
+def test_v_learning_solves_one_static_human_in_seconds(staged):
+    torch.manual_seed(0)
+    env = StaticHuman(SocNavEnv("SimpleCircle", n_humans=1), staged)
+    net = make_network("sarl")
+    planner = Planner(net)
+    mem = ReplayMemory(10000, 1)
+    learner = ValueLearner(net, 0.01, 0.9)
+    gen = torch.Generator().manual_seed(0)
+    g = 0.9**0.25
+    orca = OrcaRobotPolicy()
+    for k in range(30):
+        ep = run_episode(env, orca.act, 2000 + k, query=False)
+        if ep.outcome != "timeout":
+            push_imitation(mem, ep, g)
+    learner.epochs(mem, 10, 100, gen)
+    learner.reset_optimizer(0.001)
+    target = make_network("sarl")
+    target.load_state_dict(net.state_dict())
+    rng = np.random.default_rng(0)
+    for k in range(30):
+        ep = run_episode(
+            env,
+            lambda o, p: planner.decide(o, p, epsilon=0.2, rng=rng).action,
+            3000 + k,
+            query=True,
+        )
+        if ep.outcome != "timeout":
+            push_td(mem, ep, target, g)
+        learner.optimize(mem, 20, 100, gen)
+        if k % 10 == 0:
+            target.load_state_dict(net.state_dict())
+    outcomes = [
+        run_episode(env, lambda o, p: planner.decide(o, p).action, i, query=True).outcome
+        for i in range(20)
+    ]
+    assert outcomes.count("success") >= 18
+
+
+TINY = [
+    "--episodes",
+    "12",
+    "--il-episodes",
+    "6",
+    "--set",
+    "train.il_epochs=2",
+    "--set",
+    "train.val_interval=6",
+    "--set",
+    "train.val_episodes=2",
+    "--set",
+    "train.checkpoint_interval=4",
+    "--set",
+    "train.train_batches=4",
+    "--no-progress",
+]
+
+
+def train(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "socnav_mj.cli.train", *args], capture_output=True, text=True
+    )
+
+
+def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    r = train("--policy", "sarl", "--regime", "curriculum_diverse", "--out", str(a), *TINY)
+    assert r.returncode == 0, r.stderr
+    for f in ("config.json", "train.csv", "val.csv", "il_model.pt", "checkpoint.pt", "model.pt"):
+        assert (a / f).exists(), f
+    cfg = json.loads((a / "config.json").read_text())
+    assert cfg["stages"][1] == {"env": "SimpleSquare", "human_model": "diverse", "episodes": 6}
+    # an existing directory needs --resume or --overwrite
+    r = train("--policy", "sarl", "--out", str(a), *TINY)
+    assert r.returncode == 2 and "--resume" in r.stderr
+    # interrupted run: stop after the first checkpoint (4 episodes), then resume
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "socnav_mj.cli.train",
+            "--policy",
+            "sarl",
+            "--regime",
+            "curriculum_diverse",
+            "--out",
+            str(b),
+            *TINY,
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    import time
+
+    while not (b / "checkpoint.pt").exists() and proc.poll() is None:
+        time.sleep(0.02)
+    proc.kill()
+    proc.wait()
+    r = train(
+        "--policy", "sarl", "--regime", "curriculum_diverse", "--out", str(b), "--resume", *TINY
+    )
+    assert r.returncode == 0, r.stderr
+    wa = torch.load(a / "model.pt")["state_dict"]
+    wb = torch.load(b / "model.pt")["state_dict"]
+    for k in wa:
+        torch.testing.assert_close(wa[k], wb[k], rtol=0, atol=0)
+    va = (a / "val.csv").read_text()
+    assert va == (b / "val.csv").read_text()
+    # the trained model evaluates through socnav-eval --model
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "socnav_mj.cli.eval",
+            "--model",
+            str(a),
+            "--env",
+            "SimpleCircle",
+            "--episodes",
+            "2",
+            "--workers",
+            "1",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "| SimpleCircle | CD-SARL |" in r.stdout
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "socnav_mj.cli.eval",
+            "--model",
+            str(a),
+            "--policy",
+            "lstm_rl",
+            "--episodes",
+            "1",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and "holds a sarl model" in r.stderr and "lstm_rl" in r.stderr
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--policy", "sarl", "--set", "train.rl_lrr=0.1"], "did you mean 'train.rl_lr'"),
+        (["--policy", "sarl", "--curriculum", "SimpleCirle:orca:10"], "unknown environment"),
+        (["--policy", "sarl", "--resume"], "nothing to resume"),
+    ],
+)
+def test_train_bad_input_is_one_line(tmp_path, args, message):
+    r = train(*args, "--out", str(tmp_path / "x"))
+    assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr

@@ -1,0 +1,148 @@
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from socnav_mj.env import SocNavEnv
+from socnav_mj.policies.checkpoint import CheckpointError, load_model, save_model
+from socnav_mj.policies.features import COL, FEATURES, rotate
+from socnav_mj.policies.networks import CADRL, LSTMRL, SARL, make_network, n_parameters
+from socnav_mj.policies.planner import Planner, Prediction
+from socnav_mj.robot import N_ACTIONS, action_table, action_velocities, speed_fractions
+
+
+def test_action_set_by_hand():
+    # (e^(k/5) - 1) / (e - 1); SPEC rounds the third to 0.479
+    np.testing.assert_allclose(speed_fractions(), [0.1289, 0.2862, 0.4785, 0.7132, 1.0], atol=1e-4)
+    v = action_velocities(1.0)
+    assert v.shape == (N_ACTIONS, 2) == (81, 2)
+    np.testing.assert_array_equal(v[0], [0.0, 0.0])
+    np.testing.assert_allclose(v[1:6, 0], speed_fractions())  # heading 0: +x, 5 speeds
+    np.testing.assert_allclose(v[1:6, 1], 0.0, atol=1e-12)
+    np.testing.assert_allclose(v[1 + 4 * 5 + 4], [0.0, 1.0], atol=1e-12)  # heading 4 = 90 deg
+    np.testing.assert_allclose(v[1 + 8 * 5], [-speed_fractions()[0], 0.0], atol=1e-12)
+    t = action_table(1.5)
+    assert np.isclose(t[1:, 0].max(), 1.5) and np.isclose(t[-1, 1], 15 * 2 * np.pi / 16)
+
+
+def test_features_by_hand():
+    # robot at (1, 1) heading for (1, 5): the frame's x-axis is world +y
+    robot = torch.tensor([[1.0, 1.0, 0.5, 0.2, 0.3, 1.0, 5.0, 1.0, 0.7]])
+    humans = torch.tensor([[[2.0, 1.0, 0.0, -1.0, 0.4]]])
+    f = rotate(robot, humans)[0, 0]
+    assert len(FEATURES) == 13
+    expected = {
+        "dg": 4.0,
+        "v_pref": 1.0,
+        "theta": 0.0,
+        "radius": 0.3,
+        "vx": 0.2,
+        "vy": -0.5,  # world (0.5, 0.2) in a frame rotated by 90 deg
+        "px": 0.0,
+        "py": -1.0,  # human 1 m to the robot's right
+        "vx_h": -1.0,
+        "vy_h": 0.0,
+        "r_h": 0.4,
+        "da": 1.0,
+        "r_sum": 0.7,
+    }
+    for name, value in expected.items():
+        assert f[COL[name]].item() == pytest.approx(value, abs=1e-6), name
+    f_uni = rotate(robot, humans, holonomic=False)[0, 0]
+    assert f_uni[COL["theta"]].item() == pytest.approx(0.7 - math.pi / 2, abs=1e-6)
+
+
+@pytest.mark.parametrize("cls,count", [(CADRL, 27401), (LSTMRL, 46851), (SARL, 96502)])
+def test_parameter_counts(cls, count):
+    assert n_parameters(cls()) == count
+
+
+@pytest.mark.parametrize("kind", ["cadrl", "lstm_rl", "sarl"])
+def test_padding_never_changes_a_value(kind):
+    torch.manual_seed(0)
+    net = make_network(kind)
+    x = torch.randn(3, 4, 13)
+    m = torch.ones(3, 4, dtype=torch.bool)
+    padded = torch.cat([x, torch.randn(3, 3, 13) * 50], dim=1)
+    pm = torch.cat([m, torch.zeros(3, 3, dtype=torch.bool)], dim=1)
+    torch.testing.assert_close(net(x, m), net(padded, pm))
+
+
+def test_lstm_sees_humans_far_to_near():
+    torch.manual_seed(0)
+    net = LSTMRL()
+    x = torch.randn(1, 3, 13)
+    x[0, :, :6] = x[0, 0, :6]  # the robot's own columns repeat on every row
+    x[0, :, COL["da"]] = torch.tensor([1.0, 3.0, 2.0])
+    m = torch.ones(1, 3, dtype=torch.bool)
+    perm = x[:, [2, 0, 1]]
+    torch.testing.assert_close(net(x, m), net(perm, m))  # order in, same sorted order used
+
+
+def test_sarl_attention_is_a_masked_softmax():
+    net = SARL()
+    x, m = torch.randn(2, 5, 13), torch.ones(2, 5, dtype=torch.bool)
+    m[1, 3:] = False
+    net(x, m)
+    w = net.last_weights
+    torch.testing.assert_close(w.sum(1), torch.ones(2))
+    assert torch.all(w[1, 3:] == 0)
+
+
+class GoalDistance(torch.nn.Module):
+    """A stand-in value: closer to the goal is better (V = -distance)."""
+
+    kind = "cadrl"
+
+    def forward(self, x, mask):
+        return -x[:, 0, COL["dg"]]
+
+
+def test_planner_heads_for_the_goal_and_avoids_a_collision(staged):
+    env = SocNavEnv("SimpleCircle", n_humans=1)
+    planner = Planner(GoalDistance(), prediction=Prediction.QUERY)
+    obs, _ = env.reset(options={"scenario": staged([[4.0, 4.0]], [[4.0, 4.0]])})
+    d = planner.decide(obs, env.unwrapped.predict_humans())
+    assert d.index == 1 + 4 * 5 + 4  # full speed straight up, to the goal
+    assert d.values.shape == (81,) and np.argmax(d.values) == d.index
+    # a standing human 0.7 m ahead: going straight at full speed would collide
+    obs, _ = env.reset(options={"scenario": staged([[0.0, -3.3]], [[0.0, -3.3]])})
+    d = planner.decide(obs, env.unwrapped.predict_humans())
+    assert d.index != 1 + 4 * 5 + 4
+    straight = d.values[1 + 4 * 5 + 4]
+    assert straight < d.values[d.index] and straight < -0.2  # the collision term is in
+    nxt = obs["robot"][:2] + d.action * 0.25
+    assert np.hypot(*(nxt - [0.0, -3.3])) > 0.6  # the chosen step keeps clear
+
+
+def test_planner_batches_all_actions_once(staged):
+    calls = []
+
+    class Counting(GoalDistance):
+        def forward(self, x, mask):
+            calls.append(x.shape)
+            return super().forward(x, mask)
+
+    env = SocNavEnv("DenseSquare")
+    obs, _ = env.reset(seed=0)
+    Planner(Counting()).decide(obs, env.unwrapped.predict_humans())
+    assert calls == [torch.Size([81, 20, 13])]
+
+
+def test_checkpoint_round_trip_and_errors(tmp_path):
+    net = make_network("sarl")
+    save_model(tmp_path / "m.pt", net, {"planner": {"gamma": 0.9}})
+    back, meta = load_model(tmp_path / "m.pt")
+    assert meta["planner"]["gamma"] == 0.9
+    for k, v in net.state_dict().items():
+        torch.testing.assert_close(back.state_dict()[k], v)
+    with pytest.raises(
+        CheckpointError, match="holds a sarl model, which cannot be loaded as cadrl"
+    ):
+        load_model(tmp_path / "m.pt", expected_kind="cadrl")
+    with pytest.raises(CheckpointError, match="no model at"):
+        load_model(tmp_path / "missing")
+    (tmp_path / "bad.pt").write_bytes(b"not a model")
+    with pytest.raises(CheckpointError, match="not a socnav_mj model file"):
+        load_model(tmp_path / "bad.pt")
