@@ -55,8 +55,9 @@ def crowdnav_style_decision(net, obs, env: SocNavEnv) -> int:
         r = robot.copy()
         r[0:2] += v * 0.25
         r[2:4] = v
-        x = rotate(torch.tensor(r, dtype=torch.float32)[None],
-                   torch.tensor(nxt, dtype=torch.float32)[None])
+        x = rotate(
+            torch.tensor(r, dtype=torch.float32)[None], torch.tensor(nxt, dtype=torch.float32)[None]
+        )
         with torch.no_grad():
             val = float(net(x, torch.ones(1, len(humans), dtype=torch.bool)))
         if val > best_v:
@@ -109,8 +110,9 @@ def main() -> None:
         torch.manual_seed(0)
         net = make_network(kind)
         mem = ReplayMemory(100000, n)
-        mem.push(torch.randn(100000, n, 13), torch.ones(100000, n, dtype=torch.bool),
-                 torch.randn(100000))
+        mem.push(
+            torch.randn(100000, n, 13), torch.ones(100000, n, dtype=torch.bool), torch.randn(100000)
+        )
         learner = ValueLearner(net, 0.001, 0.9)
         gen = torch.Generator().manual_seed(0)
         loader = DataLoader(_Mem(mem), batch_size=100, shuffle=True)
@@ -124,8 +126,9 @@ def main() -> None:
                 learner.step(*next(iter(loader)))
             theirs.append((time.perf_counter() - t) / (args.batches // 3))
         o, c = statistics.median(ours) * 1e3, statistics.median(theirs) * 1e3
-        print(f"| {kind} SGD minibatch of 100 | {n} | {o:.2f} | {c:.2f} | {c / o:.1f}x |",
-              flush=True)
+        print(
+            f"| {kind} SGD minibatch of 100 | {n} | {o:.2f} | {c:.2f} | {c / o:.1f}x |", flush=True
+        )
 
 
 if __name__ == "__main__":

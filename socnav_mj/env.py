@@ -232,11 +232,25 @@ class SocNavEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        from socnav_mj.recording.render import FrameRenderer
+        from socnav_mj.recording.render import FrameState, SceneRenderer, scenario_extent
 
+        s, n = self.scenario, self.scenario.n_humans
         if self._renderer is None:
-            self._renderer = FrameRenderer(self.world)
-        return self._renderer.render(self.scenario, self.crowd.models, self.crowd.standing())
+            self._renderer = SceneRenderer(self.world)
+        self._renderer.extent = scenario_extent(
+            s.human_starts, s.human_goals, [s.robot_start, s.robot_goal]
+        )
+        pos = self.world.state.pos
+        state = FrameState(
+            pos[0].copy(),
+            pos[1 : n + 1].copy(),
+            s.human_models,
+            self.crowd.standing(),
+            self.time,
+            pos[None, 0],
+            pos[None, 1 : n + 1],
+        )
+        return self._renderer.render(state, goal=s.robot_goal, radii=s.human_radii)
 
     def close(self) -> None:
         if self._renderer is not None:

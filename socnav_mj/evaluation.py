@@ -53,11 +53,38 @@ class EvalTask:
         self.resolved_config()
 
 
+@dataclass(frozen=True)
+class VideoPlan:
+    """Which evaluation episodes become videos: every collision, plus every ``every``-th
+    test case (0 = none); each is saved as ``<env>_<policy>_seed<s>_<outcome>.mp4`` + .npz."""
+
+    out: str
+    every: int = 0
+    collisions: bool = True
+    first_seed: int = 1000
+
+    def wants(self, seed: int, outcome: str) -> bool:
+        periodic = self.every > 0 and (seed - self.first_seed) % self.every == 0
+        return periodic or (self.collisions and outcome == "collision")
+
+    def save(self, traj, task: EvalTask, policy_name: str) -> None:
+        from pathlib import Path
+
+        from socnav_mj.recording import render
+        from socnav_mj.recording.trajectory import file_stem
+
+        name = file_stem(task.env_name, policy_name, traj.seed, traj.outcome)
+        traj.save(Path(self.out) / f"{name}.npz")
+        frames = render.replay_frames(traj, title=f"{task.label}  {policy_name}  seed {traj.seed}")
+        render.write_video(frames, Path(self.out) / f"{name}.mp4")
+
+
 def _run_chunk(
     task: EvalTask,
     policy_factory: PolicyFactory,
     seeds: list[int],
     on_episode: Callable[[], None] | None = None,
+    videos: VideoPlan | None = None,
 ) -> list[EpisodeMetrics]:
     from socnav_mj.recording import run_episode
 
@@ -68,6 +95,8 @@ def _run_chunk(
     for s in seeds:
         traj = run_episode(env, policy, s)
         out.append(metrics.episode_metrics(traj, discomfort_dist=discomfort))
+        if videos is not None and videos.wants(s, traj.outcome):
+            videos.save(traj, task, policy.name)
         if on_episode:
             on_episode()
     env.close()
@@ -92,6 +121,7 @@ def evaluate(
     workers: int = 1,
     chunk: int = 25,
     progress: bool = True,
+    videos: VideoPlan | None = None,
 ) -> dict[str, Any]:
     """Evaluate a policy on each task with seeds ``seed .. seed + episodes - 1``.
 
@@ -119,14 +149,14 @@ def evaluate(
         if workers <= 1:
             for j, (t, s) in enumerate(jobs):
                 bar.set_postfix_str(t.label)
-                results[j] = _run_chunk(t, policy_factory, s, on_episode=lambda: bar.update(1))
+                results[j] = _run_chunk(t, policy_factory, s, lambda: bar.update(1), videos)
         else:
             ctx = mp.get_context("spawn")
             with cf.ProcessPoolExecutor(
                 max_workers=workers, mp_context=ctx, initializer=_worker_init
             ) as pool:
                 futs = {
-                    pool.submit(_run_chunk, t, policy_factory, s): j
+                    pool.submit(_run_chunk, t, policy_factory, s, None, videos): j
                     for j, (t, s) in enumerate(jobs)
                 }
                 for fut in cf.as_completed(futs):

@@ -1,6 +1,6 @@
 """Validation and training curves of one or more runs as a PNG:
 
-    python train/plot_curves.py runs/bl-sarl runs/cd-sarl --out docs/img/sarl_curves.png
+python train/plot_curves.py runs/bl-sarl runs/cd-sarl --out docs/img/sarl_curves.png
 """
 
 import argparse

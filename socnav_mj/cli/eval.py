@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import os
 import sys
 
 from socnav_mj import evaluation, presets
@@ -57,6 +58,18 @@ def build_parser() -> argparse.ArgumentParser:
         default=[],
         help="override an env config value, e.g. crowd.social_force.v0=2.1",
     )
+    p.add_argument(
+        "--video",
+        metavar="DIR",
+        help="save mp4 videos (+ .npz trajectories) of every collision episode",
+    )
+    p.add_argument(
+        "--video-every",
+        type=int,
+        default=0,
+        metavar="N",
+        help="with --video, also every N-th test case (default: collisions only)",
+    )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return p
 
@@ -77,7 +90,12 @@ def policy_factory(policy: str | None, model: str | None) -> functools.partial:
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> int:
+    os.environ.setdefault("MUJOCO_GL", "egl")  # videos render headless; set before mujoco loads
     args = build_parser().parse_args(argv)
+    if args.video_every < 0:
+        raise ConfigError(f"--video-every must be >= 0, got {args.video_every}")
+    if args.video_every and not args.video:
+        raise ConfigError("--video-every needs --video DIR")
     if args.episodes < 1:
         raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
     if args.workers < 1:
@@ -94,6 +112,11 @@ def main(argv: list[str] | None = None) -> int:
         tasks = [evaluation.EvalTask(e, m, updates) for e, m in presets.suite(suite)]
     for t in tasks:
         t.validate()
+    videos = (
+        evaluation.VideoPlan(args.video, args.video_every, first_seed=args.seed)
+        if args.video
+        else None
+    )
     factory = policy_factory(args.policy, args.model)
     name = factory().name  # fail fast on an unknown policy or a bad model, before any worker
     args.policy = name
@@ -104,6 +127,7 @@ def main(argv: list[str] | None = None) -> int:
         seed=args.seed,
         workers=min(args.workers, len(tasks) * args.episodes),
         progress=not args.no_progress,
+        videos=videos,
     )
     title = suite if suite else tasks[0].label
     print(

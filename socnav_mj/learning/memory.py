@@ -43,8 +43,19 @@ class ReplayMemory:
         self.size = min(self.capacity, self.size + b)
 
     def sample(self, batch: int, generator: torch.Generator) -> tuple[torch.Tensor, ...]:
+        """A uniform minibatch, trimmed to the largest crowd in it.
+
+        Padding never changes a value (the networks mask it), so dropping the
+        all-padding columns is exact; it halves the cost of a batch of 5-human
+        states in a memory sized for 10.
+        """
         idx = torch.randint(self.size, (batch,), generator=generator)
-        return self.x[idx], self.mask[idx], self.y[idx]
+        return self.trimmed(idx)
+
+    def trimmed(self, idx: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        mask = self.mask[idx]
+        k = max(int(mask.sum(1).max()), 1) if len(idx) else 1
+        return self.x[idx, :k], mask[:, :k], self.y[idx]
 
     def state_dict(self) -> dict[str, Any]:
         s = self.size

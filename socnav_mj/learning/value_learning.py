@@ -90,7 +90,7 @@ class ValueLearner:
             total, count = 0.0, 0
             for i in range(0, len(perm), batch):
                 idx = perm[i : i + batch]
-                total += self.step(memory.x[idx], memory.mask[idx], memory.y[idx])
+                total += self.step(*memory.trimmed(idx))
                 count += 1
             loss = total / max(count, 1)
         self.net.eval()

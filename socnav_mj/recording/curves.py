@@ -26,18 +26,23 @@ def plot_runs(runs: list[Path], out: Path, *, window: int = 200) -> Path:
         if val:
             ep = [int(r["episode"]) for r in val]
             axes[0].plot(ep, [float(r["success"]) for r in val], "o-", label=f"{label} success")
-            axes[0].plot(ep, [float(r["collision"]) for r in val], "x--",
-                         label=f"{label} collision")
+            axes[0].plot(
+                ep, [float(r["collision"]) for r in val], "x--", label=f"{label} collision"
+            )
         train = [r for r in read_csv(run / "train.csv") if int(r["episode"]) >= 0]
         if train:
             ok = np.array([r["outcome"] == "success" for r in train], dtype=float)
             k = min(window, len(ok))
             rolling = np.convolve(ok, np.ones(k) / k, mode="valid")
             axes[1].plot(np.arange(k - 1, len(ok)), rolling, label=label)
-    axes[0].set(title="validation (100 greedy episodes)", xlabel="RL episode", ylabel="rate",
-                ylim=(0, 1.02))
-    axes[1].set(title=f"training success (rolling {window}, with exploration)",
-                xlabel="RL episode", ylim=(0, 1.02))
+    axes[0].set(
+        title="validation (100 greedy episodes)", xlabel="RL episode", ylabel="rate", ylim=(0, 1.02)
+    )
+    axes[1].set(
+        title=f"training success (rolling {window}, with exploration)",
+        xlabel="RL episode",
+        ylim=(0, 1.02),
+    )
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)

@@ -1,80 +1,284 @@
-"""Off-screen frames of a world with ``mujoco.Renderer`` (imported lazily).
+"""Off-screen frames and episode videos with ``mujoco.Renderer`` (imported lazily).
 
 Entry points choose the GL backend (``MUJOCO_GL=egl`` headless) before MuJoCo
-is imported; this module never sets it. Shadows and reflections are off: on
-software GL they cost ~5x per frame (NOTES).
+is imported; this module never sets it. A frame shows the world's agents
+(robot yellow; humans blue for ORCA, red for Social Force, grey once standing
+at their goal), the robot's goal, fading trails, and text overlays drawn on
+the pixels: time stamp, human ids and, for SARL, attention weights (also shown
+as an orange halo whose opacity follows the weight). Shadows and reflections
+are off: on software GL they cost ~5x per frame (NOTES).
 """
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
 import numpy as np
 
-from socnav_mj.errors import SocNavError
+from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.types import HumanModel
 from socnav_mj.world import World
-from socnav_mj.world.builder import ROBOT_RGBA
 
+ROBOT_RGBA = (0.95, 0.78, 0.1, 1.0)
 MODEL_RGBA = {
-    HumanModel.ORCA: (0.25, 0.45, 0.85, 1.0),
-    HumanModel.SOCIAL_FORCE: (0.85, 0.3, 0.3, 1.0),
+    HumanModel.ORCA: (0.2, 0.45, 0.9, 1.0),
+    HumanModel.SOCIAL_FORCE: (0.88, 0.25, 0.25, 1.0),
 }
 STANDING_RGBA = (0.55, 0.55, 0.55, 1.0)
+GOAL_RGBA = (0.1, 0.75, 0.2, 0.8)
+HALO_RGBA = (0.95, 0.4, 0.0)
+TRAIL_STEPS = 8
+CAMERAS = ("top", "follow")
 
 
-class FrameRenderer:
-    """Top-down frames framing the scenario; humans coloured by crowd model."""
+@dataclass(frozen=True)
+class FrameState:
+    """What one frame shows. Robot (2,), humans (N, 2) in m; models/standing (N,)."""
 
-    def __init__(self, world: World, *, height: int = 480, width: int = 640) -> None:
+    robot: np.ndarray
+    humans: np.ndarray
+    models: np.ndarray
+    standing: np.ndarray
+    time: float
+    robot_trail: np.ndarray  # (K, 2) past robot positions, oldest first
+    human_trails: np.ndarray  # (K, N, 2)
+    attention: np.ndarray | None = None
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """'640x480' -> (640, 480); even sizes only (H.264 needs them)."""
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ConfigError(f"--size must look like 640x480, got {text!r}") from None
+    if w < 16 or h < 16 or w > 1920 or h > 1080 or w % 2 or h % 2:
+        raise ConfigError(f"--size {text}: width and height must be even, 16..1920 x 16..1080")
+    return w, h
+
+
+class SceneRenderer:
+    """Renders agent states of one World (the env's own, or a replay world)."""
+
+    def __init__(
+        self,
+        world: World,
+        *,
+        width: int = 640,
+        height: int = 480,
+        camera: str = "top",
+        extent: float = 6.0,
+    ) -> None:
         import mujoco
 
-        self._mujoco = mujoco
+        if camera not in CAMERAS:
+            raise ConfigError(f"camera {camera!r} is not one of {', '.join(CAMERAS)}")
+        self._mj = mujoco
         self.world = world
+        self.width, self.height = width, height
+        self.camera_mode = camera
         try:
             self.renderer = mujoco.Renderer(world.model, height=height, width=width)
         except Exception as exc:  # GL context creation errors vary by backend
+            first = str(exc).splitlines()[0] if str(exc) else ""
             raise SocNavError(
                 f"could not create an OpenGL context for rendering ({type(exc).__name__}: "
-                f"{str(exc).splitlines()[0] if str(exc) else ''}); set MUJOCO_GL=egl "
-                "(headless, Mesa) before starting Python"
+                f"{first}); set MUJOCO_GL=egl (headless, Mesa) before starting Python"
             ) from None
         self.camera = mujoco.MjvCamera()
-        self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        self.camera.elevation = -90.0
-        self.camera.azimuth = 90.0
-        self.camera.orthographic = 1  # a map view: no perspective lean of the tall cylinders
+        self.extent = extent
+        if camera == "top":
+            self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+            self.camera.elevation, self.camera.azimuth = -90.0, 90.0
+            self.camera.orthographic = 1
+            self.camera.lookat[:] = 0.0
+            self.camera.distance = 30.0
+        else:
+            self.camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+            self.camera.trackbodyid = int(world.handles.body_ids[0])
+            self.camera.elevation, self.camera.azimuth, self.camera.distance = -35.0, 90.0, 9.0
+        self._font = None
 
-    def frame_scene(self, extent: float) -> None:
-        """Look straight down at the origin, showing +-extent metres vertically."""
-        self.camera.lookat[:] = (0.0, 0.0, 0.0)
-        self.camera.distance = 30.0
-        self.world.model.vis.global_.fovy = 2.0 * extent  # orthographic: fovy is a length
+    # -- geometry --------------------------------------------------------------------------
 
-    def render(self, scenario, models: np.ndarray, standing: np.ndarray) -> np.ndarray:
-        """An RGB frame (H, W, 3) uint8 of the world's current state."""
-        mj = self._mujoco
-        model, h = self.world.model, self.world.handles
-        n = len(models)
-        vis = h.visual_geoms
-        model.geom_rgba[vis[0]] = ROBOT_RGBA
-        for i in range(n):
-            rgba = STANDING_RGBA if standing[i] else MODEL_RGBA[HumanModel(int(models[i]))]
-            model.geom_rgba[vis[1 + i]] = rgba
-        extent = (
-            1.15
-            * max(
-                np.abs(scenario.robot_start).max(),
-                np.abs(scenario.robot_goal).max(),
-                np.abs(scenario.human_starts).max(initial=0.0),
-                np.abs(scenario.human_goals).max(initial=0.0),
-            )
-            + 1.0
+    def to_pixels(self, xy: np.ndarray) -> np.ndarray:
+        """World (..., 2) -> pixel (..., 2) coordinates in the top view."""
+        scale = self.height / (2.0 * self.extent)
+        px = self.width / 2 + (xy[..., 0] - self.camera.lookat[0]) * scale
+        py = self.height / 2 - (xy[..., 1] - self.camera.lookat[1]) * scale
+        return np.stack([px, py], axis=-1)
+
+    def _add_geom(self, gtype, size, pos, rgba) -> None:
+        scene = self.renderer.scene
+        if scene.ngeom >= scene.maxgeom:
+            return
+        self._mj.mjv_initGeom(
+            scene.geoms[scene.ngeom],
+            gtype,
+            np.asarray(size, float),
+            np.asarray(pos, float),
+            np.eye(3).ravel(),
+            np.asarray(rgba, np.float32),
         )
-        self.frame_scene(extent)
+        scene.ngeom += 1
+
+    # -- drawing ---------------------------------------------------------------------------
+
+    def _colour_agents(self, s: FrameState) -> None:
+        model, vis = self.world.model, self.world.handles.visual_geoms
+        model.geom_rgba[vis[0]] = ROBOT_RGBA
+        for i, m in enumerate(s.models):
+            model.geom_rgba[vis[1 + i]] = (
+                STANDING_RGBA if s.standing[i] else MODEL_RGBA[HumanModel(int(m))]
+            )
+
+    def _decorate(self, s: FrameState, goal: np.ndarray, radii: np.ndarray) -> None:
+        mjg = self._mj.mjtGeom
+        self._add_geom(mjg.mjGEOM_CYLINDER, [0.3, 0.005, 0], [goal[0], goal[1], 0.01], GOAL_RGBA)
+        if s.attention is not None and len(s.attention):
+            top = float(np.max(s.attention)) or 1.0
+            for i, w in enumerate(s.attention):
+                self._add_geom(
+                    mjg.mjGEOM_CYLINDER,
+                    [radii[i] + 0.15, 0.004, 0],
+                    [s.humans[i, 0], s.humans[i, 1], 0.02],
+                    (*HALO_RGBA, 0.85 * float(w) / top),
+                )
+
+    def _overlay(
+        self, frame: np.ndarray, s: FrameState, title: str, radii: np.ndarray
+    ) -> np.ndarray:
+        from PIL import Image, ImageDraw, ImageFont
+
+        if self._font is None:
+            self._font = ImageFont.load_default(size=max(11, self.height // 36))
+        img = Image.fromarray(frame)
+        draw = ImageDraw.Draw(img)
+        draw.text((8, 6), f"t = {s.time:5.2f} s  {title}", fill=(20, 20, 20), font=self._font)
+        if self.camera_mode == "top":
+            self._trails(draw, s)
+            pix = self.to_pixels(s.humans)
+            lift = (radii + 0.35) * self.height / (2.0 * self.extent)
+            for i, (x, y) in enumerate(pix):
+                draw.text((x, y), str(i), fill=(255, 255, 255), font=self._font, anchor="mm")
+                if s.attention is not None and len(s.attention):
+                    draw.text(
+                        (x, y - lift[i]),
+                        f"{s.attention[i]:.2f}",
+                        fill=(120, 50, 0),
+                        font=self._font,
+                        anchor="mm",
+                    )
+        return np.asarray(img)
+
+    def _trails(self, draw, s: FrameState) -> None:
+        """Fading polylines of the last positions (drawn in pixels: ~100x cheaper than
+        translucent 3D segments on software GL)."""
+        k = len(s.robot_trail)
+        if k < 2:
+            return
+        paths = [(self.to_pixels(s.robot_trail), ROBOT_RGBA, 3)]
+        for i in range(len(s.humans)):
+            base = STANDING_RGBA if s.standing[i] else MODEL_RGBA[HumanModel(int(s.models[i]))]
+            paths.append((self.to_pixels(s.human_trails[:, i]), base, 2))
+        backdrop = np.array([0.9, 0.9, 0.9])
+        for pix, rgba, width in paths:
+            for j in range(1, k):
+                fade = j / k  # newer segments are stronger
+                c = tuple(int(255 * v) for v in fade * np.asarray(rgba[:3]) + (1 - fade) * backdrop)
+                draw.line([tuple(pix[j - 1]), tuple(pix[j])], fill=c, width=width)
+
+    def render(
+        self, s: FrameState, *, goal: np.ndarray, radii: np.ndarray, title: str = ""
+    ) -> np.ndarray:
+        """An RGB frame (H, W, 3) uint8 of ``s``; the world's state must already show it."""
+        mj = self._mj
+        if self.camera_mode == "top":
+            self.world.model.vis.global_.fovy = 2.0 * self.extent  # orthographic: a length
+        else:
+            self.world.model.vis.global_.fovy = 45.0
+        self._colour_agents(s)
         self.renderer.update_scene(self.world.data, camera=self.camera)
         flags = self.renderer.scene.flags
         flags[mj.mjtRndFlag.mjRND_SHADOW] = 0
         flags[mj.mjtRndFlag.mjRND_REFLECTION] = 0
-        return self.renderer.render().copy()
+        self._decorate(s, goal, radii)
+        return self._overlay(self.renderer.render(), s, title, radii)
 
     def close(self) -> None:
         self.renderer.close()
+
+
+def scenario_extent(starts: np.ndarray, goals: np.ndarray, robot: Iterable[np.ndarray]) -> float:
+    """Half-height in m of a view that frames every start and goal with a margin."""
+    pts = [np.abs(np.asarray(p)).max() for p in robot]
+    if len(starts):
+        pts += [np.abs(starts).max(), np.abs(goals).max()]
+    return 1.1 * max(pts) + 1.0
+
+
+def frame_states(traj, *, attention: bool = True) -> Iterator[FrameState]:
+    """One FrameState per recorded state (T + 1) of a Trajectory."""
+    att = traj.extras.get("attention") if attention else None
+    for t in range(traj.n_steps + 1):
+        lo = max(0, t - TRAIL_STEPS + 1)
+        a = None
+        if att is not None and len(att):
+            a = att[min(t, len(att) - 1)]
+        yield FrameState(
+            traj.robot_pos[t],
+            traj.human_pos[t],
+            traj.human_models,
+            traj.standing[t],
+            t * traj.dt,
+            traj.robot_pos[lo : t + 1],
+            traj.human_pos[lo : t + 1],
+            a,
+        )
+
+
+def replay_frames(
+    traj, *, width: int = 640, height: int = 480, camera: str = "top", title: str = ""
+) -> Iterator[np.ndarray]:
+    """Frames of a recorded trajectory, rebuilt in a fresh world (no policy needed)."""
+    from socnav_mj.config import PhysicsConfig
+    from socnav_mj.world import build_world
+
+    n = traj.n_humans
+    world = build_world(n, PhysicsConfig())
+    radii = np.append(traj.robot_radius, traj.human_radii)
+    pos = np.vstack([traj.robot_pos[0], traj.human_pos[0]])
+    world.state.reset(pos, radii, np.ones(n + 1, dtype=bool))
+    extent = scenario_extent(
+        traj.human_pos[0], traj.human_goals, [traj.robot_start, traj.robot_goal]
+    )
+    renderer = SceneRenderer(world, width=width, height=height, camera=camera, extent=extent)
+    try:
+        for s in frame_states(traj):
+            world.state.pos[0] = s.robot
+            world.state.pos[1 : n + 1] = s.humans
+            renderer._mj.mj_kinematics(world.model, world.data)
+            yield renderer.render(s, goal=traj.robot_goal, radii=traj.human_radii, title=title)
+    finally:
+        renderer.close()
+
+
+def write_video(frames: Iterable[np.ndarray], path: str | os.PathLike, *, fps: int = 8) -> Path:
+    """Encode frames to an H.264 mp4, atomically (a temp file, then os.replace)."""
+    import imageio.v2 as imageio
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.stem + ".partial.mp4")
+    writer = imageio.get_writer(
+        tmp, fps=fps, codec="libx264", quality=7, macro_block_size=1, ffmpeg_log_level="error"
+    )
+    try:
+        for f in frames:
+            writer.append_data(f)
+    finally:
+        writer.close()
+    os.replace(tmp, path)
+    return path

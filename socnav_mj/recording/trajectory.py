@@ -7,10 +7,17 @@ steps (t = 0 is the start).
 
 from __future__ import annotations
 
+import io
+import json
+import os
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from socnav_mj.errors import SocNavError
+from socnav_mj.files import write_bytes_atomic
 
 
 @dataclass
@@ -66,3 +73,62 @@ class Trajectory:
     def duration(self) -> float:
         """Episode time in s."""
         return self.n_steps * self.dt
+
+    @property
+    def n_humans(self) -> int:
+        return len(self.human_radii)
+
+    def save(self, path: str | os.PathLike) -> Path:
+        return save(self, path)
+
+
+def file_stem(env: str, policy: str, seed: int | None, outcome: str) -> str:
+    """``<env>_<policy>_seed<seed>_<outcome>``: the name of an episode's video and trajectory."""
+    safe = policy.replace("/", "-").replace(" ", "_")
+    return f"{env}_{safe}_seed{seed}_{outcome}"
+
+
+_ARRAYS = (
+    "robot_start",
+    "robot_goal",
+    "human_radii",
+    "human_goals",
+    "human_models",
+    "robot_pos",
+    "robot_vel",
+    "human_pos",
+    "human_vel",
+    "standing",
+    "actions",
+    "rewards",
+    "d_min",
+    "collision",
+    "pair_steps",
+    "pair_codes",
+)
+_SCALARS = ("env_name", "seed", "dt", "time_limit", "robot_radius", "robot_v_pref", "outcome")
+
+
+def save(traj: Trajectory, path: str | os.PathLike) -> Path:
+    """Write ``traj`` as one compressed .npz (arrays + a JSON metadata entry), atomically."""
+    arrays = {k: np.asarray(getattr(traj, k)) for k in _ARRAYS}
+    arrays.update({f"extra.{k}": np.asarray(v) for k, v in traj.extras.items()})
+    meta = {k: getattr(traj, k) for k in _SCALARS}
+    meta["meta"] = traj.meta
+    arrays["__meta__"] = np.array(json.dumps(meta))
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    return write_bytes_atomic(path, buf.getvalue())
+
+
+def load(path: str | os.PathLike) -> Trajectory:
+    """Read a trajectory written by ``save`` (numpy only: no MuJoCo needed)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["__meta__"]))
+            arrays = {k: z[k] for k in _ARRAYS}
+            extras = {k[len("extra.") :]: z[k] for k in z.files if k.startswith("extra.")}
+    except (OSError, KeyError, ValueError) as exc:
+        raise SocNavError(f"{path} is not a socnav_mj trajectory file ({exc})") from None
+    extra_meta = meta.pop("meta", {})
+    return Trajectory(**meta, **arrays, extras=extras, meta=extra_meta)

@@ -1,0 +1,87 @@
+"""``socnav-render``: episode videos (mp4) and scene stills, headless.
+
+    socnav-render --policy orca --env socnav_mj/DenseSquare-v0 --seed 1000 --episodes 2 --out videos
+    socnav-render --model runs/cd-sarl --env LargeCircle --human-model diverse --seed 1003 \\
+                  --out videos --camera follow --size 800x600 --fps 8
+    socnav-render --replay videos/DenseSquare_orca_seed1000_collision.npz --out videos
+
+Each episode is run once, saved as a trajectory (.npz, replayable without the
+policy) and rendered from it, so a video never needs the policy again. Files are
+named ``<env>_<policy>_seed<seed>_<outcome>.mp4``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from socnav_mj.cli.common import env_name_from_id, one_line_errors
+from socnav_mj.errors import ConfigError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="socnav-render", description=__doc__.split("\n")[0])
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--policy", help="orca (default), or with --model the expected kind")
+    src.add_argument("--replay", metavar="NPZ", help="render a saved trajectory instead")
+    p.add_argument("--model", metavar="DIR", help="a trained run directory or model .pt")
+    p.add_argument("--env", default="SimpleCircle", help="environment id or name")
+    p.add_argument("--human-model", choices=["orca", "sf", "diverse"])
+    p.add_argument("--seed", type=int, default=1000)
+    p.add_argument("--episodes", type=int, default=1, help="seeds SEED .. SEED + K - 1")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--camera", choices=["top", "follow"], default="top")
+    p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (even numbers)")
+    p.add_argument("--fps", type=int, default=8, help="frames per second (4 = real time)")
+    return p
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> int:
+    os.environ.setdefault("MUJOCO_GL", "egl")  # before anything imports mujoco
+    args = build_parser().parse_args(argv)
+    from socnav_mj.recording import render, trajectory
+
+    width, height = render.parse_size(args.size)
+    if not 1 <= args.fps <= 60:
+        raise ConfigError(f"--fps must be in 1..60, got {args.fps}")
+    out = Path(args.out)
+    if args.replay:
+        traj = trajectory.load(args.replay)
+        name = Path(args.replay).stem
+        path = render.write_video(
+            render.replay_frames(traj, width=width, height=height, camera=args.camera, title=name),
+            out / f"{name}.mp4",
+            fps=args.fps,
+        )
+        print(f"wrote {path}")
+        return 0
+    if args.episodes < 1:
+        raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
+    from socnav_mj.cli.eval import policy_factory
+    from socnav_mj.evaluation import EvalTask
+    from socnav_mj.recording import run_episode
+
+    task = EvalTask(env_name_from_id(args.env), args.human_model)
+    task.validate()
+    policy = policy_factory(args.policy, args.model)()
+    env = task.make_env()
+    for seed in range(args.seed, args.seed + args.episodes):
+        traj = run_episode(env, policy, seed)
+        traj.meta["policy"] = policy.name
+        name = trajectory.file_stem(task.env_name, policy.name, seed, traj.outcome)
+        traj.save(out / f"{name}.npz")
+        title = f"{task.label}  {policy.name}  seed {seed}"
+        path = render.write_video(
+            render.replay_frames(traj, width=width, height=height, camera=args.camera, title=title),
+            out / f"{name}.mp4",
+            fps=args.fps,
+        )
+        print(f"wrote {path} ({traj.n_steps} steps, {traj.outcome})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

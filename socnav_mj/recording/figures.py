@@ -1,0 +1,165 @@
+"""Figures of the study, with matplotlib (imported only by this module, lazily).
+
+* ``trajectory_figure``: agents' discs every second with time labels and the
+  robot's path (a recorded Trajectory).
+* ``value_heatmap``: the planner's 80 non-stop action values on a polar grid
+  (16 headings x 5 speeds), side by side for several models at the same state,
+  as in the study's BL-SARL vs CD-SARL figure.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from socnav_mj.robot import N_HEADINGS, N_SPEEDS, headings, speed_fractions
+from socnav_mj.types import HumanModel
+
+MODEL_COLOURS = {HumanModel.ORCA: "#3373e6", HumanModel.SOCIAL_FORCE: "#e04040"}
+ROBOT_COLOUR = "#f2c71a"
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def trajectory_figure(traj, out: str | Path, *, every_s: float = 1.0, title: str = "") -> Path:
+    """PNG of a trajectory: discs every ``every_s`` seconds, later ones darker, with times."""
+    plt = _pyplot()
+    from matplotlib.patches import Circle
+
+    fig, ax = plt.subplots(figsize=(7, 7))
+    step = max(1, round(every_s / traj.dt))
+    ticks = list(range(0, traj.n_steps + 1, step))
+    ax.plot(traj.robot_pos[:, 0], traj.robot_pos[:, 1], color=ROBOT_COLOUR, lw=1.5, zorder=3)
+    for rank, t in enumerate(ticks):
+        alpha = 0.25 + 0.75 * rank / max(len(ticks) - 1, 1)
+        ax.add_patch(
+            Circle(
+                traj.robot_pos[t],
+                traj.robot_radius,
+                fc=ROBOT_COLOUR,
+                ec="k",
+                lw=0.5,
+                alpha=alpha,
+                zorder=4,
+            )
+        )
+        ax.text(
+            *traj.robot_pos[t], f"{t * traj.dt:.0f}", ha="center", va="center", fontsize=6, zorder=5
+        )
+        for i in range(traj.n_humans):
+            colour = MODEL_COLOURS[HumanModel(int(traj.human_models[i]))]
+            ax.add_patch(
+                Circle(
+                    traj.human_pos[t, i],
+                    traj.human_radii[i],
+                    fc=colour,
+                    ec="k",
+                    lw=0.3,
+                    alpha=alpha * 0.8,
+                    zorder=2,
+                )
+            )
+            if rank == len(ticks) - 1 or rank % 4 == 0:
+                ax.text(
+                    *traj.human_pos[t, i],
+                    f"{t * traj.dt:.0f}",
+                    ha="center",
+                    va="center",
+                    fontsize=5,
+                    color="white",
+                    zorder=2,
+                )
+    ax.plot(*traj.robot_goal, marker="*", color="green", ms=14, zorder=6)
+    lim = np.abs(np.concatenate([traj.robot_pos, traj.human_pos.reshape(-1, 2)])).max() + 1.0
+    ax.set(
+        xlim=(-lim, lim),
+        ylim=(-lim, lim),
+        aspect="equal",
+        xlabel="x (m)",
+        ylabel="y (m)",
+        title=title or f"{traj.env_name} seed {traj.seed}: {traj.outcome} at {traj.duration:.2f} s",
+    )
+    handles = [
+        plt.Line2D([], [], marker="o", ls="", color=c, label=m.name.replace("_", " ").lower())
+        for m, c in MODEL_COLOURS.items()
+    ]
+    handles.append(plt.Line2D([], [], marker="o", ls="", color=ROBOT_COLOUR, label="robot"))
+    ax.legend(handles=handles, loc="upper right", fontsize=8)
+    fig.tight_layout()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def value_grid(values: np.ndarray) -> np.ndarray:
+    """The 80 non-stop values of an 81-action vector as (16 headings, 5 speeds)."""
+    values = np.asarray(values, dtype=float)
+    if values.shape != (1 + N_HEADINGS * N_SPEEDS,):
+        raise ValueError(f"expected 81 action values, got shape {values.shape}")
+    return values[1:].reshape(N_HEADINGS, N_SPEEDS)
+
+
+def value_heatmap(
+    panels: list[tuple[str, np.ndarray]],
+    out: str | Path,
+    *,
+    suptitle: str = "",
+    goal_angle: float | None = None,
+) -> tuple[Path, list[int]]:
+    """Polar heat maps (heading x speed) of lookahead values, one panel per model.
+
+    Returns the PNG path and the number of cells drawn in each panel (80 each).
+    Headings are world-frame angles; the white dot marks each model's chosen action
+    and the dashed ray the direction to the goal.
+    """
+    plt = _pyplot()
+    n = len(panels)
+    fig = plt.figure(figsize=(4.6 * n, 4.4))
+    theta_c = headings()
+    half = np.pi / N_HEADINGS
+    theta_edges = np.append(theta_c - half, theta_c[-1] + half)
+    speeds = speed_fractions()
+    r_edges = np.concatenate([[0.0], (speeds[:-1] + speeds[1:]) / 2, [1.0 + (1 - speeds[-2]) / 2]])
+    grids = [value_grid(v) for _, v in panels]
+    vmin = min(float(np.nanmin(g)) for g in grids)
+    vmax = max(float(np.nanmax(g)) for g in grids)
+    cells = []
+    mesh = None
+    for k, ((label, values), grid) in enumerate(zip(panels, grids, strict=True)):
+        ax = fig.add_subplot(1, n, k + 1, projection="polar")
+        mesh = ax.pcolormesh(
+            theta_edges, r_edges, grid.T, cmap="viridis", vmin=vmin, vmax=vmax, shading="flat"
+        )
+        cells.append(int(mesh.get_array().size))
+        best = int(np.nanargmax(values))
+        if best > 0:
+            h, s = divmod(best - 1, N_SPEEDS)
+            ax.plot(theta_c[h], speeds[s], "o", color="white", ms=7, mec="k")
+        if goal_angle is not None:
+            ax.plot([goal_angle, goal_angle], [0, r_edges[-1]], "--", color="w", lw=1)
+        ax.set_title(
+            f"{label}\nbest: {'stop' if best == 0 else f'{theta_c[h] * 180 / np.pi:.0f} deg'}"
+            f", value {np.nanmax(values):.3f}",
+            fontsize=9,
+        )
+        ax.set_yticks(speeds)
+        ax.set_yticklabels([f"{s:.2f}" for s in speeds], fontsize=6)
+        ax.set_ylim(0, r_edges[-1])
+    fig.colorbar(mesh, ax=fig.axes, shrink=0.8, label="r + gamma_bar V(s')")
+    if suptitle:
+        fig.suptitle(suptitle, fontsize=10)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return out, cells
