@@ -1,0 +1,172 @@
+"""Videos, replays and figures (skipped cleanly without a GL backend)."""
+
+import subprocess
+import sys
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+from socnav_mj.env import SocNavEnv
+from socnav_mj.errors import SocNavError
+from socnav_mj.policies.orca_robot import OrcaRobotPolicy
+from socnav_mj.recording import Recorder, run_episode, trajectory
+
+
+@pytest.fixture(scope="module")
+def traj():
+    return run_episode(
+        Recorder(SocNavEnv("SimpleCircle", human_model="diverse")), OrcaRobotPolicy(), 1000
+    )
+
+
+@pytest.fixture(scope="module")
+def gl():
+    from socnav_mj.recording import render
+
+    env = SocNavEnv("SimpleCircle", render_mode="rgb_array")
+    env.reset(seed=0)
+    try:
+        env.render()
+    except SocNavError as exc:
+        pytest.skip(f"no GL backend here: {exc}")
+    env.close()
+    return render
+
+
+def yellow_centroid(frame):
+    m = (frame[..., 0] > 200) & (frame[..., 1] > 150) & (frame[..., 2] < 90)
+    ys, xs = np.nonzero(m)
+    return np.array([xs.mean(), ys.mean()]), m.sum()
+
+
+def test_trajectory_round_trip_without_mujoco(tmp_path, traj):
+    path = traj.save(tmp_path / "t.npz")
+    code = (
+        "import sys; from socnav_mj.recording.trajectory import load; "
+        f"t = load({str(path)!r}); assert 'mujoco' not in sys.modules; print(t.n_steps)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert int(out.stdout) == traj.n_steps
+    back = trajectory.load(path)
+    for k in ("robot_pos", "human_pos", "human_vel", "d_min", "human_models", "standing"):
+        np.testing.assert_array_equal(getattr(back, k), getattr(traj, k))
+    assert back.outcome == traj.outcome and back.meta["config"]["name"] == "SimpleCircle"
+    (tmp_path / "bad.npz").write_bytes(b"nope")
+    with pytest.raises(SocNavError, match="not a socnav_mj trajectory"):
+        trajectory.load(tmp_path / "bad.npz")
+
+
+def test_replay_puts_bodies_where_they_were(gl, traj):
+    frames = gl.replay_frames(traj, width=320, height=240)
+    first = next(frames)
+    assert first.shape == (240, 320, 3)
+    frames.close()
+    # replaying sets the world to the recorded state: the robot's pixel is its recorded place
+    from socnav_mj.config import PhysicsConfig
+    from socnav_mj.world import build_world
+
+    world = build_world(traj.n_humans, PhysicsConfig())
+    r = gl.SceneRenderer(world, width=320, height=240, extent=5.0)
+    states = list(gl.frame_states(traj))
+    for t in (0, traj.n_steps // 2, traj.n_steps):
+        world.state.reset(
+            np.vstack([traj.robot_pos[t], traj.human_pos[t]]),
+            np.append(traj.robot_radius, traj.human_radii),
+            np.ones(traj.n_humans + 1, bool),
+        )
+        img = r.render(states[t], goal=traj.robot_goal, radii=traj.human_radii)
+        c, _ = yellow_centroid(img)
+        np.testing.assert_allclose(c, r.to_pixels(traj.robot_pos[t]), atol=3.0)
+    r.close()
+
+
+def test_video_has_expected_frames_and_moves_toward_goal(gl, traj, tmp_path):
+    path = gl.write_video(gl.replay_frames(traj, width=320, height=240), tmp_path / "v.mp4")
+    frames = np.stack(list(iio.imiter(path)))
+    assert frames.shape == (traj.n_steps + 1, 240, 320, 3)
+    assert all(f.std() > 5 for f in frames[::5])  # not blank
+    assert np.abs(frames[-1].astype(int) - frames[0].astype(int)).mean() > 0.5  # changes
+    (y0, _), (y1, _) = yellow_centroid(frames[0]), yellow_centroid(frames[-1])
+    assert y1[1] < y0[1] - 50  # the robot rose toward its goal at the top of the picture
+
+
+def test_render_cli_names_files_and_rejects_bad_sizes(gl, tmp_path):
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "socnav_mj.cli.render",
+            "--policy",
+            "orca",
+            "--env",
+            "SimpleCircle",
+            "--seed",
+            "1000",
+            "--out",
+            str(tmp_path),
+            "--size",
+            "320x240",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "SimpleCircle_orca_seed1000_success.mp4").exists()
+    assert (tmp_path / "SimpleCircle_orca_seed1000_success.npz").exists()
+    r = subprocess.run(
+        [sys.executable, "-m", "socnav_mj.cli.render", "--out", str(tmp_path), "--size", "321x240"],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and "even" in r.stderr
+
+
+def test_heatmap_has_80_cells_of_real_planner_values(tmp_path, staged):
+    import torch
+
+    from socnav_mj.policies.networks import make_network
+    from socnav_mj.policies.planner import Planner
+    from socnav_mj.recording.figures import value_grid, value_heatmap
+
+    torch.manual_seed(0)
+    env = SocNavEnv("SimpleCircle")
+    obs, _ = env.reset(seed=1000)
+    values = [
+        Planner(make_network("sarl")).evaluate(obs, env.predict_humans())[0] for _ in range(2)
+    ]
+    assert np.all(np.isfinite(values[0])) and not np.allclose(values[0], values[1])
+    out, cells = value_heatmap([("A", values[0]), ("B", values[1])], tmp_path / "hm.png")
+    assert cells == [80, 80] and out.stat().st_size > 10_000
+    g = value_grid(values[0])
+    assert g.shape == (16, 5) and g[4, 4] == values[0][1 + 4 * 5 + 4]
+
+
+def test_trajectory_figure(tmp_path, traj):
+    from socnav_mj.recording.figures import trajectory_figure
+
+    out = trajectory_figure(traj, tmp_path / "traj.png")
+    assert out.stat().st_size > 10_000
+
+
+def test_eval_saves_videos_of_collisions_and_every_nth(gl, tmp_path):
+    from socnav_mj.evaluation import EvalTask, VideoPlan, evaluate
+
+    plan = VideoPlan(str(tmp_path), every=2, first_seed=1000)
+    assert plan.wants(1000, "success") and not plan.wants(1001, "success")
+    assert plan.wants(1001, "collision")
+    res = evaluate(
+        [EvalTask("DenseCircle", "diverse")],
+        OrcaRobotPolicy,
+        episodes=3,
+        seed=1000,
+        videos=plan,
+        progress=False,
+    )
+    eps = res["episodes"]["DenseCircle/diverse"]
+    expected = {
+        f"DenseCircle_orca_seed{e['seed']}_{e['outcome']}.mp4"
+        for e in eps
+        if (e["seed"] - 1000) % 2 == 0 or e["outcome"] == "collision"
+    }
+    assert {p.name for p in tmp_path.glob("*.mp4")} == expected
