@@ -28,9 +28,11 @@ test-slow: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_step.py
+	$(BIN)/python bench/bench_learning.py
+	MUJOCO_GL=egl $(BIN)/python bench/bench_render.py
 
 lint: $(STAMP)
-	$(BIN)/ruff check socnav_mj tests bench eval
+	$(BIN)/ruff check socnav_mj tests bench eval train
 
 clean:
 	rm -rf $(VENV) out .pytest_cache
