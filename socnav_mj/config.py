@@ -47,6 +47,13 @@ class ScenarioConfig:
     max_tries: int = 1000
     """Rejection-sampling tries per human before the scene is started over."""
     max_restarts: int = 20
+    region_a: tuple[float, float, float, float] = (-6.0, -4.0, -1.0, 1.0)
+    region_b: tuple[float, float, float, float] = (4.0, 6.0, -1.0, 1.0)
+    """Flow crossing: (xmin, xmax, ymin, ymax) of the two ends; each human starts in one
+    and heads for the other (direction drawn per human)."""
+    robot_start: tuple[float, float] | None = None
+    robot_goal: tuple[float, float] | None = None
+    """Override the robot's (0, -R) -> (0, R); scenes may also set them with sites."""
     """Whole-scene restarts before giving up with a ScenarioError."""
 
     def validate(self) -> None:
@@ -164,6 +171,9 @@ class EnvConfig:
     time_limit: float = 25.0
     n_max: int | None = None
     """Observation and model capacity; None = scenario.n_humans."""
+    scene: str | None = None
+    """MJCF scene with walls and obstacles (a path; bare names are looked up in
+    socnav_mj/assets/scenes); None = the open arena."""
     scenario: ScenarioConfig = field(default_factory=ScenarioConfig)
     crowd: CrowdConfig = field(default_factory=CrowdConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)

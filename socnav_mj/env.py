@@ -7,13 +7,16 @@ events / reward / observation. See ``socnav_mj.registration`` for the ids.
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 
 from socnav_mj import events, observation
-from socnav_mj.config import EnvConfig, deep_merge, nest, to_dict
+from socnav_mj.config import EnvConfig, deep_merge, merge, nest, to_dict
+from socnav_mj.obstacles import nearest_points
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError, suggest
 from socnav_mj.presets import env_config
@@ -22,6 +25,7 @@ from socnav_mj.scenarios import Scenario, sample
 from socnav_mj.sim import Simulator
 from socnav_mj.types import Outcome
 from socnav_mj.world import build_world
+from socnav_mj.world.scene import Scene, scene_path
 
 # Keyword shortcuts accepted by the env (and gymnasium.make) -> dotted config keys.
 SHORTCUTS = {
@@ -42,7 +46,14 @@ class SocNavEnv(gym.Env):
     Observation: see ``socnav_mj.observation``.
     Info every step: ``time``, ``d_min``, ``discomfort``, ``collision``,
     ``obstacle_collision``, ``outcome``, ``human_pairs`` and the reward terms.
-    Collision and success terminate; the time limit truncates.
+    Collision and success terminate; the time limit truncates. A robot contact with an
+    obstacle is a collision too (``info["obstacle_collision"]``; ``info["collision"]`` is
+    for humans only).
+
+    ``scene`` (a path, a bare name from socnav_mj/assets/scenes, a Scene or an MjSpec)
+    adds walls and obstacles; the observation then gains ``obstacles`` (W, 5): the
+    nearest point of each obstacle to the robot, in the humans' layout (px, py, 0, 0, 0),
+    and ``obstacles_mask`` (W,).
 
     ``reset(options={"scenario": Scenario})`` replays a given scenario instead of
     sampling one (its human count must not exceed ``n_max``).
@@ -56,6 +67,7 @@ class SocNavEnv(gym.Env):
         *,
         config: EnvConfig | dict[str, Any] | None = None,
         render_mode: str | None = None,
+        scene: Scene | mujoco.MjSpec | str | os.PathLike | None = None,
         **options: Any,
     ) -> None:
         unknown = [k for k in options if k not in SHORTCUTS]
@@ -70,14 +82,32 @@ class SocNavEnv(gym.Env):
             base = config or {}
         updates = deep_merge(base, nest({SHORTCUTS[k]: v for k, v in options.items()}))
         updates.pop("name", None)
-        self.cfg: EnvConfig = env_config(env_name, updates)
+        if isinstance(scene, (str, os.PathLike)):
+            updates = deep_merge(updates, {"scene": str(scene)})
+            scene = None
+        cfg = env_config(env_name, updates)
+        self.scene = Scene.coerce(scene) or (
+            Scene.load(scene_path(cfg.scene)) if cfg.scene else None
+        )
+        self.obstacles = self.scene.obstacles() if self.scene else []
+        if self.scene is not None:  # the scene's sites place the robot unless the config does
+            ends = {k: self.scene.site(k) for k in ("robot_start", "robot_goal")}
+            upd = {
+                k: v.tolist()
+                for k, v in ends.items()
+                if v is not None and getattr(cfg.scenario, k) is None
+            }
+            if upd:
+                cfg = merge(cfg, {"scenario": upd}).validate()
+        self.cfg: EnvConfig = cfg
         self.render_mode = render_mode
         self.dt = self.cfg.physics.control_dt
         self.n_max = self.cfg.capacity
-        self.world = build_world(self.n_max, self.cfg.physics)
+        arena = self.scene.spec if self.scene else None
+        self.world = build_world(self.n_max, self.cfg.physics, arena=arena)
         self.sim = Simulator(self.world)
-        self.crowd = Crowd(self.cfg.crowd, self.dt)
-        self.observation_space = observation.observation_space(self.n_max)
+        self.crowd = Crowd(self.cfg.crowd, self.dt, self.obstacles)
+        self.observation_space = observation.observation_space(self.n_max, len(self.obstacles))
         # Components are bounded by v_pref; the env also accepts larger vectors and
         # scales their norm down to v_pref (the robot's speed limit).
         v = np.float32(self.cfg.scenario.robot_v_pref)
@@ -93,7 +123,7 @@ class SocNavEnv(gym.Env):
         options = options or {}
         scenario = options.get("scenario")
         if scenario is None:
-            scenario = sample(self.np_random, self.cfg.scenario)
+            scenario = sample(self.np_random, self.cfg.scenario, self.obstacles)
         elif scenario.n_humans > self.n_max:
             raise ConfigError(f"scenario has {scenario.n_humans} humans but n_max={self.n_max}")
         self.scenario = scenario
@@ -136,10 +166,11 @@ class SocNavEnv(gym.Env):
         d_min = float(d_each.min()) if n else float("inf")
         self.crowd.mark_arrivals(pos[1 : n + 1])
         collision = ev.robot_human_contact
+        hit = collision or ev.robot_obstacle_contact
         success = events.reached(pos[0], self.scenario.robot_goal, self.scenario.robot_radius)
-        outcome = events.outcome(collision, success, self.time, self.cfg.time_limit)
+        outcome = events.outcome(hit, success, self.time, self.cfg.time_limit)
         r, terms = reward(
-            collision, success, d_min, self.dt, self.cfg.reward, timeout=outcome is Outcome.TIMEOUT
+            hit, success, d_min, self.dt, self.cfg.reward, timeout=outcome is Outcome.TIMEOUT
         )
         terminated = outcome in (Outcome.COLLISION, Outcome.SUCCESS)
         truncated = outcome is Outcome.TIMEOUT
@@ -227,7 +258,14 @@ class SocNavEnv(gym.Env):
             vel[1 : n + 1],
             s.human_radii,
             self.n_max,
+            obstacle_points=self._obstacle_points(pos[0]),
         )
+
+    def _obstacle_points(self, robot_pos: np.ndarray) -> np.ndarray | None:
+        """Nearest point (W, 2) of each obstacle to the robot, or None in an open scene."""
+        if not self.obstacles:
+            return None
+        return nearest_points(self.obstacles, robot_pos[None])[0]
 
     def render(self):
         if self.render_mode != "rgb_array":

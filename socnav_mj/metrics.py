@@ -41,6 +41,8 @@ class EpisodeMetrics:
     path_length: float
     human_contacts: int
     seed: int | None = None
+    obstacle_hit: bool = False
+    """The episode ended by touching an obstacle (not a human)."""
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -71,6 +73,12 @@ def episode_metrics(traj: Trajectory, *, discomfort_dist: float = 0.2) -> Episod
         path_length=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
         human_contacts=contact_onsets(traj.pair_steps, traj.pair_codes),
         seed=traj.seed,
+        obstacle_hit=bool(
+            traj.outcome == "collision"
+            and len(traj.obstacle_collision)
+            and traj.obstacle_collision[-1]
+            and not traj.collision[-1]
+        ),
     )
 
 
@@ -102,6 +110,9 @@ def aggregate(episodes: list[EpisodeMetrics]) -> dict[str, Any]:
         k = sum(e.outcome == rate for e in episodes)
         out[rate] = k / n if n else 0.0
         out[f"{rate}_ci95"] = list(wilson_interval(k, n))
+    hits = sum(e.obstacle_hit for e in episodes)
+    out["collision_obstacle"] = hits / n if n else 0.0
+    out["collision_human"] = out["collision"] - out["collision_obstacle"]
     out["time_to_goal_mean"], out["time_to_goal_std"] = _mean_std(
         [e.time for e in episodes if e.outcome == "success"]
     )

@@ -15,15 +15,19 @@ ROBOT_FIELDS = ("px", "py", "vx", "vy", "radius", "gx", "gy", "v_pref", "theta")
 HUMAN_FIELDS = ("px", "py", "vx", "vy", "radius")
 
 
-def observation_space(n_max: int) -> spaces.Dict:
+def observation_space(n_max: int, n_obstacles: int = 0) -> spaces.Dict:
+    """The padded Dict space; scenes with obstacles add ``obstacles`` and its mask."""
     inf = np.float32(np.inf)
-    return spaces.Dict(
-        {
-            "robot": spaces.Box(-inf, inf, shape=(len(ROBOT_FIELDS),), dtype=np.float32),
-            "humans": spaces.Box(-inf, inf, shape=(n_max, len(HUMAN_FIELDS)), dtype=np.float32),
-            "humans_mask": spaces.Box(0.0, 1.0, shape=(n_max,), dtype=np.float32),
-        }
-    )
+    fields = len(HUMAN_FIELDS)
+    parts = {
+        "robot": spaces.Box(-inf, inf, shape=(len(ROBOT_FIELDS),), dtype=np.float32),
+        "humans": spaces.Box(-inf, inf, shape=(n_max, fields), dtype=np.float32),
+        "humans_mask": spaces.Box(0.0, 1.0, shape=(n_max,), dtype=np.float32),
+    }
+    if n_obstacles:
+        parts["obstacles"] = spaces.Box(-inf, inf, shape=(n_obstacles, fields), dtype=np.float32)
+        parts["obstacles_mask"] = spaces.Box(0.0, 1.0, shape=(n_obstacles,), dtype=np.float32)
+    return spaces.Dict(parts)
 
 
 def make_observation(
@@ -37,8 +41,11 @@ def make_observation(
     human_vel: np.ndarray,
     human_radii: np.ndarray,
     n_max: int,
+    *,
+    obstacle_points: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
-    """Fresh arrays every call. Humans (N, 2) / (N,) for the N present humans, N <= n_max."""
+    """Fresh arrays every call. Humans (N, 2) / (N,) for the N present humans, N <= n_max;
+    ``obstacle_points`` (W, 2) become static entries (px, py, 0, 0, 0)."""
     n = len(human_radii)
     robot = np.array(
         [
@@ -60,4 +67,10 @@ def make_observation(
     humans[:n, 4] = human_radii
     mask = np.zeros(n_max, dtype=np.float32)
     mask[:n] = 1.0
-    return {"robot": robot, "humans": humans, "humans_mask": mask}
+    out = {"robot": robot, "humans": humans, "humans_mask": mask}
+    if obstacle_points is not None:
+        obstacles = np.zeros((len(obstacle_points), len(HUMAN_FIELDS)), dtype=np.float32)
+        obstacles[:, 0:2] = obstacle_points
+        out["obstacles"] = obstacles
+        out["obstacles_mask"] = np.ones(len(obstacle_points), dtype=np.float32)
+    return out

@@ -50,6 +50,38 @@ ENVIRONMENTS: dict[str, dict[str, Any]] = {
     },
 }
 
+# Scenes with walls and obstacles (socnav_mj/assets/scenes); the robot's start and goal
+# come from the scene's robot_start / robot_goal sites where it has them.
+ENVIRONMENTS.update(
+    {
+        "Corridor": {
+            "time_limit": 30.0,
+            "scene": "corridor.xml",
+            "scenario": {
+                "crossing": "flow",
+                "n_humans": 8,
+                "region_a": [-6.0, -4.0, -1.5, 1.5],
+                "region_b": [4.0, 6.0, -1.5, 1.5],
+            },
+        },
+        "Doorway": {
+            "time_limit": 30.0,
+            "scene": "doorway.xml",
+            "scenario": {
+                "crossing": "flow",
+                "n_humans": 6,
+                "region_a": [-4.6, -1.2, -2.6, 2.6],
+                "region_b": [1.2, 4.6, -2.6, 2.6],
+            },
+        },
+        "Room": {
+            "time_limit": 30.0,
+            "scene": "room.xml",
+            "scenario": {"crossing": "circle", "n_humans": 6, "circle_radius": 3.6},
+        },
+    }
+)
+
 # suite -> list of (env name, human model)
 SUITES: dict[str, list[tuple[str, str]]] = {
     "original": [("SimpleCircle", "orca")],

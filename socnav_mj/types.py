@@ -25,6 +25,7 @@ class Crossing(StrEnum):
 
     CIRCLE = "circle"
     SQUARE = "square"
+    FLOW = "flow"
 
 
 class Outcome(StrEnum):

@@ -74,4 +74,7 @@ def test_unknown_env_suggests():
         "LargeSquare",
         "DenseCircle",
         "DenseSquare",
+        "Corridor",
+        "Doorway",
+        "Room",
     }

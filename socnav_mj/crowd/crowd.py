@@ -7,6 +7,7 @@ is the sticky ``reached`` mask, updated by ``mark_arrivals`` after a step.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,6 +15,7 @@ import numpy as np
 from socnav_mj.config import CrowdConfig
 from socnav_mj.crowd.orca import OrcaSolver, preferred_velocities
 from socnav_mj.crowd.social_force import social_force_setpoints
+from socnav_mj.obstacles import Obstacle, nearest_points
 from socnav_mj.scenarios import Scenario
 from socnav_mj.types import HumanModel
 
@@ -31,10 +33,12 @@ class CrowdSnapshot:
 class Crowd:
     """Human setpoints for a whole crowd from one snapshot (SPEC section 3)."""
 
-    def __init__(self, cfg: CrowdConfig, dt: float) -> None:
+    def __init__(self, cfg: CrowdConfig, dt: float, obstacles: Sequence[Obstacle] = ()) -> None:
         self.cfg = cfg
         self.dt = dt
+        self.obstacles = list(obstacles)
         self.orca = OrcaSolver(cfg.orca, dt)
+        self.orca.set_obstacles([o.polygon() for o in self.obstacles])
         self.start(None)
 
     def start(self, scenario: Scenario | None) -> None:
@@ -89,6 +93,7 @@ class Crowd:
             out[i] = self.orca.solve(pos, vel, pref)[i]
         if len(self.sf_idx):
             reached = np.append(self.reached, False) if self.cfg.robot_visible else self.reached
+            walls = nearest_points(self.obstacles, pos[self.sf_idx]) if self.obstacles else None
             out[self.sf_idx] = social_force_setpoints(
                 self.sf_idx,
                 pos,
@@ -99,6 +104,7 @@ class Crowd:
                 reached,
                 self.dt,
                 self.cfg.social_force,
+                obstacle_nearest=walls,
             )
         out[self.reached] = 0.0
         return out

@@ -69,6 +69,17 @@ class OrcaSolver:
             )
         self._radii, self._max_speeds = radii.copy(), max_speeds.copy()
 
+    def set_obstacles(self, polygons: list[np.ndarray]) -> None:
+        """Static obstacles as counter-clockwise polygons (M, 2); once per layout (RVO2
+        cannot remove obstacles, so a solver holds one layout for its lifetime)."""
+        if not polygons:
+            return
+        if self.sim.getNumObstacleVertices():
+            raise ValueError("this ORCA solver already holds obstacles")
+        for poly in polygons:
+            self.sim.addObstacle([(float(x), float(y)) for x, y in poly])
+        self.sim.processObstacles()
+
     @property
     def n_agents(self) -> int:
         return len(self._radii)

@@ -31,6 +31,14 @@ class OrcaRobotPolicy:
     def reset(self) -> None:
         pass
 
+    def set_obstacles(self, polygons: list[np.ndarray]) -> None:
+        """The scene's static obstacles (counter-clockwise polygons), once per layout."""
+        key = tuple(np.round(np.concatenate(polygons).ravel(), 9)) if polygons else ()
+        if key != getattr(self, "_layout", ()):
+            self.solver = OrcaSolver(self.cfg, self.solver.sim.getTimeStep())
+            self.solver.set_obstacles(polygons)
+            self._layout = key
+
     def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
         robot = obs["robot"].astype(float)
         present = obs["humans_mask"] > 0.5

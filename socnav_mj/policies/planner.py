@@ -41,9 +41,14 @@ class Decision:
 
 
 def present(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """(robot (9,), humans (N, 5)) in float64, padding dropped."""
+    """(robot (9,), humans (N, 5)) in float64, padding dropped. Obstacles, when the scene
+    has them, come last as static entries of radius 0 (their nearest points): the networks
+    see them as standing humans, and the lookahead's collision test covers them."""
     mask = obs["humans_mask"] > 0.5
-    return obs["robot"].astype(np.float64), obs["humans"][mask].astype(np.float64)
+    humans = obs["humans"][mask]
+    if "obstacles" in obs:
+        humans = np.concatenate([humans, obs["obstacles"][obs["obstacles_mask"] > 0.5]])
+    return obs["robot"].astype(np.float64), humans.astype(np.float64)
 
 
 def state_features(
@@ -87,11 +92,11 @@ class Planner:
 
     def predict_humans(self, humans: np.ndarray, predicted: dict | None) -> np.ndarray:
         """Next human states (N, 5): the crowd's own prediction, or constant velocity."""
-        n = len(humans)
         nxt = humans.copy()
         if self.prediction == Prediction.QUERY and predicted is not None:
-            nxt[:, 0:2] = predicted["positions"][:n]
-            nxt[:, 2:4] = predicted["velocities"][:n]
+            n = int(predicted["mask"].sum())  # humans first; obstacle entries stay put
+            nxt[:n, 0:2] = predicted["positions"][:n]
+            nxt[:n, 2:4] = predicted["velocities"][:n]
         else:
             nxt[:, 0:2] = humans[:, 0:2] + humans[:, 2:4] * self.dt
         return nxt

@@ -38,6 +38,7 @@ class Recorder(gym.Wrapper):
                 "rewards",
                 "d_min",
                 "collision",
+                "obstacle_collision",
             )
         }
         self._pairs: list[tuple[int, np.ndarray]] = []
@@ -64,6 +65,7 @@ class Recorder(gym.Wrapper):
         b["rewards"].append(reward)
         b["d_min"].append(info["d_min"])
         b["collision"].append(info["collision"])
+        b["obstacle_collision"].append(info["obstacle_collision"])
         if len(info["human_pairs"]):
             self._pairs.append((len(b["rewards"]) - 1, info["human_pairs"]))
         for k, v in (extras or {}).items():
@@ -99,6 +101,7 @@ class Recorder(gym.Wrapper):
             rewards=np.array(b["rewards"]),
             d_min=np.array(b["d_min"]),
             collision=np.array(b["collision"], dtype=bool),
+            obstacle_collision=np.array(b["obstacle_collision"], dtype=bool),
             pair_steps=np.concatenate(steps) if steps else np.zeros(0, dtype=np.int64),
             pair_codes=(
                 np.concatenate([c for _, c in self._pairs])
@@ -115,6 +118,9 @@ def run_episode(env: Recorder, policy: Any, seed: int | None) -> Trajectory:
     """Run one episode of ``policy`` in a recorded env and return its trajectory."""
     obs, _ = env.reset(seed=seed)
     policy.reset()
+    obstacles = env.unwrapped.obstacles
+    if obstacles and hasattr(policy, "set_obstacles"):
+        policy.set_obstacles([o.polygon() for o in obstacles])
     query = getattr(policy, "needs_prediction", False)
     while True:
         action = policy.act(obs, env.unwrapped.predict_humans()) if query else policy.act(obs)

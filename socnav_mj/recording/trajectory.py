@@ -62,6 +62,8 @@ class Trajectory:
     pair_steps: np.ndarray
     pair_codes: np.ndarray
     outcome: str
+    obstacle_collision: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    """(T,) robot-obstacle contact in the step (empty in open scenes' old files)."""
     extras: dict[str, np.ndarray] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
 
@@ -105,6 +107,7 @@ _ARRAYS = (
     "collision",
     "pair_steps",
     "pair_codes",
+    "obstacle_collision",
 )
 _SCALARS = ("env_name", "seed", "dt", "time_limit", "robot_radius", "robot_v_pref", "outcome")
 
@@ -126,7 +129,7 @@ def load(path: str | os.PathLike) -> Trajectory:
     try:
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z["__meta__"]))
-            arrays = {k: z[k] for k in _ARRAYS}
+            arrays = {k: z[k] for k in _ARRAYS if k in z.files}
             extras = {k[len("extra.") :]: z[k] for k in z.files if k.startswith("extra.")}
     except (OSError, KeyError, ValueError) as exc:
         raise SocNavError(f"{path} is not a socnav_mj trajectory file ({exc})") from None

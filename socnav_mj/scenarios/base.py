@@ -8,12 +8,14 @@ simulator), so an episode is reproducible from its seed alone.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from socnav_mj.config import ScenarioConfig
 from socnav_mj.errors import ScenarioError
+from socnav_mj.obstacles import Obstacle, clearance_check
 from socnav_mj.types import Crossing, CrowdMix, HumanModel
 
 
@@ -76,6 +78,10 @@ def draw_models(rng: np.random.Generator, cfg: ScenarioConfig) -> np.ndarray:
     return np.where(sf, HumanModel.SOCIAL_FORCE, HumanModel.ORCA).astype(np.int8)
 
 
+Free = Callable[[np.ndarray, float], bool]
+"""free(point, radius): True when a disc there keeps its clearance from every obstacle."""
+
+
 def too_close(point: np.ndarray, others: np.ndarray, min_dist: np.ndarray) -> bool:
     """True if ``point`` (2,) is closer than ``min_dist`` (K,) to any row of ``others`` (K, 2)."""
     if len(others) == 0:
@@ -115,23 +121,45 @@ def placement_error(cfg: ScenarioConfig, index: int) -> ScenarioError:
     )
 
 
-def sample(rng: np.random.Generator, cfg: ScenarioConfig) -> Scenario:
-    """Sample a scenario of the configured crossing type. Raises ScenarioError if it cannot fit."""
-    from socnav_mj.scenarios import circle, square
+def sample(
+    rng: np.random.Generator, cfg: ScenarioConfig, obstacles: Sequence[Obstacle] = ()
+) -> Scenario:
+    """Sample a scenario of the configured crossing type. Raises ScenarioError if it cannot fit.
+
+    With ``obstacles``, no start or goal lies inside or within radius + clearance of one
+    (open scenes draw exactly the same numbers as without the argument).
+    """
+    from socnav_mj.scenarios import circle, flow, square
 
     cfg.validate()
-    sampler = {Crossing.CIRCLE: circle.sample, Crossing.SQUARE: square.sample}[cfg.crossing]
+    free = clearance_check(obstacles, cfg.clearance)
+    start, goal = robot_endpoints(cfg)
+    for what, p in (("start", start), ("goal", goal)):
+        if not free(p, cfg.robot_radius):
+            raise ScenarioError(
+                f"an obstacle covers (or is within {cfg.clearance} m of) the "
+                f"robot's {what} at {p.tolist()}: move the obstacle or the {what}"
+            )
+    samplers = {
+        Crossing.CIRCLE: circle.sample,
+        Crossing.SQUARE: square.sample,
+        Crossing.FLOW: flow.sample,
+    }
+    sampler = samplers[cfg.crossing]
     # Sequential placement can paint itself into a corner (dense circles): start the
     # whole scene over, a bounded number of times, drawing on from the same generator.
     for _ in range(cfg.max_restarts - 1):
         try:
-            return sampler(rng, cfg)
+            return sampler(rng, cfg, free)
         except ScenarioError:
             continue
-    return sampler(rng, cfg)
+    return sampler(rng, cfg, free)
 
 
 def robot_endpoints(cfg: ScenarioConfig) -> tuple[np.ndarray, np.ndarray]:
-    """Robot start (0, -R) and goal (0, +R), the same in every scenario (SPEC section 1)."""
+    """Robot start (0, -R) and goal (0, +R), the same in every scenario (SPEC section 1),
+    unless the config (or a scene's sites) sets them."""
     r = cfg.circle_radius
-    return np.array([0.0, -r]), np.array([0.0, r])
+    start = np.array([0.0, -r]) if cfg.robot_start is None else np.array(cfg.robot_start, float)
+    goal = np.array([0.0, r]) if cfg.robot_goal is None else np.array(cfg.robot_goal, float)
+    return start, goal

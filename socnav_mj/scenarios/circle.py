@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from socnav_mj.config import ScenarioConfig
+from socnav_mj.obstacles import always_free
 from socnav_mj.scenarios.base import (
+    Free,
     Scenario,
     assemble,
     draw_attributes,
@@ -15,7 +17,7 @@ from socnav_mj.scenarios.base import (
 )
 
 
-def sample(rng: np.random.Generator, cfg: ScenarioConfig) -> Scenario:
+def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_free) -> Scenario:
     """Each start = R(cos t, sin t) + U(-0.5, 0.5) * v_pref per axis; goal = -start.
 
     A start is rejected when closer than r_h + r_other + clearance to any earlier
@@ -34,7 +36,9 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig) -> Scenario:
             angle = rng.random() * 2.0 * np.pi
             noise = (rng.random(2) - 0.5) * v_pref[i]
             p = cfg.circle_radius * np.array([np.cos(angle), np.sin(angle)]) + noise
-            if not too_close(p, np.asarray(taken), radii[i] + np.asarray(taken_r) + cfg.clearance):
+            if not too_close(
+                p, np.asarray(taken), radii[i] + np.asarray(taken_r) + cfg.clearance
+            ) and (free is always_free or (free(p, radii[i]) and free(-p, radii[i]))):
                 break
         else:
             raise placement_error(cfg, i)

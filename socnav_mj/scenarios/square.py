@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from socnav_mj.config import ScenarioConfig
+from socnav_mj.obstacles import always_free
 from socnav_mj.scenarios.base import (
+    Free,
     Scenario,
     assemble,
     draw_attributes,
@@ -15,7 +17,7 @@ from socnav_mj.scenarios.base import (
 )
 
 
-def sample(rng: np.random.Generator, cfg: ScenarioConfig) -> Scenario:
+def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_free) -> Scenario:
     """Side s = +-1; start x = U(0,1)(w/2)s, y = U(-1/2,1/2)w; goal on the other side.
 
     Starts keep r_h + r_other + clearance from earlier starts (robot's included),
@@ -34,7 +36,7 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig) -> Scenario:
         for sign, points, out in ((side, start_pts, starts), (-side, goal_pts, goals)):
             for _ in range(cfg.max_tries):
                 p = np.array([rng.random() * w * 0.5 * sign, (rng.random() - 0.5) * w])
-                if not too_close(p, np.asarray(points), min_dist):
+                if not too_close(p, np.asarray(points), min_dist) and free(p, radii[i]):
                     break
             else:
                 raise placement_error(cfg, i)

@@ -41,6 +41,7 @@ import numpy as np
 from socnav_mj.config import PhysicsConfig
 from socnav_mj.errors import ConfigError
 from socnav_mj.world.handles import COLLIDER, HUMAN, ROBOT, VISUAL, Handles
+from socnav_mj.world.scene import OBSTACLE_CONAFFINITY, OBSTACLE_CONTYPE
 from socnav_mj.world.state import AGENT_CONAFFINITY, AGENT_CONTYPE, AgentState
 
 # MuJoCo appends warnings to MUJOCO_LOG.TXT in the working directory by default;
@@ -109,12 +110,24 @@ def _add_agent(
         act.set_to_velocity(kv=kv)
 
 
+def prepare_scene_geoms(spec: mujoco.MjSpec) -> None:
+    """Floor never collides; every other static geom is an obstacle that agents touch."""
+    for g in spec.worldbody.geoms:
+        if g.type == mujoco.mjtGeom.mjGEOM_PLANE:
+            g.contype, g.conaffinity = 0, 0
+        else:
+            g.contype, g.conaffinity, g.condim = OBSTACLE_CONTYPE, OBSTACLE_CONAFFINITY, 1
+    glob = spec.visual.global_
+    glob.offwidth, glob.offheight = max(glob.offwidth, 1920), max(glob.offheight, 1080)
+
+
 def build_spec(
     n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None = None
 ) -> mujoco.MjSpec:
-    """Arena plus one robot and ``n_max`` humans, robot first (agent index 0)."""
+    """Arena (or a scene, copied) plus one robot and ``n_max`` humans, robot first."""
     cfg.validate()
-    spec = arena if arena is not None else mujoco.MjSpec.from_file(str(arena_path()))
+    spec = arena.copy() if arena is not None else mujoco.MjSpec.from_file(str(arena_path()))
+    prepare_scene_geoms(spec)
     spec.option.timestep = cfg.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, cfg)

@@ -1,0 +1,258 @@
+"""Scenes: MJCF files (or specs) with a floor and static obstacles, editable by name.
+
+A scene is an ``mujoco.MjSpec``. Its static geoms in the worldbody are the
+obstacles: boxes (walls are thin boxes) and vertical cylinders; the one plane
+is the floor. Agents are never part of a scene: the world builder adds them.
+Obstacles are extracted once from the compiled scene as plain geometry
+(``Obstacle``) so crowd models, samplers and metrics can use them without MuJoCo.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from socnav_mj.errors import ConfigError, SocNavError
+from socnav_mj.obstacles import Obstacle
+
+SUPPORTED = ("box", "cylinder")
+_TYPE_NAMES = {
+    mujoco.mjtGeom.mjGEOM_BOX: "box",
+    mujoco.mjtGeom.mjGEOM_CYLINDER: "cylinder",
+    mujoco.mjtGeom.mjGEOM_PLANE: "plane",
+}
+OBSTACLE_CONTYPE = 2
+OBSTACLE_CONAFFINITY = 0
+
+
+def scenes_dir() -> Path:
+    """The packaged example scenes (``assets/scenes`` in a checkout)."""
+    import importlib.resources
+
+    return Path(str(importlib.resources.files("socnav_mj.assets") / "scenes"))
+
+
+def scene_path(name: str | os.PathLike) -> Path:
+    """A scene file path; a bare name like 'corridor' or 'corridor.xml' means a packaged one."""
+    p = Path(name)
+    if p.exists() or p.parent != Path("."):
+        return p
+    packaged = scenes_dir() / (p.name if p.suffix else f"{p.name}.xml")
+    return packaged if packaged.exists() else p
+
+
+class SceneError(SocNavError):
+    """A scene file that does not parse or cannot be used."""
+
+
+class Scene:
+    """An editable scene. Names identify obstacles; ``to_xml`` / ``save`` write MJCF."""
+
+    def __init__(self, spec: mujoco.MjSpec, *, source: str = "<spec>") -> None:
+        self.spec = spec
+        self.source = source
+        self.validate()
+
+    # -- loading --------------------------------------------------------------------------
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Scene:
+        p = Path(path)
+        if not p.is_file():
+            raise SceneError(f"scene file {p} does not exist")
+        try:
+            spec = mujoco.MjSpec.from_file(str(p))
+        except ValueError as exc:
+            raise SceneError(f"scene file {p} does not parse: {_first_line(exc)}") from None
+        return cls(spec, source=str(p))
+
+    @classmethod
+    def from_string(cls, xml: str) -> Scene:
+        try:
+            return cls(mujoco.MjSpec.from_string(xml))
+        except ValueError as exc:
+            raise SceneError(f"scene XML does not parse: {_first_line(exc)}") from None
+
+    @classmethod
+    def coerce(cls, scene: Scene | mujoco.MjSpec | str | os.PathLike | None) -> Scene | None:
+        """Accept a Scene, an MjSpec, a path, or None (the open arena)."""
+        if scene is None or isinstance(scene, Scene):
+            return scene
+        if isinstance(scene, mujoco.MjSpec):
+            return cls(scene)
+        return cls.load(scene)
+
+    # -- inspection -----------------------------------------------------------------------
+
+    def _static_geoms(self) -> list:
+        return [g for g in self.spec.worldbody.geoms]
+
+    def validate(self) -> None:
+        planes = [g for g in self._static_geoms() if g.type == mujoco.mjtGeom.mjGEOM_PLANE]
+        if not planes:
+            raise SceneError(
+                f"scene {self.source} has no floor: add "
+                '<geom name="floor" type="plane" size="20 20 0.1"/> to its worldbody'
+            )
+        for g in self._static_geoms():
+            kind = _TYPE_NAMES.get(g.type)
+            if kind is None:
+                raise SceneError(
+                    f"scene {self.source}: geom {g.name or '(unnamed)'} has unsupported type "
+                    f"{str(g.type).split('_')[-1].lower()}; obstacles may be {', '.join(SUPPORTED)}"
+                )
+            if kind != "plane" and not g.name:
+                raise SceneError(
+                    f"scene {self.source}: every obstacle needs a name "
+                    f"(an unnamed {kind} was found)"
+                )
+        try:
+            self.spec.compile()
+        except ValueError as exc:
+            raise SceneError(f"scene {self.source} does not compile: {_first_line(exc)}") from None
+        self.obstacles()  # checks orientations
+
+    def obstacles(self) -> list[Obstacle]:
+        """The scene's obstacles as planar geometry (compiles a copy of the spec)."""
+        model = self.spec.compile()
+        data = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, data)
+        out = []
+        for gid in range(model.ngeom):
+            kind = _TYPE_NAMES.get(mujoco.mjtGeom(model.geom_type[gid]))
+            if model.geom_bodyid[gid] != 0 or kind in (None, "plane"):
+                continue
+            xmat = data.geom_xmat[gid].reshape(3, 3)
+            name = model.geom(gid).name
+            if abs(xmat[2, 2]) < 1 - 1e-6:
+                raise SceneError(
+                    f"obstacle {name!r} is tilted: only rotations about the "
+                    "vertical axis are supported"
+                )
+            size = model.geom_size[gid]
+            half = (float(size[0]), float(size[1])) if kind == "box" else (float(size[0]),) * 2
+            out.append(
+                Obstacle(
+                    name,
+                    kind,
+                    (float(data.geom_xpos[gid, 0]), float(data.geom_xpos[gid, 1])),
+                    half,
+                    float(math.atan2(xmat[1, 0], xmat[0, 0])),
+                )
+            )
+        return out
+
+    def names(self) -> list[str]:
+        return [o.name for o in self.obstacles()]
+
+    def site(self, name: str) -> np.ndarray | None:
+        """(x, y) of a named site (e.g. robot_start), or None."""
+        for s in self.spec.worldbody.sites:
+            if s.name == name:
+                return np.asarray(s.pos[:2], dtype=float)
+        return None
+
+    # -- editing --------------------------------------------------------------------------
+
+    def _check_new(self, name: str) -> None:
+        if not name:
+            raise ConfigError("an obstacle needs a name")
+        if any(g.name == name for g in self.spec.worldbody.geoms):
+            raise ConfigError(f"scene already has a geom named {name!r}")
+
+    def add_box(
+        self,
+        name: str,
+        center: tuple[float, float],
+        half: tuple[float, float],
+        *,
+        yaw: float = 0.0,
+        height: float = 1.0,
+    ) -> None:
+        """A box obstacle; ``half`` are half side lengths (m), ``yaw`` in rad."""
+        self._check_new(name)
+        if min(half) <= 0:
+            raise ConfigError(f"box {name!r}: half sizes must be > 0, got {half}")
+        self.spec.worldbody.add_geom(
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[half[0], half[1], height / 2],
+            pos=[center[0], center[1], height / 2],
+            quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)],
+            rgba=[0.45, 0.42, 0.4, 1],
+        )
+        self.validate()
+
+    def add_wall(
+        self,
+        name: str,
+        start: tuple[float, float],
+        end: tuple[float, float],
+        *,
+        thickness: float = 0.2,
+        height: float = 1.0,
+    ) -> None:
+        """A wall segment from ``start`` to ``end`` (m): a thin box."""
+        d = np.subtract(end, start)
+        length = float(np.hypot(*d))
+        if length <= 0:
+            raise ConfigError(f"wall {name!r} has zero length")
+        mid = (np.asarray(start) + np.asarray(end)) / 2
+        self.add_box(
+            name,
+            (mid[0], mid[1]),
+            (length / 2, thickness / 2),
+            yaw=float(math.atan2(d[1], d[0])),
+            height=height,
+        )
+
+    def add_cylinder(
+        self, name: str, center: tuple[float, float], radius: float, *, height: float = 1.0
+    ) -> None:
+        self._check_new(name)
+        if radius <= 0:
+            raise ConfigError(f"cylinder {name!r}: radius must be > 0")
+        self.spec.worldbody.add_geom(
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[radius, height / 2, 0],
+            pos=[center[0], center[1], height / 2],
+            rgba=[0.45, 0.42, 0.4, 1],
+        )
+        self.validate()
+
+    def _geom(self, name: str):
+        for g in self.spec.worldbody.geoms:
+            if g.name == name and g.type != mujoco.mjtGeom.mjGEOM_PLANE:
+                return g
+        from socnav_mj.errors import suggest
+
+        raise ConfigError(f"scene has no obstacle {name!r}{suggest(name, self.names())}")
+
+    def remove(self, name: str) -> None:
+        self.spec.delete(self._geom(name))
+        self.validate()
+
+    def move(self, name: str, center: tuple[float, float], *, yaw: float | None = None) -> None:
+        g = self._geom(name)
+        g.pos = [center[0], center[1], g.pos[2]]
+        if yaw is not None:
+            g.quat = [math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]
+        self.validate()
+
+    def to_xml(self) -> str:
+        return self.spec.to_xml()
+
+    def save(self, path: str | os.PathLike) -> Path:
+        from socnav_mj.files import write_text_atomic
+
+        return write_text_atomic(path, self.to_xml())
+
+
+def _first_line(exc: Exception) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else type(exc).__name__
