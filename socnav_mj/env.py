@@ -16,9 +16,9 @@ import numpy as np
 
 from socnav_mj import events, observation
 from socnav_mj.config import EnvConfig, deep_merge, merge, nest, to_dict
-from socnav_mj.obstacles import nearest_points
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError, suggest
+from socnav_mj.obstacles import nearest_points
 from socnav_mj.presets import env_config
 from socnav_mj.reward import reward
 from socnav_mj.scenarios import Scenario, sample

@@ -31,10 +31,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--human-model", choices=["orca", "sf", "diverse"])
     p.add_argument("--seed", type=int, default=1000)
     p.add_argument("--episodes", type=int, default=1, help="seeds SEED .. SEED + K - 1")
-    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--out", help="output directory for videos")
     p.add_argument("--camera", choices=["top", "follow"], default="top")
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (even numbers)")
     p.add_argument("--fps", type=int, default=8, help="frames per second (4 = real time)")
+    p.add_argument("--scene", help="an MJCF scene (path or packaged name) for the env")
+    p.add_argument("--still", metavar="PNG", help="with --scene: write a preview PNG and stop")
     return p
 
 
@@ -47,6 +49,17 @@ def main(argv: list[str] | None = None) -> int:
     width, height = render.parse_size(args.size)
     if not 1 <= args.fps <= 60:
         raise ConfigError(f"--fps must be in 1..60, got {args.fps}")
+    if args.still:
+        if not args.scene:
+            raise ConfigError("--still needs --scene PATH")
+        from socnav_mj.world.scene import Scene, scene_path
+
+        scene = Scene.load(scene_path(args.scene))
+        still = render.scene_still(scene, args.still, width=width, height=height)
+        print(f"wrote {still}")
+        return 0
+    if args.out is None:
+        raise ConfigError("--out DIR is required for videos")
     out = Path(args.out)
     if args.replay:
         traj = trajectory.load(args.replay)
@@ -64,7 +77,9 @@ def main(argv: list[str] | None = None) -> int:
     from socnav_mj.evaluation import EvalTask
     from socnav_mj.recording import run_episode
 
-    task = EvalTask(env_name_from_id(args.env), args.human_model)
+    task = EvalTask(
+        env_name_from_id(args.env), args.human_model, {"scene": args.scene} if args.scene else {}
+    )
     task.validate()
     policy = policy_factory(args.policy, args.model)()
     env = task.make_env()

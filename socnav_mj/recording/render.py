@@ -247,7 +247,12 @@ def replay_frames(
     from socnav_mj.world import build_world
 
     n = traj.n_humans
-    world = build_world(n, PhysicsConfig())
+    arena = None
+    if traj.meta.get("scene_xml"):
+        from socnav_mj.world.scene import Scene
+
+        arena = Scene.from_string(traj.meta["scene_xml"]).spec
+    world = build_world(n, PhysicsConfig(), arena=arena)
     radii = np.append(traj.robot_radius, traj.human_radii)
     pos = np.vstack([traj.robot_pos[0], traj.human_pos[0]])
     world.state.reset(pos, radii, np.ones(n + 1, dtype=bool))
@@ -282,3 +287,38 @@ def write_video(frames: Iterable[np.ndarray], path: str | os.PathLike, *, fps: i
         writer.close()
     os.replace(tmp, path)
     return path
+
+
+def scene_still(scene, out: str | os.PathLike, *, width: int = 640, height: int = 480) -> Path:
+    """A top-down PNG of a scene (obstacles, robot start and goal sites) with no crowd."""
+    import imageio.v3 as iio
+
+    from socnav_mj.config import PhysicsConfig
+    from socnav_mj.world import build_world
+
+    world = build_world(0, PhysicsConfig(), arena=scene.spec)
+    start = scene.site("robot_start")
+    goal = scene.site("robot_goal")
+    start = np.zeros(2) if start is None else start
+    goal = start if goal is None else goal
+    world.state.reset(start[None], np.array([0.3]), np.ones(1, dtype=bool))
+    pts = [start, goal] + [o.polygon() for o in scene.obstacles()]
+    extent = 1.05 * max(float(np.abs(p).max()) for p in pts) + 0.5
+    renderer = SceneRenderer(world, width=width, height=height, extent=extent)
+    try:
+        s = FrameState(
+            start,
+            np.zeros((0, 2)),
+            np.zeros(0, np.int8),
+            np.zeros(0, bool),
+            0.0,
+            start[None],
+            np.zeros((1, 0, 2)),
+        )
+        frame = renderer.render(s, goal=goal, radii=np.zeros(0), title=Path(scene.source).name)
+    finally:
+        renderer.close()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    iio.imwrite(out, frame)
+    return out

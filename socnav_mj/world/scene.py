@@ -183,7 +183,7 @@ class Scene:
             size=[half[0], half[1], height / 2],
             pos=[center[0], center[1], height / 2],
             quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)],
-            rgba=[0.45, 0.42, 0.4, 1],
+            rgba=[0.3, 0.28, 0.26, 1],
         )
         self.validate()
 
@@ -221,7 +221,7 @@ class Scene:
             type=mujoco.mjtGeom.mjGEOM_CYLINDER,
             size=[radius, height / 2, 0],
             pos=[center[0], center[1], height / 2],
-            rgba=[0.45, 0.42, 0.4, 1],
+            rgba=[0.3, 0.28, 0.26, 1],
         )
         self.validate()
 

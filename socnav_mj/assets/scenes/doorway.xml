@@ -11,10 +11,10 @@
     <material name="floor" texture="grid" texrepeat="1 1" texuniform="true" reflectance="0"/>
   </asset>
   <default>
-    <geom rgba="0.45 0.42 0.4 1"/>
+    <geom rgba="0.3 0.28 0.26 1"/>
   </default>
   <worldbody>
-    <geom name="floor" type="plane" size="30 30 0.1" material="floor"/>
+    <geom name="floor" type="plane" size="30 30 0.1" material="floor" rgba="1 1 1 1"/>
     <light name="sun" pos="0 0 20" dir="0.3 0.3 -1" directional="true" castshadow="false"
            diffuse="0.45 0.45 0.45" specular="0 0 0"/>
     <geom name="wall_north" type="box" pos="0 3.1 0.5" size="5.2 0.1 0.5"/>
