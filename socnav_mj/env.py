@@ -18,7 +18,7 @@ from socnav_mj import events, observation
 from socnav_mj.config import EnvConfig, deep_merge, merge, nest, to_dict
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError, suggest
-from socnav_mj.obstacles import nearest_points
+from socnav_mj.obstacles import ObstacleSet
 from socnav_mj.presets import env_config
 from socnav_mj.reward import reward
 from socnav_mj.scenarios import Scenario, sample
@@ -90,6 +90,7 @@ class SocNavEnv(gym.Env):
             Scene.load(scene_path(cfg.scene)) if cfg.scene else None
         )
         self.obstacles = self.scene.obstacles() if self.scene else []
+        self._obstacle_set = ObstacleSet(self.obstacles)
         if self.scene is not None:  # the scene's sites place the robot unless the config does
             ends = {k: self.scene.site(k) for k in ("robot_start", "robot_goal")}
             upd = {
@@ -265,7 +266,7 @@ class SocNavEnv(gym.Env):
         """Nearest point (W, 2) of each obstacle to the robot, or None in an open scene."""
         if not self.obstacles:
             return None
-        return nearest_points(self.obstacles, robot_pos[None])[0]
+        return self._obstacle_set.nearest(robot_pos[None])[0]
 
     def render(self):
         if self.render_mode != "rgb_array":

@@ -75,20 +75,18 @@ class Obstacle:
         return outside + np.minimum(np.max(q, axis=1), 0.0)
 
 
-def obstacle_distances(obstacles: Sequence[Obstacle], points: np.ndarray) -> np.ndarray:
+def obstacle_distances(
+    obstacles: Sequence[Obstacle] | ObstacleSet, points: np.ndarray
+) -> np.ndarray:
     """(K,) smallest signed distance from each point to any obstacle (+inf if none)."""
-    points = np.atleast_2d(points)
-    if not obstacles:
-        return np.full(len(points), np.inf)
-    return np.min([o.distance(points) for o in obstacles], axis=0)
+    obs = obstacles if isinstance(obstacles, ObstacleSet) else ObstacleSet(obstacles)
+    return obs.distances(points)
 
 
-def nearest_points(obstacles: Sequence[Obstacle], points: np.ndarray) -> np.ndarray:
+def nearest_points(obstacles: Sequence[Obstacle] | ObstacleSet, points: np.ndarray) -> np.ndarray:
     """(K, W, 2) nearest point of each of W obstacles to each of K points."""
-    points = np.atleast_2d(points)
-    if not obstacles:
-        return np.zeros((len(points), 0, 2))
-    return np.stack([o.nearest(points) for o in obstacles], axis=1)
+    obs = obstacles if isinstance(obstacles, ObstacleSet) else ObstacleSet(obstacles)
+    return obs.nearest(points)
 
 
 def always_free(point: np.ndarray, radius: float) -> bool:
@@ -101,9 +99,74 @@ def clearance_check(
     """A predicate free(point, radius): the disc keeps ``clearance`` from every obstacle."""
     if not obstacles:
         return always_free
-    obstacles = list(obstacles)
+    obstacle_set = ObstacleSet(obstacles)
 
     def free(point: np.ndarray, radius: float) -> bool:
-        return bool(obstacle_distances(obstacles, point)[0] > radius + clearance)
+        return bool(obstacle_set.distances(point)[0] > radius + clearance)
 
     return free
+
+
+class ObstacleSet:
+    """All obstacles of a layout as arrays, for vectorized nearest points and distances.
+
+    Boxes and cylinders are handled in two batches; results keep the order of
+    ``obstacles``. Shapes: points (K, 2) -> nearest (K, W, 2), distances (K,).
+    """
+
+    def __init__(self, obstacles: Sequence[Obstacle]) -> None:
+        self.obstacles = list(obstacles)
+        kinds = np.array([o.kind for o in self.obstacles])
+        self.box = np.flatnonzero(kinds == "box")
+        self.cyl = np.flatnonzero(kinds == "cylinder")
+        self.centre = np.array([o.center for o in self.obstacles], float).reshape(-1, 2)
+        self.half = np.array([o.half for o in self.obstacles], float).reshape(-1, 2)
+        yaw = np.array([o.yaw for o in self.obstacles], float)
+        c, s = np.cos(yaw), np.sin(yaw)
+        self.rot = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (W, 2, 2)
+
+    def __len__(self) -> int:
+        return len(self.obstacles)
+
+    def _box_local(self, points: np.ndarray) -> np.ndarray:
+        b = self.box
+        rel = points[:, None, :] - self.centre[None, b]
+        return np.einsum("kwi,wij->kwj", rel, self.rot[b])  # into each box's frame
+
+    def nearest(self, points: np.ndarray) -> np.ndarray:
+        points = np.atleast_2d(np.asarray(points, float))
+        out = np.zeros((len(points), len(self), 2))
+        if len(self.box):
+            b = self.box
+            p = self._box_local(points)
+            h = self.half[b][None]
+            local = np.clip(p, -h, h)
+            inside = np.all(np.abs(p) < h, axis=-1)
+            if inside.any():  # a point inside goes to the closest face
+                gap = h - np.abs(p)
+                axis = np.argmin(gap, axis=-1)
+                face = np.take_along_axis(np.sign(p) * h, axis[..., None], -1)[..., 0]
+                k, w = np.nonzero(inside)
+                local[k, w, axis[k, w]] = face[k, w]
+            out[:, b] = self.centre[None, b] + np.einsum("kwj,wij->kwi", local, self.rot[b])
+        if len(self.cyl):
+            c = self.cyl
+            rel = points[:, None, :] - self.centre[None, c]
+            n = np.linalg.norm(rel, axis=-1, keepdims=True)
+            unit = np.where(n > 1e-12, rel / np.maximum(n, 1e-12), np.array([1.0, 0.0]))
+            out[:, c] = self.centre[None, c] + unit * self.half[c, :1][None]
+        return out
+
+    def distances(self, points: np.ndarray) -> np.ndarray:
+        """(K,) smallest signed distance to any obstacle (negative inside; +inf if none)."""
+        points = np.atleast_2d(np.asarray(points, float))
+        best = np.full(len(points), np.inf)
+        if len(self.box):
+            q = np.abs(self._box_local(points)) - self.half[self.box][None]
+            d = np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(-1), 0.0)
+            best = np.minimum(best, d.min(axis=1))
+        if len(self.cyl):
+            rel = points[:, None, :] - self.centre[None, self.cyl]
+            d = np.linalg.norm(rel, axis=-1) - self.half[self.cyl, 0][None]
+            best = np.minimum(best, d.min(axis=1))
+        return best

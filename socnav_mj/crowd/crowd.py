@@ -15,7 +15,7 @@ import numpy as np
 from socnav_mj.config import CrowdConfig
 from socnav_mj.crowd.orca import OrcaSolver, preferred_velocities
 from socnav_mj.crowd.social_force import social_force_setpoints
-from socnav_mj.obstacles import Obstacle, nearest_points
+from socnav_mj.obstacles import Obstacle, ObstacleSet
 from socnav_mj.scenarios import Scenario
 from socnav_mj.types import HumanModel
 
@@ -36,9 +36,9 @@ class Crowd:
     def __init__(self, cfg: CrowdConfig, dt: float, obstacles: Sequence[Obstacle] = ()) -> None:
         self.cfg = cfg
         self.dt = dt
-        self.obstacles = list(obstacles)
+        self.obstacles = ObstacleSet(obstacles)
         self.orca = OrcaSolver(cfg.orca, dt)
-        self.orca.set_obstacles([o.polygon() for o in self.obstacles])
+        self.orca.set_obstacles([o.polygon() for o in self.obstacles.obstacles])
         self.start(None)
 
     def start(self, scenario: Scenario | None) -> None:
@@ -93,7 +93,7 @@ class Crowd:
             out[i] = self.orca.solve(pos, vel, pref)[i]
         if len(self.sf_idx):
             reached = np.append(self.reached, False) if self.cfg.robot_visible else self.reached
-            walls = nearest_points(self.obstacles, pos[self.sf_idx]) if self.obstacles else None
+            walls = self.obstacles.nearest(pos[self.sf_idx]) if len(self.obstacles) else None
             out[self.sf_idx] = social_force_setpoints(
                 self.sf_idx,
                 pos,

@@ -110,8 +110,10 @@ class Recorder(gym.Wrapper):
             ),
             outcome=outcome,
             extras={k: np.stack(v) for k, v in self._extras.items()},
-            meta={"config": to_dict(base.cfg),
-                  **({"scene_xml": base.scene.to_xml()} if base.scene is not None else {})},
+            meta={
+                "config": to_dict(base.cfg),
+                **({"scene_xml": base.scene.to_xml()} if base.scene is not None else {}),
+            },
         )
 
 

@@ -110,6 +110,12 @@ def _add_agent(
         act.set_to_velocity(kv=kv)
 
 
+# Walls carry a 2 cm contact margin: the solver starts pushing back 2 cm before the
+# surfaces meet, which keeps impact overlap below ~1.2 cm at 1.5 m/s (0 cm margin: ~4 cm,
+# see tests/test_scenes.py). A robot contact with an obstacle therefore means "within 2 cm".
+OBSTACLE_MARGIN = 0.02
+
+
 def prepare_scene_geoms(spec: mujoco.MjSpec) -> None:
     """Floor never collides; every other static geom is an obstacle that agents touch."""
     for g in spec.worldbody.geoms:
@@ -117,6 +123,7 @@ def prepare_scene_geoms(spec: mujoco.MjSpec) -> None:
             g.contype, g.conaffinity = 0, 0
         else:
             g.contype, g.conaffinity, g.condim = OBSTACLE_CONTYPE, OBSTACLE_CONAFFINITY, 1
+            g.margin = OBSTACLE_MARGIN
     glob = spec.visual.global_
     glob.offwidth, glob.offheight = max(glob.offwidth, 1920), max(glob.offheight, 1080)
 

@@ -1,0 +1,64 @@
+"""Env step cost with 20 wall segments against the open scene, side by side (target <= 1.5).
+
+The walled scene rings the SimpleCircle arena with 20 wall segments (a 20-gon of
+radius 7 m, inside the humans' reach of ORCA's obstacle horizon), so MuJoCo, RVO2
+and Social Force all handle them every step. Same seeds, same goal-seeking robot;
+alternating blocks, median of rounds.
+
+    python bench/bench_scene.py [--models orca diverse] [--steps 2000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from bench_step import env_block  # noqa: E402
+
+from socnav_mj.env import SocNavEnv  # noqa: E402
+from socnav_mj.world.scene import Scene  # noqa: E402
+
+FLOOR = '<mujoco><worldbody><geom name="floor" type="plane" size="30 30 0.1"/></worldbody></mujoco>'
+
+
+def ring_scene(n_walls: int = 20, radius: float = 7.0) -> Scene:
+    scene = Scene.from_string(FLOOR)
+    pts = [
+        (radius * math.cos(2 * math.pi * k / n_walls), radius * math.sin(2 * math.pi * k / n_walls))
+        for k in range(n_walls + 1)
+    ]
+    for k in range(n_walls):
+        scene.add_wall(f"wall{k}", pts[k], pts[k + 1])
+    return scene
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--models", nargs="+", default=["orca", "diverse"])
+    p.add_argument("--steps", type=int, default=2000)
+    p.add_argument("--rounds", type=int, default=5)
+    args = p.parse_args()
+    print("| env | humans | open steps/s | 20 walls steps/s | ratio (target <= 1.5) |")
+    print("|---|---|---|---|---|")
+    for model in args.models:
+        open_env = SocNavEnv("SimpleCircle", human_model=model)
+        walled = SocNavEnv("SimpleCircle", human_model=model, scene=ring_scene())
+        assert len(walled.obstacles) == 20
+        so, sw = {}, {}
+        env_block(open_env, 200, so)
+        env_block(walled, 200, sw)
+        ro, rw = [], []
+        for _ in range(args.rounds):
+            ro.append(args.steps / env_block(open_env, args.steps, so))
+            rw.append(args.steps / env_block(walled, args.steps, sw))
+        o, w = statistics.median(ro), statistics.median(rw)
+        print(f"| SimpleCircle/{model} | 5 | {o:,.0f} | {w:,.0f} | {o / w:.2f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,165 @@
+import math
+
+import numpy as np
+import pytest
+
+from socnav_mj.env import SocNavEnv
+from socnav_mj.errors import ScenarioError
+from socnav_mj.obstacles import Obstacle, obstacle_distances
+from socnav_mj.policies.orca_robot import OrcaRobotPolicy
+from socnav_mj.presets import env_config
+from socnav_mj.recording import Recorder, run_episode
+from socnav_mj.scenarios import sample
+from socnav_mj.world.scene import Scene, SceneError, scene_path
+
+FLOOR = '<geom name="floor" type="plane" size="20 20 0.1"/>'
+
+
+def xml(body: str) -> str:
+    return f"<mujoco><worldbody>{body}</worldbody></mujoco>"
+
+
+def test_obstacle_geometry_by_hand():
+    box = Obstacle("b", "box", (1.0, 0.0), (1.0, 0.5), yaw=math.pi / 2)  # 1 x 2 m, rotated
+    np.testing.assert_allclose(
+        box.distance(np.array([[1.0, 2.0], [1.0, 0.0], [2.0, 0.0]])), [1.0, -0.5, 0.5]
+    )
+    np.testing.assert_allclose(box.nearest(np.array([[1.0, 3.0]])), [[1.0, 1.0]], atol=1e-12)
+    poly = box.polygon()
+    area = 0.5 * np.sum(poly[:, 0] * np.roll(poly[:, 1], -1) - np.roll(poly[:, 0], -1) * poly[:, 1])
+    assert area == pytest.approx(2.0)  # positive: counter-clockwise, as RVO2 wants
+    cyl = Obstacle("c", "cylinder", (0.0, 0.0), (0.5, 0.5))
+    np.testing.assert_allclose(cyl.distance(np.array([[2.0, 0.0]])), [1.5])
+    np.testing.assert_allclose(cyl.nearest(np.array([[0.0, -3.0]])), [[0.0, -0.5]], atol=1e-12)
+
+
+def test_scene_edit_round_trip(tmp_path):
+    s = Scene.from_string(xml(FLOOR))
+    s.add_wall("north", (-5, 3), (5, 3))
+    s.add_box("table", (1, 1), (0.6, 0.4), yaw=0.3)
+    s.add_cylinder("pillar", (-2, 0), 0.3)
+    s.move("table", (2, 1))
+    s.remove("pillar")
+    assert s.names() == ["north", "table"]
+    s.save(tmp_path / "a.xml")
+    back = Scene.load(tmp_path / "a.xml")
+    for a, b in zip(back.obstacles(), s.obstacles(), strict=True):
+        assert a.name == b.name and a.kind == b.kind
+        np.testing.assert_allclose(a.center, b.center, atol=1e-6)  # MJCF keeps 6 digits
+        np.testing.assert_allclose(a.half, b.half, atol=1e-6)
+        assert a.yaw == pytest.approx(b.yaw, abs=1e-6)
+    back.save(tmp_path / "b.xml")
+    assert (tmp_path / "a.xml").read_text() == (tmp_path / "b.xml").read_text()
+
+
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("<mujoco><worldbody><geom", "does not parse"),
+        (xml('<geom name="b" type="box" size="1 1 1"/>'), "has no floor"),
+        (
+            xml(FLOOR + '<geom name="s" type="sphere" size="0.5"/>'),
+            "unsupported type sphere; obstacles may be box, cylinder",
+        ),
+        (xml(FLOOR + '<geom type="box" size="1 1 1"/>'), "needs a name"),
+    ],
+)
+def test_bad_scene_files_are_one_line_errors(tmp_path, text, message):
+    p = tmp_path / "s.xml"
+    p.write_text(text)
+    with pytest.raises(SceneError, match=message) as err:
+        Scene.load(p)
+    assert "\n" not in str(err.value)
+
+
+def test_obstacle_on_the_robot_start_is_a_clear_error():
+    s = Scene.from_string(
+        xml(FLOOR + '<geom name="crate" type="box" pos="0 -4 0.5" size="0.5 0.5 0.5"/>')
+    )
+    env = SocNavEnv("SimpleCircle", scene=s)
+    with pytest.raises(ScenarioError, match="covers .* the robot's start"):
+        env.reset(seed=0)
+
+
+def test_scene_bad_path_and_names():
+    with pytest.raises(SceneError, match="does not exist"):
+        SocNavEnv("SimpleCircle", scene="no/such/scene.xml")
+    assert scene_path("corridor").name == "corridor.xml"
+
+
+@pytest.mark.parametrize("name", ["Corridor", "Doorway", "Room"])
+def test_sampling_keeps_starts_and_goals_clear_of_obstacles(name):
+    env = SocNavEnv(name)
+    cfg = env.cfg.scenario
+    for seed in range(30):
+        s = sample(np.random.default_rng(seed), cfg, env.obstacles)
+        for pts in (s.human_starts, s.human_goals):
+            assert np.all(obstacle_distances(env.obstacles, pts) > s.human_radii + cfg.clearance)
+
+
+def test_robot_driven_into_a_wall_collides():
+    env = SocNavEnv("Corridor", n_humans=1)
+    env.reset(seed=0)
+    for _ in range(40):
+        _, r, term, _, info = env.step([0.0, 1.0])  # straight at the north wall
+        if term:
+            break
+    assert info["outcome"] == "collision" and info["obstacle_collision"] and not info["collision"]
+    assert r == -0.25
+
+
+def _penetration(env) -> float:
+    """Deepest agent-obstacle overlap over every physics substep of one episode."""
+    sim, worst = env.unwrapped.sim, [0.0]
+    step = sim.step
+
+    def watched(setpoints):
+        ev = step(setpoints)
+        base = env.unwrapped
+        n = base.scenario.n_humans
+        pts = ev.trace[:, : n + 1].reshape(-1, 2)
+        radii = np.tile(base._radii[: n + 1], len(ev.trace))
+        worst[0] = min(worst[0], float((obstacle_distances(base.obstacles, pts) - radii).min()))
+        return ev
+
+    sim.step = watched
+    return worst
+
+
+@pytest.mark.parametrize("name", ["Corridor", "Doorway"])
+@pytest.mark.parametrize("model", ["orca", "sf", "diverse"])
+def test_crowds_respect_walls(name, model, episodes=6):
+    env = Recorder(SocNavEnv(name, human_model=model))
+    worst = _penetration(env)
+    for seed in range(episodes):
+        run_episode(env, OrcaRobotPolicy(), seed)
+    assert worst[0] > -0.02  # never more than 2 cm into a wall, so no centre ever inside
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["Corridor", "Doorway"])
+@pytest.mark.parametrize("model", ["orca", "sf", "diverse"])
+def test_crowds_respect_walls_over_200_episodes(name, model):
+    test_crowds_respect_walls(name, model, episodes=200)
+
+
+def test_value_planner_accepts_obstacles_without_new_weights():
+    import torch
+
+    from socnav_mj.policies.networks import make_network
+    from socnav_mj.policies.planner import Planner
+
+    env = SocNavEnv("Doorway")
+    obs, _ = env.reset(seed=0)
+    assert obs["obstacles"].shape == (6, 5) and np.all(obs["obstacles"][:, 2:] == 0)
+    torch.manual_seed(0)
+    d = Planner(make_network("sarl")).decide(obs, env.predict_humans())
+    assert d.values.shape == (81,) and d.attention.shape == (6 + 6,)
+
+
+def test_open_scenes_are_unchanged_by_scene_support():
+    cfg = env_config("SimpleCircle")
+    a = sample(np.random.default_rng(3), cfg.scenario)
+    b = sample(np.random.default_rng(3), cfg.scenario, [])
+    np.testing.assert_array_equal(a.human_starts, b.human_starts)
+    assert "obstacles" not in SocNavEnv("SimpleCircle").observation_space.spaces
