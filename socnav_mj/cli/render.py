@@ -36,7 +36,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (even numbers)")
     p.add_argument("--fps", type=int, default=8, help="frames per second (4 = real time)")
     p.add_argument("--scene", help="an MJCF scene (path or packaged name) for the env")
-    p.add_argument("--still", metavar="PNG", help="with --scene: write a preview PNG and stop")
+    p.add_argument("--still", metavar="PNG",
+                   help="write one PNG instead of a video: the --scene preview, or the frame "
+                        "of --replay at --time")
+    p.add_argument("--time", type=float, help="with --replay --still: seconds into the episode")
     return p
 
 
@@ -49,9 +52,25 @@ def main(argv: list[str] | None = None) -> int:
     width, height = render.parse_size(args.size)
     if not 1 <= args.fps <= 60:
         raise ConfigError(f"--fps must be in 1..60, got {args.fps}")
+    if args.still and args.replay:
+        import imageio.v3 as iio
+
+        traj = trajectory.load(args.replay)
+        t = traj.n_steps // 2 if args.time is None else round(args.time / traj.dt)
+        if not 0 <= t <= traj.n_steps:
+            raise ConfigError(f"--time must be within 0..{traj.duration:.2f} s")
+        frames = render.replay_frames(traj, width=width, height=height, camera=args.camera,
+                                      title=Path(args.replay).stem)
+        for _ in range(t):
+            next(frames)
+        Path(args.still).parent.mkdir(parents=True, exist_ok=True)
+        iio.imwrite(args.still, next(frames))
+        frames.close()
+        print(f"wrote {args.still}")
+        return 0
     if args.still:
         if not args.scene:
-            raise ConfigError("--still needs --scene PATH")
+            raise ConfigError("--still needs --scene PATH (or --replay NPZ)")
         from socnav_mj.world.scene import Scene, scene_path
 
         scene = Scene.load(scene_path(args.scene))
