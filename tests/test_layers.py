@@ -20,6 +20,12 @@ LAYERS = [
     "socnav_mj.evaluation",
     "socnav_mj.policies.orca_robot",
     "socnav_mj.cli.eval",
+    "socnav_mj.cli.train",
+    "socnav_mj.cli.render",
+    "socnav_mj.cli.scene",
+    "socnav_mj.cli.figure",
+    "socnav_mj.world.scene",
+    "socnav_mj.recording.figures",
 ]
 
 
@@ -37,7 +43,7 @@ def test_layer_imports_stay_light(module):
 def test_numpy_only_layers_do_not_import_mujoco():
     code = (
         "import sys; import socnav_mj.scenarios, socnav_mj.crowd.social_force, "
-        "socnav_mj.events, socnav_mj.reward, socnav_mj.metrics; "
+        "socnav_mj.events, socnav_mj.reward, socnav_mj.metrics, socnav_mj.obstacles, socnav_mj.robot; "
         "assert 'mujoco' not in sys.modules, 'mujoco imported'"
     )
     # the package __init__ registers envs (gymnasium only, lazy entry points)
