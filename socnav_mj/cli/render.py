@@ -36,9 +36,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (even numbers)")
     p.add_argument("--fps", type=int, default=8, help="frames per second (4 = real time)")
     p.add_argument("--scene", help="an MJCF scene (path or packaged name) for the env")
-    p.add_argument("--still", metavar="PNG",
-                   help="write one PNG instead of a video: the --scene preview, or the frame "
-                        "of --replay at --time")
+    p.add_argument(
+        "--still",
+        metavar="PNG",
+        help="write one PNG instead of a video: the --scene preview, or the frame "
+        "of --replay at --time",
+    )
     p.add_argument("--time", type=float, help="with --replay --still: seconds into the episode")
     return p
 
@@ -59,8 +62,9 @@ def main(argv: list[str] | None = None) -> int:
         t = traj.n_steps // 2 if args.time is None else round(args.time / traj.dt)
         if not 0 <= t <= traj.n_steps:
             raise ConfigError(f"--time must be within 0..{traj.duration:.2f} s")
-        frames = render.replay_frames(traj, width=width, height=height, camera=args.camera,
-                                      title=Path(args.replay).stem)
+        frames = render.replay_frames(
+            traj, width=width, height=height, camera=args.camera, title=Path(args.replay).stem
+        )
         for _ in range(t):
             next(frames)
         Path(args.still).parent.mkdir(parents=True, exist_ok=True)

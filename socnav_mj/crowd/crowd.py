@@ -68,7 +68,9 @@ class Crowd:
         self._pos = np.zeros((len(self._radii), 2))
         self._vel = np.zeros((len(self._radii), 2))
         if len(self.orca_idx):
-            self.orca.configure(self._radii, self._v_pref)
+            solved = np.zeros(len(self._radii), dtype=bool)
+            solved[self.orca_idx] = True
+            self.orca.configure(self._radii, self._v_pref, solved=solved)
 
     def _agents(self, snap: CrowdSnapshot) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities (K, 2) of every agent the humans see (fresh arrays)."""

@@ -45,12 +45,20 @@ class OrcaSolver:
         )
         self._radii = np.zeros(0)
         self._max_speeds = np.zeros(0)
+        self._solved = np.zeros(0, dtype=bool)
 
-    def configure(self, radii: np.ndarray, max_speeds: np.ndarray) -> None:
-        """Set the population: true radii (K,) in m and max speeds (K,) in m/s."""
+    def configure(
+        self, radii: np.ndarray, max_speeds: np.ndarray, *, solved: np.ndarray | None = None
+    ) -> None:
+        """Set the population: true radii (K,) in m, max speeds (K,) in m/s, and which
+        agents' solutions are wanted (default: all; see ``set_solved``)."""
         radii = np.asarray(radii, dtype=float)
         max_speeds = np.asarray(max_speeds, dtype=float)
-        if np.array_equal(radii, self._radii) and np.array_equal(max_speeds, self._max_speeds):
+        solved = np.ones(len(radii), dtype=bool) if solved is None else np.asarray(solved, bool)
+        same = np.array_equal(radii, self._radii) and np.array_equal(max_speeds, self._max_speeds)
+        if same:
+            if not np.array_equal(solved, self._solved):
+                self.set_solved(solved)
             return
         if not (np.all(np.isfinite(radii)) and np.all(np.isfinite(max_speeds))):
             raise ValueError("ORCA radii and max speeds must be finite")
@@ -68,6 +76,24 @@ class OrcaSolver:
                 (0.0, 0.0),
             )
         self._radii, self._max_speeds = radii.copy(), max_speeds.copy()
+        self._solved = np.ones(len(radii), dtype=bool)
+        if not solved.all():
+            self.set_solved(solved)
+
+    def set_solved(self, solved: np.ndarray) -> None:
+        """Mark which agents' ORCA velocities are wanted (bool (K,)).
+
+        RVO2 solves every agent in ``doStep``; the robot's and Social Force humans'
+        solutions are thrown away. Giving those agents no neighbours and a vanishing
+        obstacle horizon makes their solve trivial. Exact for the others: an agent's
+        solution reads only its neighbours' positions, velocities and radii.
+        """
+        c = self.cfg
+        solved = np.asarray(solved, dtype=bool)
+        for i, wanted in enumerate(solved.tolist()):
+            self.sim.setAgentMaxNeighbors(i, c.max_neighbors if wanted else 0)
+            self.sim.setAgentTimeHorizonObst(i, c.time_horizon_obst if wanted else 1e-6)
+        self._solved = solved.copy()
 
     def set_obstacles(self, polygons: list[np.ndarray]) -> None:
         """Static obstacles as counter-clockwise polygons (M, 2); once per layout (RVO2

@@ -47,7 +47,8 @@ class OrcaRobotPolicy:
         vel = np.vstack([robot[2:4], humans[:, 2:4]])
         radii = np.append(robot[4], humans[:, 4]) + self.safety_space
         max_speeds = np.full(len(radii), robot[7])
-        self.solver.configure(radii, max_speeds)
+        # only the robot's own solution is used
+        self.solver.configure(radii, max_speeds, solved=np.arange(len(radii)) == 0)
         pref = vel.copy()
         pref[0] = preferred_velocities(pos[:1], robot[None, 5:7], robot[7:8], self.cfg)[0]
         return self.solver.solve(pos, vel, pref)[0]

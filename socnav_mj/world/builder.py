@@ -118,12 +118,18 @@ OBSTACLE_MARGIN = 0.02
 
 def prepare_scene_geoms(spec: mujoco.MjSpec) -> None:
     """Floor never collides; every other static geom is an obstacle that agents touch."""
+    obstacles = 0
     for g in spec.worldbody.geoms:
         if g.type == mujoco.mjtGeom.mjGEOM_PLANE:
             g.contype, g.conaffinity = 0, 0
         else:
             g.contype, g.conaffinity, g.condim = OBSTACLE_CONTYPE, OBSTACLE_CONAFFINITY, 1
             g.margin = OBSTACLE_MARGIN
+            obstacles += 1
+    if obstacles:
+        # MuJoCo's BVH midphase over the world body's many static geoms cost more than it
+        # saved here (20 walls: 16.7 -> 7.6 us per mj_step with it off; bench_scene.py).
+        spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
     glob = spec.visual.global_
     glob.offwidth, glob.offheight = max(glob.offwidth, 1920), max(glob.offheight, 1080)
 
