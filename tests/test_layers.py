@@ -43,7 +43,8 @@ def test_layer_imports_stay_light(module):
 def test_numpy_only_layers_do_not_import_mujoco():
     code = (
         "import sys; import socnav_mj.scenarios, socnav_mj.crowd.social_force, "
-        "socnav_mj.events, socnav_mj.reward, socnav_mj.metrics, socnav_mj.obstacles, socnav_mj.robot; "
+        "socnav_mj.events, socnav_mj.reward, socnav_mj.metrics, socnav_mj.obstacles, "
+        "socnav_mj.robot; "
         "assert 'mujoco' not in sys.modules, 'mujoco imported'"
     )
     # the package __init__ registers envs (gymnasium only, lazy entry points)
