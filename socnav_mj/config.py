@@ -128,25 +128,35 @@ class PhysicsConfig:
 
     control_dt: float = 0.25
     timestep: float = 0.025
+    wall_timestep: float = 0.0125
+    """Physics step in scenes with obstacles: MuJoCo clamps contact softness to 2 steps,
+    so halving the step doubles wall stiffness (crowd squeezes against a wall: 2.5 cm ->
+    0.1 cm of overlap) at twice the physics cost, paid only where there are walls."""
     actuator_time_constant: float = 0.02
     human_mass: float = 70.0
     robot_mass: float = 50.0
     agent_height: float = 1.7
     """Height of the visual cylinders; contact uses vertical capsules of the same radius."""
 
+    def step_for(self, *, walls: bool) -> float:
+        """The physics step of a world with or without obstacles."""
+        return self.wall_timestep if walls else self.timestep
+
     @property
     def n_substeps(self) -> int:
         return round(self.control_dt / self.timestep)
 
     def validate(self) -> None:
-        if not (self.control_dt > 0 and self.timestep > 0):
-            raise ConfigError("physics.control_dt and physics.timestep must be > 0")
-        ratio = self.control_dt / self.timestep
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ConfigError(
-                f"physics.timestep={self.timestep} must divide physics.control_dt="
-                f"{self.control_dt} (e.g. 0.025 -> 10 substeps)"
-            )
+        for name in ("timestep", "wall_timestep"):
+            step = getattr(self, name)
+            if not (self.control_dt > 0 and step > 0):
+                raise ConfigError(f"physics.control_dt and physics.{name} must be > 0")
+            ratio = self.control_dt / step
+            if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+                raise ConfigError(
+                    f"physics.{name}={step} must divide physics.control_dt="
+                    f"{self.control_dt} (e.g. 0.025 -> 10 substeps)"
+                )
         if not self.actuator_time_constant > 0:
             raise ConfigError("physics.actuator_time_constant must be > 0")
         if self.human_mass <= 0 or self.robot_mass <= 0:

@@ -116,8 +116,9 @@ def _add_agent(
 OBSTACLE_MARGIN = 0.02
 
 
-def prepare_scene_geoms(spec: mujoco.MjSpec) -> None:
-    """Floor never collides; every other static geom is an obstacle that agents touch."""
+def prepare_scene_geoms(spec: mujoco.MjSpec) -> int:
+    """Floor never collides; every other static geom is an obstacle that agents touch.
+    Returns the number of obstacles."""
     obstacles = 0
     for g in spec.worldbody.geoms:
         if g.type == mujoco.mjtGeom.mjGEOM_PLANE:
@@ -132,6 +133,7 @@ def prepare_scene_geoms(spec: mujoco.MjSpec) -> None:
         spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
     glob = spec.visual.global_
     glob.offwidth, glob.offheight = max(glob.offwidth, 1920), max(glob.offheight, 1080)
+    return obstacles
 
 
 def build_spec(
@@ -140,8 +142,8 @@ def build_spec(
     """Arena (or a scene, copied) plus one robot and ``n_max`` humans, robot first."""
     cfg.validate()
     spec = arena.copy() if arena is not None else mujoco.MjSpec.from_file(str(arena_path()))
-    prepare_scene_geoms(spec)
-    spec.option.timestep = cfg.timestep
+    walls = prepare_scene_geoms(spec) > 0
+    spec.option.timestep = cfg.step_for(walls=walls)
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, cfg)
     for i in range(n_max):
@@ -164,4 +166,4 @@ def build_world(n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None =
         np.full(handles.n_agents, 0.3),
         np.zeros(handles.n_agents, dtype=bool),
     )
-    return World(spec, model, data, handles, state, cfg.n_substeps)
+    return World(spec, model, data, handles, state, round(cfg.control_dt / model.opt.timestep))
