@@ -112,6 +112,41 @@ def assemble(
     )
 
 
+def place_start_goal_pairs(
+    rng: np.random.Generator,
+    cfg: ScenarioConfig,
+    free: Free,
+    endpoints: Callable[[np.random.Generator], tuple[Callable[[], np.ndarray], ...]],
+) -> Scenario:
+    """Crossings whose starts keep r_h + r_other + clearance from earlier starts (the
+    robot's included) and goals from earlier goals (square and flow, SPEC section 2).
+
+    ``endpoints(rng)`` is called once per human, after its attributes are drawn, and
+    returns (draw_start, draw_goal): samplers of one candidate point each.
+    """
+    robot_start, robot_goal = robot_endpoints(cfg)
+    n = cfg.n_humans
+    starts, goals = np.zeros((n, 2)), np.zeros((n, 2))
+    radii, v_pref = np.zeros(n), np.zeros(n)
+    start_pts, goal_pts, owner_r = [robot_start], [robot_goal], [cfg.robot_radius]
+    for i in range(n):
+        radii[i], v_pref[i] = draw_attributes(rng, cfg)
+        draw_start, draw_goal = endpoints(rng)
+        min_dist = radii[i] + np.asarray(owner_r) + cfg.clearance
+        for draw, points, out in ((draw_start, start_pts, starts), (draw_goal, goal_pts, goals)):
+            for _ in range(cfg.max_tries):
+                p = draw()
+                if not too_close(p, np.asarray(points), min_dist) and free(p, radii[i]):
+                    break
+            else:
+                raise placement_error(cfg, i)
+            out[i] = p
+        start_pts.append(starts[i])
+        goal_pts.append(goals[i])
+        owner_r.append(radii[i])
+    return assemble(rng, cfg, starts, goals, radii, v_pref)
+
+
 def placement_error(cfg: ScenarioConfig, index: int) -> ScenarioError:
     return ScenarioError(
         f"could not place human {index + 1} of {cfg.n_humans} ({cfg.max_tries} tries, "

@@ -6,15 +6,7 @@ import numpy as np
 
 from socnav_mj.config import ScenarioConfig
 from socnav_mj.obstacles import always_free
-from socnav_mj.scenarios.base import (
-    Free,
-    Scenario,
-    assemble,
-    draw_attributes,
-    placement_error,
-    robot_endpoints,
-    too_close,
-)
+from socnav_mj.scenarios.base import Free, Scenario, place_start_goal_pairs
 
 
 def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_free) -> Scenario:
@@ -23,25 +15,14 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
     Starts keep r_h + r_other + clearance from earlier starts (robot's included),
     goals from earlier goals (SPEC section 2).
     """
-    robot_start, robot_goal = robot_endpoints(cfg)
-    n, w = cfg.n_humans, cfg.square_width
-    starts, goals = np.zeros((n, 2)), np.zeros((n, 2))
-    radii, v_pref = np.zeros(n), np.zeros(n)
-    start_pts, goal_pts = [robot_start], [robot_goal]
-    owner_r = [cfg.robot_radius]
-    for i in range(n):
-        radii[i], v_pref[i] = draw_attributes(rng, cfg)
+    w = cfg.square_width
+
+    def endpoints(rng: np.random.Generator):
         side = 1.0 if rng.random() > 0.5 else -1.0
-        min_dist = radii[i] + np.asarray(owner_r) + cfg.clearance
-        for sign, points, out in ((side, start_pts, starts), (-side, goal_pts, goals)):
-            for _ in range(cfg.max_tries):
-                p = np.array([rng.random() * w * 0.5 * sign, (rng.random() - 0.5) * w])
-                if not too_close(p, np.asarray(points), min_dist) and free(p, radii[i]):
-                    break
-            else:
-                raise placement_error(cfg, i)
-            out[i] = p
-        start_pts.append(starts[i])
-        goal_pts.append(goals[i])
-        owner_r.append(radii[i])
-    return assemble(rng, cfg, starts, goals, radii, v_pref)
+
+        def on(sign: float):
+            return lambda: np.array([rng.random() * w * 0.5 * sign, (rng.random() - 0.5) * w])
+
+        return on(side), on(-side)
+
+    return place_start_goal_pairs(rng, cfg, free, endpoints)
