@@ -253,7 +253,8 @@ def main(argv: list[str] | None = None) -> int:
     n_max = max(e.n_max for e in envs)
     dt = envs[0].dt
     gamma_bar = cfg.gamma ** (dt * envs[0].cfg.scenario.robot_v_pref)
-    net = make_network(run.policy)
+    device = torch.device(run.device)
+    net = make_network(run.policy).to(device)
     planner_meta = {
         "dt": dt,
         "gamma": cfg.gamma,
@@ -261,7 +262,7 @@ def main(argv: list[str] | None = None) -> int:
         "prediction": cfg.prediction,
     }
     planner = Planner(net, **planner_meta)
-    memory = ReplayMemory(cfg.capacity, n_max)
+    memory = ReplayMemory(cfg.capacity, n_max, device=device)
     learner = ValueLearner(net, cfg.il_lr, cfg.momentum)
     gen = torch.Generator().manual_seed(run.seed)
     rng = np.random.default_rng(run.seed)
@@ -286,7 +287,7 @@ def main(argv: list[str] | None = None) -> int:
     logger = Logger(out, resume_episode=None)
 
     if resumed:
-        ck = torch.load(ckpt_path, weights_only=False)
+        ck = torch.load(ckpt_path, weights_only=False, map_location=device)
         net.load_state_dict(ck["net"])
         target.load_state_dict(ck["target"])
         memory.load_state_dict(ck["memory"])

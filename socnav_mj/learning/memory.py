@@ -17,11 +17,12 @@ from socnav_mj.policies.features import N_FEATURES
 class ReplayMemory:
     """A ring buffer: once full, new samples overwrite the oldest."""
 
-    def __init__(self, capacity: int, n_max: int) -> None:
+    def __init__(self, capacity: int, n_max: int, *, device: str | torch.device = "cpu") -> None:
         self.capacity, self.n_max = capacity, n_max
-        self.x = torch.zeros(capacity, n_max, N_FEATURES)
-        self.mask = torch.zeros(capacity, n_max, dtype=torch.bool)
-        self.y = torch.zeros(capacity)
+        self.device = torch.device(device)
+        self.x = torch.zeros(capacity, n_max, N_FEATURES, device=self.device)
+        self.mask = torch.zeros(capacity, n_max, dtype=torch.bool, device=self.device)
+        self.y = torch.zeros(capacity, device=self.device)
         self.size = 0
         self.head = 0
 
@@ -36,9 +37,9 @@ class ReplayMemory:
         idx = (self.head + torch.arange(b)) % self.capacity
         self.x[idx] = 0.0
         self.mask[idx] = False
-        self.x[idx, :n] = x
-        self.mask[idx, :n] = mask
-        self.y[idx] = y
+        self.x[idx, :n] = x.to(self.device)
+        self.mask[idx, :n] = mask.to(self.device)
+        self.y[idx] = y.to(self.device)
         self.head = int((self.head + b) % self.capacity)
         self.size = min(self.capacity, self.size + b)
 
@@ -64,12 +65,14 @@ class ReplayMemory:
             "n_max": self.n_max,
             "size": s,
             "head": self.head,
-            "x": self.x[:s].clone(),
-            "mask": self.mask[:s].clone(),
-            "y": self.y[:s].clone(),
+            "x": self.x[:s].cpu().clone(),
+            "mask": self.mask[:s].cpu().clone(),
+            "y": self.y[:s].cpu().clone(),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         s = state["size"]
-        self.x[:s], self.mask[:s], self.y[:s] = state["x"], state["mask"], state["y"]
+        self.x[:s] = state["x"].to(self.device)
+        self.mask[:s] = state["mask"].to(self.device)
+        self.y[:s] = state["y"].to(self.device)
         self.size, self.head = s, state["head"]

@@ -41,8 +41,9 @@ def push_imitation(memory: ReplayMemory, ep: Episode, gamma_bar: float) -> None:
 def push_td(memory: ReplayMemory, ep: Episode, target: nn.Module, gamma_bar: float) -> None:
     nxt = torch.cat([ep.features[1:], ep.final_features])
     nxt_m = torch.cat([ep.masks[1:], ep.final_mask])
+    device = next(target.parameters()).device  # features come from the CPU explorer
     with torch.inference_mode():
-        v = target(nxt, nxt_m).double().numpy()
+        v = target(nxt.to(device), nxt_m.to(device)).double().cpu().numpy()
     y = torch.as_tensor(td_targets(ep.rewards, v, gamma_bar), dtype=torch.float32)
     memory.push(ep.features, ep.masks, y)
 

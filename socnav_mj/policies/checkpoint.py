@@ -29,7 +29,8 @@ def save_torch_atomic(obj: Any, path: str | os.PathLike) -> Path:
 
 def save_model(path: str | os.PathLike, net: torch.nn.Module, meta: dict[str, Any]) -> Path:
     """Weights plus ``meta`` (policy kind, planner settings, training config)."""
-    return save_torch_atomic({"kind": net.kind, "state_dict": net.state_dict(), "meta": meta}, path)
+    weights = {k: v.detach().cpu() for k, v in net.state_dict().items()}
+    return save_torch_atomic({"kind": net.kind, "state_dict": weights, "meta": meta}, path)
 
 
 def resolve_model_path(path: str | os.PathLike) -> Path:

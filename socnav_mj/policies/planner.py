@@ -75,6 +75,8 @@ class Planner:
         reward_cfg: RewardConfig | None = None,
     ) -> None:
         self.net = net
+        first = next(net.parameters(), None)  # move the net before making a planner
+        self.device = first.device if first is not None else torch.device("cpu")
         self.dt = dt
         self.gamma = gamma
         self.kinematics = Kinematics(kinematics)
@@ -132,8 +134,12 @@ class Planner:
         mask = torch.ones(hb.shape[:2], dtype=torch.bool)
         with torch.inference_mode():
             x = rotate(rb, hb, holonomic=self.kinematics == Kinematics.HOLONOMIC)
-            v = self.net(x, mask).double().numpy()
+            if self.device.type != "cpu":
+                x, mask = x.to(self.device), mask.to(self.device)
+            v = self.net(x, mask).double().cpu().numpy()
         attention = getattr(self.net, "last_weights", None)
+        if attention is not None:
+            attention = attention.cpu()
         values = r + self.gamma ** (self.dt * v_pref) * v
         return values, None if attention is None else attention.numpy()
 
