@@ -146,3 +146,14 @@ def test_checkpoint_round_trip_and_errors(tmp_path):
     (tmp_path / "bad.pt").write_bytes(b"not a model")
     with pytest.raises(CheckpointError, match="not a socnav_mj model file"):
         load_model(tmp_path / "bad.pt")
+
+
+def test_unicycle_actions_turn_relative_to_the_heading():
+    from socnav_mj.robot import Kinematics
+
+    v = action_velocities(1.0, theta=math.pi / 2, kinematics=Kinematics.UNICYCLE)
+    assert v.shape == (81, 2)
+    headings = np.arctan2(v[1:, 1], v[1:, 0])
+    # every turn lies within +-45 degrees of the current heading (straight up)
+    assert np.all(np.abs(headings - math.pi / 2) <= math.pi / 4 + 1e-9)
+    np.testing.assert_allclose(np.hypot(*v[1:6].T), speed_fractions())
