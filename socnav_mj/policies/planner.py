@@ -51,16 +51,6 @@ def present(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return obs["robot"].astype(np.float64), humans.astype(np.float64)
 
 
-def state_features(
-    obs: dict[str, np.ndarray], *, holonomic: bool = True
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """Features (n_max, 13) float32 and mask (n_max,) bool of the observed state itself."""
-    robot = torch.as_tensor(obs["robot"], dtype=torch.float32)[None]
-    humans = torch.as_tensor(obs["humans"], dtype=torch.float32)[None]
-    mask = torch.as_tensor(obs["humans_mask"] > 0.5)
-    return rotate(robot, humans, holonomic=holonomic)[0], mask
-
-
 class Planner:
     """Batched one-step lookahead with a value network."""
 

@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 
 from socnav_mj.config import to_dict
-from socnav_mj.recording.trajectory import Trajectory
+from socnav_mj.recording.trajectory import RECORDED, Trajectory
 
 
 class Recorder(gym.Wrapper):
@@ -26,21 +26,7 @@ class Recorder(gym.Wrapper):
         obs, info = self.env.reset(seed=seed, options=options)
         self._seed = seed
         self.trajectory = None
-        self._buf = {
-            k: []
-            for k in (
-                "robot_pos",
-                "robot_vel",
-                "human_pos",
-                "human_vel",
-                "standing",
-                "actions",
-                "rewards",
-                "d_min",
-                "collision",
-                "obstacle_collision",
-            )
-        }
+        self._buf = {k: [] for k in RECORDED}
         self._pairs: list[tuple[int, np.ndarray]] = []
         self._extras: dict[str, list] = {}
         self._push_state(obs)

@@ -90,6 +90,10 @@ def file_stem(env: str, policy: str, seed: int | None, outcome: str) -> str:
     return f"{env}_{safe}_seed{seed}_{outcome}"
 
 
+# Arrays the Recorder appends to once per state (T + 1) or per step (T).
+RECORDED = ("robot_pos", "robot_vel", "human_pos", "human_vel", "standing", "actions",
+            "rewards", "d_min", "collision", "obstacle_collision")
+
 _ARRAYS = (
     "robot_start",
     "robot_goal",
