@@ -67,6 +67,25 @@ def test_memory_mixes_crowd_sizes_and_wraps():
     assert x.shape == (7, 4, 13)
 
 
+def test_learner_steps_equal_a_plain_per_parameter_sgd_loop():
+    """The foreach optimizer is a speed-up only: bitwise the same weights as the
+    reference SGD + momentum loop over 20 minibatches."""
+    torch.manual_seed(0)
+    fast, slow = make_network("sarl"), make_network("sarl")
+    slow.load_state_dict(fast.state_dict())
+    learner = ValueLearner(fast, 0.01, 0.9)
+    reference = torch.optim.SGD(slow.parameters(), lr=0.01, momentum=0.9, foreach=False)
+    for _ in range(20):
+        x, m, y = torch.randn(32, 4, 13), torch.rand(32, 4) > 0.3, torch.randn(32)
+        m[:, 0] = True
+        learner.step(x, m, y)
+        reference.zero_grad()
+        torch.nn.functional.mse_loss(slow(x, m), y).backward()
+        reference.step()
+    for a, b in zip(fast.parameters(), slow.parameters(), strict=True):
+        assert torch.equal(a, b)
+
+
 class StaticHuman(gym.Wrapper):
     """One standing human near the robot's straight path, placed by the episode seed."""
 
