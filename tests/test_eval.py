@@ -100,6 +100,7 @@ def test_socnav_eval_cli_writes_table_and_json(tmp_path):
             "could not place human",
         ),
         (["--episodes", "0"], "--episodes must be >= 1"),
+        (["--goal-horizon", "8"], "--goal-horizon applies to trained models"),
     ],
 )
 def test_bad_input_is_one_line_with_exit_code_2(args, message):

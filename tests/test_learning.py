@@ -220,13 +220,15 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
             "2",
             "--workers",
             "1",
+            "--goal-horizon",
+            "8",
             "--no-progress",
         ],
         capture_output=True,
         text=True,
     )
     assert r.returncode == 0, r.stderr
-    assert "| SimpleCircle | CD-SARL |" in r.stdout
+    assert "| SimpleCircle | CD-SARL-gh8 |" in r.stdout  # the planner option is in the name
     r = subprocess.run(
         [
             sys.executable,

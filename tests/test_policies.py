@@ -130,6 +130,33 @@ def test_planner_batches_all_actions_once(staged):
     assert calls == [torch.Size([81, 20, 13])]
 
 
+def test_goal_horizon_shows_the_network_a_waypoint_on_the_line_to_the_goal(staged):
+    seen = []
+
+    class Recording(GoalDistance):
+        def forward(self, x, mask):
+            seen.append(x[:, 0, COL["dg"]].clone())
+            return super().forward(x, mask)
+
+    env = SocNavEnv("SimpleCircle", n_humans=1)
+    obs, _ = env.reset(options={"scenario": staged([[4.0, 4.0]], [[4.0, 4.0]])})
+    pred = env.unwrapped.predict_humans()
+    assert np.hypot(*(obs["robot"][5:7] - obs["robot"][0:2])) == pytest.approx(8.0)
+    far = Planner(Recording(), goal_horizon=3.0).decide(obs, pred)
+    stop, straight = 0, 1 + 4 * 5 + 4
+    assert float(seen[-1][stop]) == pytest.approx(3.0)  # standing still: 3 m to the waypoint
+    assert float(seen[-1][straight]) == pytest.approx(2.75)  # full speed at it for 0.25 s
+    # the same values as a planner whose goal really is 3 m ahead (no reward near either)
+    near = {k: v.copy() for k, v in obs.items()}
+    near["robot"][5:7] = obs["robot"][0:2] + [0.0, 3.0]
+    np.testing.assert_allclose(far.values, Planner(Recording()).decide(near, pred).values)
+    # within the horizon nothing changes
+    inside = Planner(Recording(), goal_horizon=10.0).decide(obs, pred).values
+    np.testing.assert_array_equal(inside, Planner(Recording()).decide(obs, pred).values)
+    with pytest.raises(ValueError, match="goal_horizon must be > 0"):
+        Planner(Recording(), goal_horizon=0.0)
+
+
 def test_checkpoint_round_trip_and_errors(tmp_path):
     net = make_network("sarl")
     save_model(tmp_path / "m.pt", net, {"planner": {"gamma": 0.9}})

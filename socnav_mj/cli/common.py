@@ -1,7 +1,8 @@
-"""Shared command-line plumbing: one-line errors and env-id parsing."""
+"""Shared command-line plumbing: one-line errors, env-id parsing, shared options."""
 
 from __future__ import annotations
 
+import argparse
 import functools
 import sys
 from collections.abc import Callable
@@ -32,3 +33,14 @@ def env_name_from_id(env: str) -> str:
     if name.endswith("-v0"):
         name = name[: -len("-v0")]
     return name
+
+
+def add_goal_horizon(p: argparse.ArgumentParser) -> None:
+    """``--goal-horizon M`` for commands that run trained models."""
+    p.add_argument(
+        "--goal-horizon",
+        type=float,
+        metavar="M",
+        help="trained models see a waypoint at most M metres ahead on the way to the goal "
+        "(our extension for goals farther than in training, e.g. 8; default: off, as CrowdNav)",
+    )

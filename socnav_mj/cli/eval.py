@@ -12,7 +12,7 @@ import os
 import sys
 
 from socnav_mj import evaluation, presets
-from socnav_mj.cli.common import env_name_from_id, one_line_errors
+from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
 from socnav_mj.config import parse_overrides
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import write_json_atomic
@@ -70,13 +70,18 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="with --video, also every N-th test case (default: collisions only)",
     )
+    add_goal_horizon(p)
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return p
 
 
-def policy_factory(policy: str | None, model: str | None) -> functools.partial:
+def policy_factory(
+    policy: str | None, model: str | None, goal_horizon: float | None = None
+) -> functools.partial:
     """A picklable factory of the requested policy (for worker processes)."""
     if model is None:
+        if goal_horizon is not None:
+            raise ConfigError("--goal-horizon applies to trained models (--model)")
         return functools.partial(make_policy, policy or "orca")
     from socnav_mj.policies.checkpoint import load_model
     from socnav_mj.policies.value_policy import load_value_policy
@@ -85,7 +90,9 @@ def policy_factory(policy: str | None, model: str | None) -> functools.partial:
         raise ConfigError("--policy orca takes no --model (ORCA is rule-based)")
     net, meta = load_model(model, expected_kind=policy)
     label = meta.get("name", net.kind)
-    return functools.partial(load_value_policy, model, name=label)
+    if goal_horizon is not None and not goal_horizon > 0:
+        raise ConfigError(f"--goal-horizon must be > 0 metres, got {goal_horizon}")
+    return functools.partial(load_value_policy, model, name=label, goal_horizon=goal_horizon)
 
 
 @one_line_errors
@@ -117,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.video
         else None
     )
-    factory = policy_factory(args.policy, args.model)
+    factory = policy_factory(args.policy, args.model, args.goal_horizon)
     name = factory().name  # fail fast on an unknown policy or a bad model, before any worker
     args.policy = name
     result = evaluation.evaluate(

@@ -18,7 +18,7 @@ import sys
 
 import numpy as np
 
-from socnav_mj.cli.common import env_name_from_id, one_line_errors
+from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import write_json_atomic
 
@@ -40,6 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
         q.add_argument("--human-model", choices=["orca", "sf", "diverse"])
         q.add_argument("--seed", type=int, default=1000)
         q.add_argument("--out", required=True, help="PNG path")
+        add_goal_horizon(q)
     return p
 
 
@@ -48,7 +49,7 @@ def heatmap(args: argparse.Namespace) -> int:
     from socnav_mj.policies.value_policy import load_value_policy
     from socnav_mj.recording.figures import value_heatmap
 
-    policies = [load_value_policy(m) for m in args.models]
+    policies = [load_value_policy(m, goal_horizon=args.goal_horizon) for m in args.models]
     labels = args.labels or [p.name for p in policies]
     if len(labels) != len(policies):
         raise ConfigError(f"--labels needs {len(policies)} names, got {len(labels)}")
@@ -102,7 +103,9 @@ def trajectory(args: argparse.Namespace) -> int:
 
         task = EvalTask(env_name_from_id(args.env), args.human_model)
         task.validate()
-        traj = run_episode(task.make_env(), policy_factory(args.policy, args.model)(), args.seed)
+        traj = run_episode(
+            task.make_env(), policy_factory(args.policy, args.model, args.goal_horizon)(), args.seed
+        )
     if args.every <= 0:
         raise ConfigError("--every must be > 0")
     print(f"wrote {trajectory_figure(traj, args.out, every_s=args.every)}")

@@ -17,7 +17,7 @@ import os
 import sys
 from pathlib import Path
 
-from socnav_mj.cli.common import env_name_from_id, one_line_errors
+from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
 from socnav_mj.errors import ConfigError
 
 
@@ -43,6 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
         "of --replay at --time",
     )
     p.add_argument("--time", type=float, help="with --replay --still: seconds into the episode")
+    add_goal_horizon(p)
     return p
 
 
@@ -104,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
         env_name_from_id(args.env), args.human_model, {"scene": args.scene} if args.scene else {}
     )
     task.validate()
-    policy = policy_factory(args.policy, args.model)()
+    policy = policy_factory(args.policy, args.model, args.goal_horizon)()
     env = task.make_env()
     for seed in range(args.seed, args.seed + args.episodes):
         traj = run_episode(env, policy, seed)

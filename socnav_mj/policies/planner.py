@@ -6,6 +6,12 @@ current state, not to the action): by the crowd models themselves ("query env",
 ``env.predict_humans()``, as CrowdNav) or at constant velocity. r is the env's
 own reward function (socnav_mj.reward) on the predicted straight-line motion.
 The planner holds a network, never the env.
+
+``goal_horizon`` (off by default, i.e. CrowdNav's planner) is our extension for
+goals farther than the training episodes ever were: the networks see a waypoint
+``goal_horizon`` metres along the line to the goal instead of the goal itself, so
+the goal-distance feature stays inside its trained range (docs/differences.md;
+the frame's axis still points at the real goal and the reward uses the real goal).
 """
 
 from __future__ import annotations
@@ -63,7 +69,10 @@ class Planner:
         kinematics: Kinematics = Kinematics.HOLONOMIC,
         prediction: Prediction = Prediction.QUERY,
         reward_cfg: RewardConfig | None = None,
+        goal_horizon: float | None = None,
     ) -> None:
+        if goal_horizon is not None and not goal_horizon > 0:
+            raise ValueError(f"goal_horizon must be > 0 metres (or None), got {goal_horizon}")
         self.net = net
         first = next(net.parameters(), None)  # move the net before making a planner
         self.device = first.device if first is not None else torch.device("cpu")
@@ -72,6 +81,7 @@ class Planner:
         self.kinematics = Kinematics(kinematics)
         self.prediction = Prediction(prediction)
         self.reward_cfg = reward_cfg or RewardConfig()
+        self.goal_horizon = goal_horizon
         self._velocities: dict[tuple[float, float], np.ndarray] = {}
 
     def _actions(self, v_pref: float, theta: float) -> np.ndarray:
@@ -93,6 +103,16 @@ class Planner:
             nxt[:, 0:2] = humans[:, 0:2] + humans[:, 2:4] * self.dt
         return nxt
 
+    def waypoint(self, robot: np.ndarray) -> np.ndarray:
+        """The robot state with its goal pulled to at most ``goal_horizon`` metres away."""
+        to_goal = robot[5:7] - robot[0:2]
+        dist = float(np.hypot(*to_goal))
+        if self.goal_horizon is None or dist <= self.goal_horizon:
+            return robot
+        out = robot.copy()
+        out[5:7] = robot[0:2] + to_goal * (self.goal_horizon / dist)
+        return out
+
     def evaluate(
         self, obs: dict[str, np.ndarray], predicted: dict | None = None
     ) -> tuple[np.ndarray, np.ndarray | None]:
@@ -113,7 +133,7 @@ class Planner:
         goal_dist = np.hypot(*(nxt_pos - robot[5:7]).T)
         r, _ = reward(d_min < 0.0, goal_dist < robot[4], d_min, self.dt, self.reward_cfg)
         # value of each next state, all 81 in one forward pass
-        nxt_robot = np.repeat(robot[None], N_ACTIONS, axis=0)
+        nxt_robot = np.repeat(self.waypoint(robot)[None], N_ACTIONS, axis=0)
         nxt_robot[:, 0:2], nxt_robot[:, 2:4] = nxt_pos, vel
         if self.kinematics == Kinematics.UNICYCLE:
             nxt_robot[:, 8] = np.where(

@@ -37,9 +37,20 @@ class ValuePolicy:
         return out
 
 
-def load_value_policy(path: str, *, name: str | None = None) -> ValuePolicy:
-    """ValuePolicy from a model file or run directory (picklable factory for eval workers)."""
+def load_value_policy(
+    path: str, *, name: str | None = None, goal_horizon: float | None = None
+) -> ValuePolicy:
+    """ValuePolicy from a model file or run directory (picklable factory for eval workers).
+
+    ``goal_horizon`` overrides the planner's (see socnav_mj.policies.planner); the
+    policy's name then says so (``-gh8``), so tables and video names tell the two apart.
+    """
     torch.set_num_threads(1)
     net, meta = load_model(path)
-    planner = Planner(net, **meta.get("planner", {}))
-    return ValuePolicy(net, planner, name=name or meta.get("name", net.kind))
+    settings = dict(meta.get("planner", {}))
+    label = name or meta.get("name", net.kind)
+    if goal_horizon is not None:
+        settings["goal_horizon"] = goal_horizon
+        label = f"{label}-gh{goal_horizon:g}"
+    planner = Planner(net, **settings)
+    return ValuePolicy(net, planner, name=label)

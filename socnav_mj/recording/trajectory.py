@@ -91,8 +91,18 @@ def file_stem(env: str, policy: str, seed: int | None, outcome: str) -> str:
 
 
 # Arrays the Recorder appends to once per state (T + 1) or per step (T).
-RECORDED = ("robot_pos", "robot_vel", "human_pos", "human_vel", "standing", "actions",
-            "rewards", "d_min", "collision", "obstacle_collision")
+RECORDED = (
+    "robot_pos",
+    "robot_vel",
+    "human_pos",
+    "human_vel",
+    "standing",
+    "actions",
+    "rewards",
+    "d_min",
+    "collision",
+    "obstacle_collision",
+)
 
 _ARRAYS = (
     "robot_start",
