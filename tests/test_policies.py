@@ -157,6 +157,18 @@ def test_goal_horizon_shows_the_network_a_waypoint_on_the_line_to_the_goal(stage
         Planner(Recording(), goal_horizon=0.0)
 
 
+def test_shipped_models_load_by_name(tmp_path, monkeypatch):
+    import socnav_mj.policies.checkpoint as ck
+
+    (tmp_path / "cd-sarl").mkdir()
+    save_model(tmp_path / "cd-sarl" / "model.pt", make_network("sarl"), {"name": "CD-SARL"})
+    monkeypatch.setattr(ck, "shipped_models_dir", lambda: tmp_path)
+    net, meta = load_model("cd-sarl")
+    assert net.kind == "sarl" and meta["name"] == "CD-SARL"
+    with pytest.raises(CheckpointError, match=r"name a shipped model \(cd-sarl\)"):
+        load_model("cd-sral")
+
+
 def test_checkpoint_round_trip_and_errors(tmp_path):
     net = make_network("sarl")
     save_model(tmp_path / "m.pt", net, {"planner": {"gamma": 0.9}})

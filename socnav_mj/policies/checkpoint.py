@@ -33,13 +33,27 @@ def save_model(path: str | os.PathLike, net: torch.nn.Module, meta: dict[str, An
     return save_torch_atomic({"kind": net.kind, "state_dict": weights, "meta": meta}, path)
 
 
+def shipped_models_dir() -> Path:
+    """The trained models that come with the package (``models/`` at the repository top)."""
+    return Path(__file__).resolve().parent.parent / "models"
+
+
+def shipped_models() -> list[str]:
+    d = shipped_models_dir()
+    return sorted(p.parent.name for p in d.glob("*/model.pt")) if d.is_dir() else []
+
+
 def resolve_model_path(path: str | os.PathLike) -> Path:
-    """A run directory (-> its model.pt) or a .pt file."""
+    """A run directory (-> its model.pt), a .pt file, or a shipped model's name (cd-sarl)."""
     p = Path(path)
+    if not p.exists() and len(p.parts) == 1 and (shipped_models_dir() / p / "model.pt").is_file():
+        p = shipped_models_dir() / p
     if p.is_dir():
         p = p / "model.pt"
     if not p.is_file():
-        raise CheckpointError(f"no model at {p}: train one with socnav-train or check the path")
+        names = shipped_models()
+        hint = f" or name a shipped model ({', '.join(names)})" if names else ""
+        raise CheckpointError(f"no model at {p}: train one with socnav-train, check the path{hint}")
     return p
 
 

@@ -5,6 +5,8 @@
 * ``value_heatmap``: the planner's 80 non-stop action values on a polar grid
   (16 headings x 5 speeds), side by side for several models at the same state,
   as in the study's BL-SARL vs CD-SARL figure.
+* ``generalization_bars``: success on the training environment vs Diverse-4 per
+  policy and regime (the study's Figure 3), from socnav_mj.sweep result rows.
 """
 
 from __future__ import annotations
@@ -163,3 +165,38 @@ def value_heatmap(
     fig.savefig(out, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return out, cells
+
+
+def generalization_bars(rows: list[dict], out: str | Path) -> Path:
+    """One panel per regime: for each policy, success on ``original`` and ``diverse-4``
+    (mean over seeds, with their std as error bars), plain planner rows only."""
+    import io
+
+    from socnav_mj.files import write_bytes_atomic
+    from socnav_mj.sweep import POLICY_LABELS
+
+    plt = _pyplot()
+    by = {(r["regime"], r["policy"], r["suite"]): r for r in rows if r["goal_horizon"] is None}
+    regimes = list(dict.fromkeys(r["regime"] for r in rows))
+    policies = list(dict.fromkeys(r["policy"] for r in rows))
+    fig, axes = plt.subplots(1, len(regimes), figsize=(3.2 * len(regimes), 3.4), sharey=True)
+    axes = np.atleast_1d(axes)
+    x = np.arange(len(policies))
+    for ax, regime in zip(axes, regimes, strict=True):
+        for k, (suite, colour) in enumerate((("original", "#7a9cc6"), ("diverse-4", "#d9823b"))):
+            cells = [by.get((regime, p, suite)) for p in policies]
+            vals = [c["success"] if c else 0.0 for c in cells]
+            errs = [c["success_std"] if c and len(c["seeds"]) > 1 else 0.0 for c in cells]
+            ax.bar(x + (k - 0.5) * 0.38, vals, 0.38, yerr=errs, color=colour, label=suite)
+        prefix = next(r["prefix"] for r in rows if r["regime"] == regime)
+        ax.set_title(f"{prefix}: {regime.replace('_', ' + ')}", fontsize=10)
+        ax.set_xticks(x, [POLICY_LABELS[p] for p in policies])
+        ax.set_ylim(0, 1.05)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].set_ylabel("success rate")
+    axes[-1].legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    return write_bytes_atomic(out, buf.getvalue())

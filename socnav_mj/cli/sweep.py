@@ -1,0 +1,205 @@
+"""``socnav-sweep``: train and evaluate the study's 12 models (policy x regime x seed).
+
+    socnav-sweep --out runs/sweep --workers 2                  # the whole ablation, resumable
+    socnav-sweep --out runs/sweep --seeds 0 1 2                # mean +- std over seeds
+    socnav-sweep --eval-only --out runs/shipped                # re-evaluate models/ only
+    socnav-sweep --out runs/sweep --backend ray --address auto # the same trials on Ray Tune
+
+Run it again after a kill: finished models are skipped, interrupted ones resume from
+their checkpoints, finished evaluations are kept. Writes OUT/results.json,
+OUT/results.csv, OUT/table.md (the study's Table 2 layout) and OUT/figure3.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import functools
+import hashlib
+import json
+import multiprocessing as mp
+import os
+import sys
+from dataclasses import asdict
+from pathlib import Path
+
+from socnav_mj import sweep
+from socnav_mj.cli.common import one_line_errors
+from socnav_mj.errors import ConfigError, SocNavError
+from socnav_mj.learning.regimes import REGIMES
+from socnav_mj.presets import SUITES
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="socnav-sweep", description=__doc__.split("\n")[0])
+    p.add_argument("--out", default="runs/sweep", help="sweep directory (default runs/sweep)")
+    p.add_argument("--policies", nargs="+", choices=sweep.POLICIES, default=list(sweep.POLICIES))
+    p.add_argument("--regimes", nargs="+", choices=list(REGIMES), default=list(REGIMES))
+    p.add_argument("--seeds", nargs="+", type=int, default=[0], help="training seeds")
+    p.add_argument("--workers", type=int, default=2, help="trials at a time (default 2)")
+    p.add_argument("--backend", choices=["local", "ray"], default="local")
+    p.add_argument("--address", help="with --backend ray: a cluster address (default: local)")
+    p.add_argument("--episodes", type=int, help="RL episodes per model (default 10000)")
+    p.add_argument("--il-episodes", type=int, help="imitation episodes (default 3000)")
+    p.add_argument("--set", metavar="train.KEY=VALUE", action="append", default=[])
+    p.add_argument("--suites", nargs="+", choices=sorted(SUITES), default=list(sweep.SUITES))
+    p.add_argument("--eval-episodes", type=int, default=200, help="per environment")
+    p.add_argument("--eval-seed", type=int, default=1000, help="test case i uses SEED + i")
+    p.add_argument(
+        "--goal-horizon",
+        nargs="+",
+        type=float,
+        default=[],
+        metavar="M",
+        help="also evaluate with the planner's goal horizon M (see socnav-eval)",
+    )
+    p.add_argument(
+        "--eval-only",
+        action="store_true",
+        help="train nothing: evaluate the models in --models (default: the shipped ones)",
+    )
+    p.add_argument("--models", help="with --eval-only: a directory of model directories")
+    p.add_argument("--export", metavar="DIR", help="copy the finished models to DIR (models/)")
+    p.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
+    p.add_argument("--no-progress", action="store_true")
+    return p
+
+
+def _settings(args: argparse.Namespace) -> sweep.Settings:
+    if args.workers < 1:
+        raise ConfigError(f"--workers must be >= 1, got {args.workers}")
+    if args.eval_episodes < 1:
+        raise ConfigError(f"--eval-episodes must be >= 1, got {args.eval_episodes}")
+    if any(not m > 0 for m in args.goal_horizon):
+        raise ConfigError("--goal-horizon values must be > 0 metres")
+    if args.address and args.backend != "ray":
+        raise ConfigError("--address goes with --backend ray")
+    if args.models and not args.eval_only:
+        raise ConfigError("--models goes with --eval-only (a sweep trains into --out)")
+    for item in args.set:
+        if not item.startswith("train."):
+            raise ConfigError(f"--set keys must start with 'train.' (got {item!r})")
+    models = None
+    if args.eval_only:
+        from socnav_mj.policies.checkpoint import shipped_models_dir
+
+        models = str(Path(args.models or shipped_models_dir()).resolve())
+    return sweep.Settings(
+        out=str(Path(args.out).resolve()),
+        suites=tuple(args.suites),
+        eval_episodes=args.eval_episodes,
+        eval_seed=args.eval_seed,
+        episodes=args.episodes,
+        il_episodes=args.il_episodes,
+        overrides=tuple(args.set),
+        goal_horizons=(None, *args.goal_horizon),
+        device=args.device,
+        models=models,
+    )
+
+
+def _worker_init() -> None:
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def run_local(trials: list[sweep.Trial], settings: sweep.Settings, workers: int, bar) -> list:
+    """A process pool; the bar counts RL episodes of all trials (polled from their logs)."""
+    failures = []
+    ctx = mp.get_context("spawn")
+    with cf.ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init) as pool:
+        futs = {pool.submit(sweep.run_trial, t, settings): t for t in trials}
+        pending = set(futs)
+        while pending:
+            done, pending = cf.wait(pending, timeout=5.0, return_when=cf.FIRST_COMPLETED)
+            for fut in done:
+                t = futs[fut]
+                try:
+                    res = fut.result()
+                    bar.write(f"{t.name}: {res['state']}, evaluated")
+                except SocNavError as exc:
+                    failures.append(f"{t.name}: {exc}")
+                    bar.write(f"{t.name}: FAILED ({exc})")
+            bar.n = sum(sweep.progress(t, settings) for t in trials)
+            bar.set_postfix_str(f"{len(futs) - len(pending)}/{len(futs)} trials")
+            bar.refresh()
+    return failures
+
+
+def _ray_trial(config: dict, settings: sweep.Settings) -> None:
+    from ray import tune
+
+    res = sweep.run_trial(sweep.Trial(**config["trial"]), settings)
+    tune.report({"done": 1, "state": res["state"]})
+
+
+def run_ray(
+    trials: list[sweep.Trial], settings: sweep.Settings, workers: int, address: str | None
+) -> list:
+    """One Ray Tune trial per (policy, regime, seed); ``Tuner.restore`` resumes a killed
+    sweep, and each trial resumes its own training from its checkpoint."""
+    try:
+        import ray
+        from ray import tune
+    except ImportError:
+        raise SocNavError("--backend ray needs Ray Tune: pip install 'socnav_mj[ray]'") from None
+    os.environ.setdefault("RAY_AIR_NEW_OUTPUT", "0")
+    if address:
+        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
+    else:
+        ray.init(
+            num_cpus=workers, ignore_reinit_error=True, include_dashboard=False, log_to_driver=False
+        )
+    key = json.dumps([asdict(t) for t in trials] + [asdict(settings)], sort_keys=True)
+    name = "tune-" + hashlib.sha1(key.encode()).hexdigest()[:10]
+    storage = Path(settings.out) / "ray"
+    trainable = tune.with_resources(functools.partial(_ray_trial, settings=settings), {"cpu": 1})
+    path = storage / name
+    if tune.Tuner.can_restore(str(path)):
+        tuner = tune.Tuner.restore(str(path), trainable=trainable, resume_errored=True)
+    else:
+        tuner = tune.Tuner(
+            trainable,
+            param_space={"trial": tune.grid_search([asdict(t) for t in trials])},
+            tune_config=tune.TuneConfig(max_concurrent_trials=workers),
+            run_config=tune.RunConfig(storage_path=str(storage), name=name, verbose=0),
+        )
+    results = tuner.fit()
+    return [f"{r.config['trial']}: {r.error}" for r in results if r.error is not None]
+
+
+@one_line_errors
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    settings = _settings(args)
+    if args.eval_only:
+        trials = sweep.shipped_trials(settings.models)
+    else:
+        trials = sweep.trials(args.policies, args.regimes, args.seeds)
+    Path(settings.out).mkdir(parents=True, exist_ok=True)
+    from tqdm import tqdm
+
+    total = 0 if args.eval_only else len(trials) * (args.episodes or 10000)
+    print(f"{len(trials)} trials -> {settings.out}", flush=True)
+    if args.backend == "ray":
+        failures = run_ray(trials, settings, args.workers, args.address)
+    else:
+        with tqdm(
+            total=total, desc="RL episodes", disable=args.no_progress, dynamic_ncols=True
+        ) as bar:
+            failures = run_local(trials, settings, min(args.workers, len(trials)), bar)
+    rows = sweep.collect(trials, settings)
+    paths = sweep.write_results(rows, settings)
+    if args.export and not args.eval_only:
+        for d in sweep.export_models(trials, settings, args.export):
+            print(f"exported {d}")
+    for p in paths:
+        print(f"wrote {p}")
+    if failures:
+        raise SocNavError(f"{len(failures)} trial(s) failed: " + "; ".join(failures))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

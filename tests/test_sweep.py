@@ -1,0 +1,141 @@
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from socnav_mj import sweep
+from socnav_mj.errors import ConfigError
+from socnav_mj.metrics import wilson_interval
+
+TINY = [
+    "--episodes", "4", "--il-episodes", "3", "--set", "train.val_episodes=2",
+    "--set", "train.checkpoint_interval=2", "--set", "train.il_epochs=1",
+    "--eval-episodes", "2", "--suites", "original", "--no-progress",
+]  # fmt: skip
+
+
+def cli(*args, timeout=600):
+    return subprocess.run(
+        [sys.executable, "-m", "socnav_mj.cli.sweep", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def test_trials_names_and_order():
+    ts = sweep.trials(["cadrl", "sarl"], ["baseline", "curriculum_diverse"], [0, 1])
+    assert [t.name for t in ts[:4]] == ["bl-sarl-s0", "cd-sarl-s0", "bl-cadrl-s0", "cd-cadrl-s0"]
+    assert ts[0].label == "BL-SARL" and ts[-1].name == "cd-cadrl-s1"
+    assert sweep.Trial("lstm_rl", "diverse").cell == "d-lstm-rl"
+    with pytest.raises(ConfigError, match="unknown regime 'curriculm'"):
+        sweep.Trial("sarl", "curriculm")
+
+
+def _fake_eval(settings, trial, success, episodes=10):
+    agg = {
+        "episodes": 2 * episodes,
+        "success": success,
+        "collision": 1.0 - success,
+        "timeout": 0.0,
+        "time_to_goal_mean": 10.0 + trial.seed,
+        "time_to_goal_std": 1.0,
+        "discomfort_rate": 0.1,
+        "danger_distance_mean": 0.12,
+        "danger_distance_std": 0.05,
+        "path_length_mean": 9.0,
+    }
+    doc = {"episodes": episodes, "seed": 1000, "aggregate": agg, "envs": {"A": agg, "B": agg}}
+    path = sweep.eval_path(trial, settings, "diverse-4", None)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({**doc, "per_episode": {"A": [1, 2]}}))
+
+
+def test_collect_means_over_seeds_with_pooled_wilson_intervals(tmp_path):
+    settings = sweep.Settings(out=str(tmp_path), suites=("diverse-4",))
+    ts = sweep.trials(["sarl"], ["curriculum_diverse"], [0, 1, 2])
+    for t, s in zip(ts, (0.9, 0.8, 1.0), strict=True):
+        _fake_eval(settings, t, s)
+    (row,) = sweep.collect(ts, settings)
+    assert row["seeds"] == [0, 1, 2]
+    assert row["success"] == pytest.approx(0.9)
+    assert row["success_std"] == pytest.approx(0.1)  # sample std of 0.9, 0.8, 1.0
+    assert row["success_ci95"] == pytest.approx(list(wilson_interval(54, 60)))
+    assert row["time_to_goal_mean"] == pytest.approx(11.0)
+    table = sweep.table_markdown([row], "diverse-4")
+    assert "| CD | SARL | ours (3 seeds) | 0.90 ± 0.10 [" in table
+    assert "| | | study | 0.95 | 0.04 | 0.01 | 12.56 ± 2 |" in table
+
+
+def test_export_copies_models_without_per_episode_lists(tmp_path):
+    settings = sweep.Settings(out=str(tmp_path / "runs"), suites=("diverse-4",))
+    (t,) = sweep.trials(["sarl"], ["baseline"], [0])
+    run = sweep.model_dir(t, settings)
+    run.mkdir(parents=True)
+    (run / "model.pt").write_bytes(b"weights")
+    (run / "config.json").write_text(json.dumps({"policy": "sarl", "regime": "baseline"}))
+    _fake_eval(settings, t, 0.5)
+    (dst,) = sweep.export_models([t], settings, tmp_path / "models")
+    assert dst.name == "bl-sarl" and (dst / "model.pt").read_bytes() == b"weights"
+    doc = json.loads((dst / "eval_diverse-4.json").read_text())
+    assert "per_episode" not in doc and doc["aggregate"]["success"] == 0.5
+    assert sweep.shipped_trials(tmp_path / "models") == [t]
+
+
+def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
+    out = tmp_path / "sweep"
+    args = ["--out", str(out), "--policies", "cadrl", "--regimes", "baseline", "diverse"]
+    r = cli(*args, "--workers", "2", *TINY)
+    assert r.returncode == 0, r.stderr
+    for name in ("bl-cadrl-s0", "d-cadrl-s0"):
+        assert (out / name / "model.pt").exists()
+        doc = json.loads((out / name / "eval_original.json").read_text())
+        assert doc["episodes"] == 2 and len(doc["per_episode"]["SimpleCircle/orca"]) == 2
+    rows = json.loads((out / "results.json").read_text())["rows"]
+    assert {(x["prefix"], x["suite"]) for x in rows} == {("BL", "original"), ("D", "original")}
+    assert "| D | CADRL | ours (1 seed) |" in (out / "table.md").read_text()
+    # a second run trains nothing; a trial without model.pt resumes from its checkpoint
+    stamp = (out / "bl-cadrl-s0" / "model.pt").stat().st_mtime_ns
+    (out / "d-cadrl-s0" / "model.pt").unlink()
+    r = cli(*args, "--workers", "1", *TINY)
+    assert r.returncode == 0, r.stderr
+    assert (out / "bl-cadrl-s0" / "model.pt").stat().st_mtime_ns == stamp
+    said = r.stdout + r.stderr
+    assert "bl-cadrl-s0: done" in said and "d-cadrl-s0: resumed" in said
+    assert (out / "d-cadrl-s0" / "model.pt").exists()
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--workers", "0"], "--workers must be >= 1"),
+        (["--set", "lr=3"], "--set keys must start with 'train.'"),
+        (["--address", "auto"], "--address goes with --backend ray"),
+        (["--eval-only", "--models", "nowhere"], "no trained models under"),
+    ],
+)
+def test_bad_input_is_one_line(tmp_path, args, message):
+    r = cli("--out", str(tmp_path / "s"), *args)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines()[-1].startswith("error: ") and message in r.stderr
+
+
+@pytest.mark.slow
+def test_ray_backend_runs_the_same_trials_and_restores(tmp_path):
+    pytest.importorskip("ray.tune")
+    out = tmp_path / "ray"
+    args = ["--out", str(out), "--policies", "cadrl", "--regimes", "baseline", "diverse"]
+    r = cli(*args, "--backend", "ray", "--workers", "2", *TINY)
+    assert r.returncode == 0, r.stderr
+    assert (out / "bl-cadrl-s0" / "model.pt").exists() and (
+        out / "d-cadrl-s0" / "model.pt"
+    ).exists()
+    assert any((out / "ray").iterdir())  # Tune's experiment state, restorable
+    stamp = (out / "d-cadrl-s0" / "model.pt").stat().st_mtime_ns
+    r = cli(*args, "--backend", "ray", "--workers", "2", *TINY)  # restores; trains nothing
+    assert r.returncode == 0, r.stderr
+    assert (out / "d-cadrl-s0" / "model.pt").stat().st_mtime_ns == stamp
+    rows = json.loads((out / "results.json").read_text())["rows"]
+    assert len(rows) == 2 and all(not math.isnan(x["success"]) for x in rows)
