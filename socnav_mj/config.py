@@ -132,6 +132,10 @@ class PhysicsConfig:
     """Physics step in scenes with obstacles: MuJoCo clamps contact softness to 2 steps,
     so halving the step doubles wall stiffness (crowd squeezes against a wall: 2.5 cm ->
     0.1 cm of overlap) at twice the physics cost, paid only where there are walls."""
+    sample_interval: float = 0.025
+    """How often the trace samples positions and contacts (d_min, collisions, pairs):
+    every physics step in open scenes, every other one at the wall step, so both kinds
+    of scene measure at the same 0.025 s resolution (and walls cost less Python)."""
     actuator_time_constant: float = 0.02
     human_mass: float = 70.0
     robot_mass: float = 50.0
@@ -146,6 +150,12 @@ class PhysicsConfig:
     def n_substeps(self) -> int:
         return round(self.control_dt / self.timestep)
 
+    def sample_stride(self, timestep: float) -> int:
+        """Physics steps between trace samples at ``timestep`` (1 when they do not fit)."""
+        n = round(self.control_dt / timestep)
+        stride = max(1, round(self.sample_interval / timestep))
+        return stride if n % stride == 0 else 1
+
     def validate(self) -> None:
         for name in ("timestep", "wall_timestep"):
             step = getattr(self, name)
@@ -157,6 +167,8 @@ class PhysicsConfig:
                     f"physics.{name}={step} must divide physics.control_dt="
                     f"{self.control_dt} (e.g. 0.025 -> 10 substeps)"
                 )
+        if not self.sample_interval > 0:
+            raise ConfigError(f"physics.sample_interval must be > 0, got {self.sample_interval}")
         if not self.actuator_time_constant > 0:
             raise ConfigError("physics.actuator_time_constant must be > 0")
         if self.human_mass <= 0 or self.robot_mass <= 0:

@@ -122,39 +122,40 @@ class ObstacleSet:
         self.centre = np.array([o.center for o in self.obstacles], float).reshape(-1, 2)
         self.half = np.array([o.half for o in self.obstacles], float).reshape(-1, 2)
         yaw = np.array([o.yaw for o in self.obstacles], float)
-        c, s = np.cos(yaw), np.sin(yaw)
-        self.rot = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (W, 2, 2)
+        # per-kind copies, so a query does no fancy indexing (this runs every env step)
+        b = self.box
+        self._bc, self._bh = self.centre[b], self.half[b]
+        self._cos, self._sin = np.cos(yaw[b]), np.sin(yaw[b])
+        self._cc, self._cr = self.centre[self.cyl], self.half[self.cyl, 0]
 
     def __len__(self) -> int:
         return len(self.obstacles)
 
-    def _box_local(self, points: np.ndarray) -> np.ndarray:
-        b = self.box
-        rel = points[:, None, :] - self.centre[None, b]
-        return np.einsum("kwi,wij->kwj", rel, self.rot[b])  # into each box's frame
+    def _box_local(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(K, B) x and y of every point in every box's own frame."""
+        rx = points[:, None, 0] - self._bc[None, :, 0]
+        ry = points[:, None, 1] - self._bc[None, :, 1]
+        return rx * self._cos + ry * self._sin, ry * self._cos - rx * self._sin
 
     def nearest(self, points: np.ndarray) -> np.ndarray:
         points = np.atleast_2d(np.asarray(points, float))
-        out = np.zeros((len(points), len(self), 2))
+        out = np.empty((len(points), len(self), 2))
         if len(self.box):
-            b = self.box
-            p = self._box_local(points)
-            h = self.half[b][None]
-            local = np.clip(p, -h, h)
-            inside = np.all(np.abs(p) < h, axis=-1)
+            px, py = self._box_local(points)
+            hx, hy = self._bh[:, 0], self._bh[:, 1]
+            lx, ly = np.clip(px, -hx, hx), np.clip(py, -hy, hy)
+            inside = (np.abs(px) < hx) & (np.abs(py) < hy)
             if inside.any():  # a point inside goes to the closest face
-                gap = h - np.abs(p)
-                axis = np.argmin(gap, axis=-1)
-                face = np.take_along_axis(np.sign(p) * h, axis[..., None], -1)[..., 0]
-                k, w = np.nonzero(inside)
-                local[k, w, axis[k, w]] = face[k, w]
-            out[:, b] = self.centre[None, b] + np.einsum("kwj,wij->kwi", local, self.rot[b])
+                to_x = (hx - np.abs(px)) <= (hy - np.abs(py))
+                lx = np.where(inside & to_x, np.copysign(hx, px), lx)
+                ly = np.where(inside & ~to_x, np.copysign(hy, py), ly)
+            out[:, self.box, 0] = self._bc[:, 0] + lx * self._cos - ly * self._sin
+            out[:, self.box, 1] = self._bc[:, 1] + lx * self._sin + ly * self._cos
         if len(self.cyl):
-            c = self.cyl
-            rel = points[:, None, :] - self.centre[None, c]
+            rel = points[:, None, :] - self._cc[None]
             n = np.linalg.norm(rel, axis=-1, keepdims=True)
             unit = np.where(n > 1e-12, rel / np.maximum(n, 1e-12), np.array([1.0, 0.0]))
-            out[:, c] = self.centre[None, c] + unit * self.half[c, :1][None]
+            out[:, self.cyl] = self._cc[None] + unit * self._cr[None, :, None]
         return out
 
     def distances(self, points: np.ndarray) -> np.ndarray:
@@ -162,11 +163,13 @@ class ObstacleSet:
         points = np.atleast_2d(np.asarray(points, float))
         best = np.full(len(points), np.inf)
         if len(self.box):
-            q = np.abs(self._box_local(points)) - self.half[self.box][None]
-            d = np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(-1), 0.0)
+            px, py = self._box_local(points)
+            qx, qy = np.abs(px) - self._bh[:, 0], np.abs(py) - self._bh[:, 1]
+            d = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+            d += np.minimum(np.maximum(qx, qy), 0.0)
             best = np.minimum(best, d.min(axis=1))
         if len(self.cyl):
-            rel = points[:, None, :] - self.centre[None, self.cyl]
-            d = np.linalg.norm(rel, axis=-1) - self.half[self.cyl, 0][None]
+            rel = points[:, None, :] - self._cc[None]
+            d = np.hypot(rel[..., 0], rel[..., 1]) - self._cr[None]
             best = np.minimum(best, d.min(axis=1))
         return best

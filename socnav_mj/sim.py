@@ -1,9 +1,11 @@
 """Physics stepping: velocity setpoints -> actuator ctrl -> substeps -> contact events.
 
-This is the one place ``mj_step`` runs. It records every substep's agent
-positions (so distances can be taken along the whole path, not only at the
-control-step boundary) and which agents touched, and it refuses to go on from
-a diverged state instead of letting MuJoCo silently reset it.
+This is the one place ``mj_step`` runs. It records agent positions every
+``physics.sample_interval`` (every substep in open scenes, every other one in
+walled scenes, whose physics step is halved), so distances are taken along the
+whole path and not only at the control-step boundary, and which agents touched;
+it refuses to go on from a diverged state instead of letting MuJoCo silently
+reset it.
 """
 
 from __future__ import annotations
@@ -37,11 +39,11 @@ class PhysicsEvents:
     """What happened during one control step.
 
     Attributes:
-        trace: (n_substeps + 1, n_agents, 2) positions at the start and after each substep.
-        robot_human_contact: a robot-human MuJoCo contact existed in some substep.
+        trace: (n_samples + 1, n_agents, 2) positions at the start and after each sample.
+        robot_human_contact: a robot-human MuJoCo contact existed at some sample.
         robot_obstacle_contact: a robot contact with a non-agent geom (wall, obstacle).
         human_pairs: sorted unique codes ``i * n_agents + j`` (1 <= i < j) of human
-            pairs that touched in some substep.
+            pairs that touched at some sample.
     """
 
     trace: np.ndarray
@@ -55,7 +57,8 @@ class Simulator:
 
     def __init__(self, world: World) -> None:
         self.world = world
-        self.n_substeps = world.n_substeps
+        self.stride = world.sample_stride
+        self.n_samples = world.n_substeps // world.sample_stride
         self._geom_agent = world.handles.geom_agent
         self._n_agents = world.handles.n_agents
 
@@ -63,13 +66,13 @@ class Simulator:
         """Apply velocity setpoints (n_agents, 2) in m/s for one control step."""
         w = self.world
         model, data, state = w.model, w.data, w.state
-        trace = np.empty((self.n_substeps + 1, self._n_agents, 2))
+        trace = np.empty((self.n_samples + 1, self._n_agents, 2))
         trace[0] = state.pos
         state.set_setpoints(setpoints)
         robot_human = robot_obstacle = False
         pairs: list[np.ndarray] = []
-        for k in range(self.n_substeps):
-            mujoco.mj_step(model, data)
+        for k in range(self.n_samples):
+            mujoco.mj_step(model, data, self.stride)
             trace[k + 1] = state.pos
             if data.ncon:
                 owners = self._geom_agent[data.contact.geom[: data.ncon]]

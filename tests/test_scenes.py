@@ -5,7 +5,7 @@ import pytest
 
 from socnav_mj.env import SocNavEnv
 from socnav_mj.errors import ScenarioError
-from socnav_mj.obstacles import Obstacle, obstacle_distances
+from socnav_mj.obstacles import Obstacle, ObstacleSet, obstacle_distances
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.presets import env_config
 from socnav_mj.recording import Recorder, run_episode
@@ -163,3 +163,25 @@ def test_open_scenes_are_unchanged_by_scene_support():
     b = sample(np.random.default_rng(3), cfg.scenario, [])
     np.testing.assert_array_equal(a.human_starts, b.human_starts)
     assert "obstacles" not in SocNavEnv("SimpleCircle").observation_space.spaces
+
+
+def test_obstacle_set_matches_each_obstacle_alone():
+    """The vectorized set (what every env step uses) against the per-obstacle geometry,
+    on points outside, on and inside rotated boxes and cylinders."""
+    obstacles = [
+        Obstacle("wall", "box", (1.0, -2.0), (2.0, 0.1), 0.3),
+        Obstacle("table", "box", (-3.0, 1.0), (0.6, 0.4), -1.1),
+        Obstacle("pillar", "cylinder", (2.0, 2.0), (0.5, 0.5)),
+        Obstacle("crate", "box", (0.0, 3.0), (0.5, 0.5), 0.0),
+    ]
+    rng = np.random.default_rng(0)
+    points = np.concatenate(
+        [rng.uniform(-5, 5, (300, 2)), [[1.0, -2.0], [-3.1, 1.05], [2.1, 2.0], [0.2, 3.3]]]
+    )
+    group = ObstacleSet(obstacles)
+    nearest = group.nearest(points)
+    for w, o in enumerate(obstacles):
+        np.testing.assert_allclose(nearest[:, w], o.nearest(points), atol=1e-12)
+    alone = np.min([o.distance(points) for o in obstacles], axis=0)
+    np.testing.assert_allclose(group.distances(points), alone, atol=1e-12)
+    assert (group.distances(points[-4:]) < 0).all()  # the last four are inside

@@ -70,6 +70,8 @@ class World:
     handles: Handles
     state: AgentState
     n_substeps: int
+    sample_stride: int = 1
+    """Physics steps per trace sample (socnav_mj.sim)."""
 
 
 def _add_agent(
@@ -166,4 +168,7 @@ def build_world(n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None =
         np.full(handles.n_agents, 0.3),
         np.zeros(handles.n_agents, dtype=bool),
     )
-    return World(spec, model, data, handles, state, round(cfg.control_dt / model.opt.timestep))
+    ts = model.opt.timestep
+    return World(
+        spec, model, data, handles, state, round(cfg.control_dt / ts), cfg.sample_stride(ts)
+    )
