@@ -89,6 +89,27 @@ def nearest_points(obstacles: Sequence[Obstacle] | ObstacleSet, points: np.ndarr
     return obs.nearest(points)
 
 
+def rvo_polygons(obstacles: Sequence[Obstacle]) -> list[np.ndarray]:
+    """The union of the obstacles' polygons in RVO2's convention (vertices (M, 2)):
+    every outline counter-clockwise, every enclosed free region (a room ringed by walls)
+    clockwise, as RVO2 wants a bounding obstacle. Walls that touch or overlap merge into
+    one outline, so RVO2 builds no ORCA lines for edges hidden inside other walls: the
+    same occupied region, about 3x cheaper for a ring of 20 walls (bench/RESULTS.md)."""
+    if not obstacles:
+        return []
+    import shapely
+    from shapely.geometry.polygon import orient
+
+    merged = shapely.union_all([shapely.Polygon(o.polygon()) for o in obstacles])
+    merged = merged.simplify(1e-9, preserve_topology=True)  # drop collinear vertices
+    out = []
+    for part in getattr(merged, "geoms", [merged]):
+        part = orient(part, sign=1.0)  # exterior counter-clockwise, holes clockwise
+        out.append(np.asarray(part.exterior.coords)[:-1])
+        out.extend(np.asarray(ring.coords)[:-1] for ring in part.interiors)
+    return out
+
+
 def always_free(point: np.ndarray, radius: float) -> bool:
     return True
 
@@ -139,23 +160,29 @@ class ObstacleSet:
 
     def nearest(self, points: np.ndarray) -> np.ndarray:
         points = np.atleast_2d(np.asarray(points, float))
-        out = np.empty((len(points), len(self), 2))
+        parts = []
         if len(self.box):
             px, py = self._box_local(points)
             hx, hy = self._bh[:, 0], self._bh[:, 1]
-            lx, ly = np.clip(px, -hx, hx), np.clip(py, -hy, hy)
-            inside = (np.abs(px) < hx) & (np.abs(py) < hy)
+            lx, ly = np.minimum(np.maximum(px, -hx), hx), np.minimum(np.maximum(py, -hy), hy)
+            inside = (lx == px) & (ly == py)  # clipping moved nothing: on or inside the box
             if inside.any():  # a point inside goes to the closest face
                 to_x = (hx - np.abs(px)) <= (hy - np.abs(py))
                 lx = np.where(inside & to_x, np.copysign(hx, px), lx)
                 ly = np.where(inside & ~to_x, np.copysign(hy, py), ly)
-            out[:, self.box, 0] = self._bc[:, 0] + lx * self._cos - ly * self._sin
-            out[:, self.box, 1] = self._bc[:, 1] + lx * self._sin + ly * self._cos
+            x = self._bc[:, 0] + lx * self._cos - ly * self._sin
+            y = self._bc[:, 1] + lx * self._sin + ly * self._cos
+            parts.append((self.box, np.stack([x, y], axis=-1)))
         if len(self.cyl):
             rel = points[:, None, :] - self._cc[None]
             n = np.linalg.norm(rel, axis=-1, keepdims=True)
             unit = np.where(n > 1e-12, rel / np.maximum(n, 1e-12), np.array([1.0, 0.0]))
-            out[:, self.cyl] = self._cc[None] + unit * self._cr[None, :, None]
+            parts.append((self.cyl, self._cc[None] + unit * self._cr[None, :, None]))
+        if len(parts) == 1 and len(parts[0][0]) == len(self):
+            return parts[0][1]  # one kind only (a room of walls): already in order
+        out = np.empty((len(points), len(self), 2))
+        for idx, vals in parts:
+            out[:, idx] = vals
         return out
 
     def distances(self, points: np.ndarray) -> np.ndarray:

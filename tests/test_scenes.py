@@ -129,7 +129,10 @@ def _penetration(env) -> float:
 @pytest.mark.parametrize("name", ["Corridor", "Doorway"])
 @pytest.mark.parametrize("model", ["orca", "sf", "diverse"])
 def test_crowds_respect_walls(name, model, episodes=6):
-    env = Recorder(SocNavEnv(name, human_model=model))
+    # sample the trace at every physics step (0.0125 s), not the default 0.025 s
+    fine = {"physics": {"sample_interval": 0.0125}}
+    env = Recorder(SocNavEnv(name, human_model=model, config=fine))
+    assert env.unwrapped.sim.stride == 1
     worst = _penetration(env)
     for seed in range(episodes):
         run_episode(env, OrcaRobotPolicy(), seed)
@@ -185,3 +188,11 @@ def test_obstacle_set_matches_each_obstacle_alone():
     alone = np.min([o.distance(points) for o in obstacles], axis=0)
     np.testing.assert_allclose(group.distances(points), alone, atol=1e-12)
     assert (group.distances(points[-4:]) < 0).all()  # the last four are inside
+
+
+def test_walled_and_open_scenes_sample_the_trace_every_0_025_s():
+    walled, open_ = SocNavEnv("Corridor").unwrapped, SocNavEnv("SimpleCircle").unwrapped
+    assert walled.world.model.opt.timestep == 0.0125 and walled.sim.stride == 2
+    assert open_.world.model.opt.timestep == 0.025 and open_.sim.stride == 1
+    walled.reset(seed=0)
+    assert walled.sim.step(np.zeros((walled.world.handles.n_agents, 2))).trace.shape[0] == 11

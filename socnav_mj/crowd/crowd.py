@@ -15,7 +15,7 @@ import numpy as np
 from socnav_mj.config import CrowdConfig
 from socnav_mj.crowd.orca import OrcaSolver, preferred_velocities
 from socnav_mj.crowd.social_force import social_force_setpoints
-from socnav_mj.obstacles import Obstacle, ObstacleSet
+from socnav_mj.obstacles import Obstacle, ObstacleSet, rvo_polygons
 from socnav_mj.scenarios import Scenario
 from socnav_mj.types import HumanModel
 
@@ -38,7 +38,7 @@ class Crowd:
         self.dt = dt
         self.obstacles = ObstacleSet(obstacles)
         self.orca = OrcaSolver(cfg.orca, dt)
-        self.orca.set_obstacles([o.polygon() for o in self.obstacles.obstacles])
+        self.orca.set_obstacles(rvo_polygons(self.obstacles.obstacles))
         self.start(None)
 
     def start(self, scenario: Scenario | None) -> None:

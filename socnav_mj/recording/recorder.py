@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 
 from socnav_mj.config import to_dict
+from socnav_mj.obstacles import rvo_polygons
 from socnav_mj.recording.trajectory import RECORDED, Trajectory
 
 
@@ -109,7 +110,7 @@ def run_episode(env: Recorder, policy: Any, seed: int | None) -> Trajectory:
     policy.reset()
     obstacles = env.unwrapped.obstacles
     if obstacles and hasattr(policy, "set_obstacles"):
-        policy.set_obstacles([o.polygon() for o in obstacles])
+        policy.set_obstacles(rvo_polygons(obstacles))
     query = getattr(policy, "needs_prediction", False)
     while True:
         action = policy.act(obs, env.unwrapped.predict_humans()) if query else policy.act(obs)
