@@ -91,6 +91,9 @@ class Settings:
     il_episodes: int | None = None
     overrides: tuple[str, ...] = ()
     goal_horizons: tuple[float | None, ...] = (None,)
+    horizon_suites: tuple[str, ...] = ("diverse-4",)
+    """Suites evaluated again with each goal horizon (the training ones, whose goals lie
+    within 8 m, would give the plain planner's numbers again)."""
     device: str = "cpu"
     models: str | None = None  # --eval-only: trained models live here, not under out
 
@@ -160,6 +163,12 @@ def _eval_is_current(path: Path, settings: Settings) -> bool:
     return doc.get("episodes") == settings.eval_episodes and doc.get("seed") == settings.eval_seed
 
 
+def suites_for(settings: Settings, horizon: float | None) -> list[str]:
+    if horizon is None:
+        return list(settings.suites)
+    return [s for s in settings.suites if s in settings.horizon_suites]
+
+
 def evaluate_trial(trial: Trial, settings: Settings) -> list[Path]:
     """Evaluate the trial's model on every suite (and goal horizon) not yet evaluated."""
     from socnav_mj import evaluation, presets
@@ -170,7 +179,7 @@ def evaluate_trial(trial: Trial, settings: Settings) -> list[Path]:
         factory = functools.partial(
             load_value_policy, str(model_dir(trial, settings)), goal_horizon=horizon
         )
-        for suite in settings.suites:
+        for suite in suites_for(settings, horizon):
             path = eval_path(trial, settings, suite, horizon)
             if _eval_is_current(path, settings):
                 continue
@@ -260,7 +269,7 @@ def collect(all_trials: list[Trial], settings: Settings) -> list[dict[str, Any]]
     groups: dict[tuple, list[tuple[Trial, dict]]] = defaultdict(list)
     for t in all_trials:
         for horizon in settings.goal_horizons:
-            for suite in settings.suites:
+            for suite in suites_for(settings, horizon):
                 path = eval_path(t, settings, suite, horizon)
                 if path.exists():
                     doc = json.loads(path.read_text())
@@ -398,9 +407,10 @@ def write_results(rows: list[dict[str, Any]], settings: Settings) -> list[Path]:
     parts = []
     for horizon in settings.goal_horizons:
         tag = "" if horizon is None else f" (goal horizon {horizon:g} m)"
-        for suite in settings.suites:
+        for suite in suites_for(settings, horizon):
             parts.append(f"## {suite}{tag}\n\n{table_markdown(rows, suite, horizon)}\n")
-        parts.append(f"## Generalization{tag}\n\n{generalization_markdown(rows, horizon)}\n")
+        if horizon is None:
+            parts.append(f"## Generalization\n\n{generalization_markdown(rows)}\n")
     parts.append(f"## Wall clock\n\n{timing_markdown(rows)}\n")
     paths.append(write_text_atomic(out / "table.md", "\n".join(parts)))
     if any(r["suite"] == "diverse-4" for r in rows) and any(r["suite"] == "original" for r in rows):

@@ -54,6 +54,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="also evaluate with the planner's goal horizon M (see socnav-eval)",
     )
     p.add_argument(
+        "--goal-horizon-suites",
+        nargs="+",
+        choices=sorted(SUITES),
+        default=["diverse-4"],
+        help="suites evaluated again with --goal-horizon (default: diverse-4)",
+    )
+    p.add_argument(
         "--eval-only",
         action="store_true",
         help="train nothing: evaluate the models in --models (default: the shipped ones)",
@@ -93,6 +100,7 @@ def _settings(args: argparse.Namespace) -> sweep.Settings:
         il_episodes=args.il_episodes,
         overrides=tuple(args.set),
         goal_horizons=(None, *args.goal_horizon),
+        horizon_suites=tuple(args.goal_horizon_suites),
         device=args.device,
         models=models,
     )
