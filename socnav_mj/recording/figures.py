@@ -126,7 +126,8 @@ def value_heatmap(
     """
     plt = _pyplot()
     n = len(panels)
-    fig = plt.figure(figsize=(4.6 * n, 4.4))
+    fig = plt.figure(figsize=(5.2 * n, 4.4))
+    fig.subplots_adjust(wspace=0.45)
     theta_c = headings()
     half = np.pi / N_HEADINGS
     theta_edges = np.append(theta_c - half, theta_c[-1] + half)
