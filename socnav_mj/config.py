@@ -83,7 +83,11 @@ class OrcaConfig:
     neighbor_dist: float = 10.0
     max_neighbors: int = 10
     time_horizon: float = 5.0
-    time_horizon_obst: float = 5.0
+    time_horizon_obst: float = 2.0
+    """Seconds ahead ORCA keeps clear of obstacles. SPEC's 5 s is CrowdNav's value from a
+    world without obstacles (it changes nothing there); with walls, 5 s puts every wall
+    within 8 m into every human's constraints, halving the step rate, while 2 s (3 m at
+    1.5 m/s) is still ample to turn (docs/differences.md)."""
     radius_margin: float = 0.01
     """Added to each agent's true radius inside RVO2."""
     unit_pref_speed: bool = False
@@ -128,10 +132,14 @@ class PhysicsConfig:
 
     control_dt: float = 0.25
     timestep: float = 0.025
-    wall_timestep: float = 0.0125
-    """Physics step in scenes with obstacles: MuJoCo clamps contact softness to 2 steps,
-    so halving the step doubles wall stiffness (crowd squeezes against a wall: 2.5 cm ->
-    0.1 cm of overlap) at twice the physics cost, paid only where there are walls."""
+    wall_timestep: float = 0.025
+    """Physics step in scenes with obstacles (0.0125 s halves impact overlaps again, at
+    twice the physics cost; the wall margin already keeps them at a millimetre)."""
+    wall_margin: float = 0.05
+    """MuJoCo contact margin of obstacles, in m: the solver brakes an agent heading into a
+    wall from 5 cm out, so even a 1.5 m/s impact stops short of the surface (2 cm: up to
+    2 cm of overlap at this step). A robot contact with an obstacle, i.e. a collision,
+    therefore means "within 5 cm"; the observation gives obstacles this radius."""
     sample_interval: float = 0.025
     """How often the trace samples positions and contacts (d_min, collisions, pairs):
     every physics step in open scenes, every other one at the wall step, so both kinds
@@ -167,6 +175,8 @@ class PhysicsConfig:
                     f"physics.{name}={step} must divide physics.control_dt="
                     f"{self.control_dt} (e.g. 0.025 -> 10 substeps)"
                 )
+        if not self.wall_margin >= 0:
+            raise ConfigError(f"physics.wall_margin must be >= 0 m, got {self.wall_margin}")
         if not self.sample_interval > 0:
             raise ConfigError(f"physics.sample_interval must be > 0, got {self.sample_interval}")
         if not self.actuator_time_constant > 0:

@@ -260,6 +260,7 @@ class SocNavEnv(gym.Env):
             s.human_radii,
             self.n_max,
             obstacle_points=self._obstacle_points(pos[0]),
+            obstacle_radius=self.cfg.physics.wall_margin,
         )
 
     def _obstacle_points(self, robot_pos: np.ndarray) -> np.ndarray | None:

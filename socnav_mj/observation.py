@@ -43,9 +43,11 @@ def make_observation(
     n_max: int,
     *,
     obstacle_points: np.ndarray | None = None,
+    obstacle_radius: float = 0.0,
 ) -> dict[str, np.ndarray]:
     """Fresh arrays every call. Humans (N, 2) / (N,) for the N present humans, N <= n_max;
-    ``obstacle_points`` (W, 2) become static entries (px, py, 0, 0, 0)."""
+    ``obstacle_points`` (W, 2) become static entries (px, py, 0, 0, obstacle_radius): the
+    wall's contact margin, within which a robot collides."""
     n = len(human_radii)
     robot = np.array(
         [
@@ -71,6 +73,7 @@ def make_observation(
     if obstacle_points is not None:
         obstacles = np.zeros((len(obstacle_points), len(HUMAN_FIELDS)), dtype=np.float32)
         obstacles[:, 0:2] = obstacle_points
+        obstacles[:, 4] = obstacle_radius
         out["obstacles"] = obstacles
         out["obstacles_mask"] = np.ones(len(obstacle_points), dtype=np.float32)
     return out

@@ -160,7 +160,8 @@ class ObstacleSet:
 
     def nearest(self, points: np.ndarray) -> np.ndarray:
         points = np.atleast_2d(np.asarray(points, float))
-        parts = []
+        out = np.empty((len(points), len(self), 2))
+        boxes_only = len(self.box) == len(self)
         if len(self.box):
             px, py = self._box_local(points)
             hx, hy = self._bh[:, 0], self._bh[:, 1]
@@ -172,17 +173,15 @@ class ObstacleSet:
                 ly = np.where(inside & ~to_x, np.copysign(hy, py), ly)
             x = self._bc[:, 0] + lx * self._cos - ly * self._sin
             y = self._bc[:, 1] + lx * self._sin + ly * self._cos
-            parts.append((self.box, np.stack([x, y], axis=-1)))
+            if boxes_only:  # a room of walls: write in place, no index arrays
+                out[..., 0], out[..., 1] = x, y
+            else:
+                out[:, self.box, 0], out[:, self.box, 1] = x, y
         if len(self.cyl):
             rel = points[:, None, :] - self._cc[None]
             n = np.linalg.norm(rel, axis=-1, keepdims=True)
             unit = np.where(n > 1e-12, rel / np.maximum(n, 1e-12), np.array([1.0, 0.0]))
-            parts.append((self.cyl, self._cc[None] + unit * self._cr[None, :, None]))
-        if len(parts) == 1 and len(parts[0][0]) == len(self):
-            return parts[0][1]  # one kind only (a room of walls): already in order
-        out = np.empty((len(points), len(self), 2))
-        for idx, vals in parts:
-            out[:, idx] = vals
+            out[:, self.cyl] = self._cc[None] + unit * self._cr[None, :, None]
         return out
 
     def distances(self, points: np.ndarray) -> np.ndarray:

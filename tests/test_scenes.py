@@ -129,10 +129,8 @@ def _penetration(env) -> float:
 @pytest.mark.parametrize("name", ["Corridor", "Doorway"])
 @pytest.mark.parametrize("model", ["orca", "sf", "diverse"])
 def test_crowds_respect_walls(name, model, episodes=6):
-    # sample the trace at every physics step (0.0125 s), not the default 0.025 s
-    fine = {"physics": {"sample_interval": 0.0125}}
-    env = Recorder(SocNavEnv(name, human_model=model, config=fine))
-    assert env.unwrapped.sim.stride == 1
+    env = Recorder(SocNavEnv(name, human_model=model))
+    assert env.unwrapped.sim.stride == 1  # the trace samples every physics step
     worst = _penetration(env)
     for seed in range(episodes):
         run_episode(env, OrcaRobotPolicy(), seed)
@@ -154,7 +152,8 @@ def test_value_planner_accepts_obstacles_without_new_weights():
 
     env = SocNavEnv("Doorway")
     obs, _ = env.reset(seed=0)
-    assert obs["obstacles"].shape == (6, 5) and np.all(obs["obstacles"][:, 2:] == 0)
+    assert obs["obstacles"].shape == (6, 5) and np.all(obs["obstacles"][:, 2:4] == 0)
+    assert np.allclose(obs["obstacles"][:, 4], 0.05)  # the wall margin: contact within it
     torch.manual_seed(0)
     d = Planner(make_network("sarl")).decide(obs, env.predict_humans())
     assert d.values.shape == (81,) and d.attention.shape == (6 + 6,)
@@ -190,9 +189,10 @@ def test_obstacle_set_matches_each_obstacle_alone():
     assert (group.distances(points[-4:]) < 0).all()  # the last four are inside
 
 
-def test_walled_and_open_scenes_sample_the_trace_every_0_025_s():
-    walled, open_ = SocNavEnv("Corridor").unwrapped, SocNavEnv("SimpleCircle").unwrapped
-    assert walled.world.model.opt.timestep == 0.0125 and walled.sim.stride == 2
+def test_a_finer_wall_step_still_samples_the_trace_every_0_025_s():
+    fine = SocNavEnv("Corridor", config={"physics": {"wall_timestep": 0.0125}}).unwrapped
+    assert fine.world.model.opt.timestep == 0.0125 and fine.sim.stride == 2
+    open_ = SocNavEnv("SimpleCircle").unwrapped
     assert open_.world.model.opt.timestep == 0.025 and open_.sim.stride == 1
-    walled.reset(seed=0)
-    assert walled.sim.step(np.zeros((walled.world.handles.n_agents, 2))).trace.shape[0] == 11
+    fine.reset(seed=0)
+    assert fine.sim.step(np.zeros((fine.world.handles.n_agents, 2))).trace.shape[0] == 11

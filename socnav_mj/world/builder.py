@@ -112,14 +112,11 @@ def _add_agent(
         act.set_to_velocity(kv=kv)
 
 
-# Walls carry a 2 cm contact margin: the solver starts pushing back 2 cm before the
-# surfaces meet, which keeps impact overlap below ~1.2 cm at 1.5 m/s (0 cm margin: ~4 cm,
-# see tests/test_scenes.py). A robot contact with an obstacle therefore means "within 2 cm".
-OBSTACLE_MARGIN = 0.02
-
-
-def prepare_scene_geoms(spec: mujoco.MjSpec) -> int:
-    """Floor never collides; every other static geom is an obstacle that agents touch.
+def prepare_scene_geoms(spec: mujoco.MjSpec, margin: float = 0.05) -> int:
+    """Floor never collides; every other static geom is an obstacle that agents touch,
+    with contact ``margin`` (``physics.wall_margin``: the solver starts braking an agent
+    that far from the surface; at 0.025 s steps 5 cm keep 1.5 m/s impacts from
+    overlapping, 2 cm let them overlap by 2 cm, tests/test_scenes.py).
     Returns the number of obstacles."""
     obstacles = 0
     for g in spec.worldbody.geoms:
@@ -127,7 +124,7 @@ def prepare_scene_geoms(spec: mujoco.MjSpec) -> int:
             g.contype, g.conaffinity = 0, 0
         else:
             g.contype, g.conaffinity, g.condim = OBSTACLE_CONTYPE, OBSTACLE_CONAFFINITY, 1
-            g.margin = OBSTACLE_MARGIN
+            g.margin = margin
             obstacles += 1
     if obstacles:
         # MuJoCo's BVH midphase over the world body's many static geoms cost more than it
@@ -144,7 +141,7 @@ def build_spec(
     """Arena (or a scene, copied) plus one robot and ``n_max`` humans, robot first."""
     cfg.validate()
     spec = arena.copy() if arena is not None else mujoco.MjSpec.from_file(str(arena_path()))
-    walls = prepare_scene_geoms(spec) > 0
+    walls = prepare_scene_geoms(spec, cfg.wall_margin) > 0
     spec.option.timestep = cfg.step_for(walls=walls)
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, cfg)
