@@ -104,24 +104,16 @@ RECORDED = (
     "obstacle_collision",
 )
 
+# Everything save() writes: per-episode constants, the recorded series, contact pairs.
 _ARRAYS = (
     "robot_start",
     "robot_goal",
     "human_radii",
     "human_goals",
     "human_models",
-    "robot_pos",
-    "robot_vel",
-    "human_pos",
-    "human_vel",
-    "standing",
-    "actions",
-    "rewards",
-    "d_min",
-    "collision",
+    *RECORDED,
     "pair_steps",
     "pair_codes",
-    "obstacle_collision",
 )
 _SCALARS = ("env_name", "seed", "dt", "time_limit", "robot_radius", "robot_v_pref", "outcome")
 
