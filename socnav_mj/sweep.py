@@ -253,12 +253,20 @@ def _mean_std(vals: list[float]) -> tuple[float | None, float | None]:
     return m, math.sqrt(var)
 
 
-def _train_seconds(run: Path) -> float | None:
+TRAIN_PHASES = ("il_sampling", "il_sgd", "rl_sampling", "rl_sgd", "validation")
+
+
+def _timing(run: Path) -> dict[str, float]:
     try:
-        t = json.loads((run / "timing.json").read_text())
+        return json.loads((run / "timing.json").read_text())
     except (OSError, json.JSONDecodeError):
-        return None
-    return sum(v for k, v in t.items() if k != "wall_this_process_s")
+        return {}
+
+
+def _train_seconds(run: Path) -> float | None:
+    """Wall-clock seconds of a training, summed over its phases (and over resumes)."""
+    t = _timing(run)
+    return sum(t[k] for k in TRAIN_PHASES if k in t) if t else None
 
 
 def collect(all_trials: list[Trial], settings: Settings) -> list[dict[str, Any]]:
@@ -302,6 +310,7 @@ def collect(all_trials: list[Trial], settings: Settings) -> list[dict[str, Any]]
             for env in items[0][1]["envs"]
         }
         row["train_s"] = [_train_seconds(model_dir(t, settings)) for t, _ in items]
+        row["train_cpu_s"] = [_timing(model_dir(t, settings)).get("cpu") for t, _ in items]
         row["eval_s"] = [doc.get("wall_s") for _, doc in items]
         rows.append(row)
     order = {r: i for i, r in enumerate(REGIMES)}
@@ -371,7 +380,10 @@ def generalization_markdown(rows: list[dict[str, Any]], horizon: float | None = 
 
 
 def timing_markdown(rows: list[dict[str, Any]]) -> str:
-    lines = ["| model | seeds | training (min) | evaluation (min) |", "|---|---|---|---|"]
+    lines = [
+        "| model | seeds | training wall (min) | training CPU (min) | evaluation wall (min) |",
+        "|---|---|---|---|---|",
+    ]
     seen: set[tuple] = set()
     evals: dict[tuple, float] = defaultdict(float)
     for r in rows:
@@ -381,9 +393,14 @@ def timing_markdown(rows: list[dict[str, Any]]) -> str:
         if key in seen:
             continue
         seen.add(key)
-        train = [x for x in r["train_s"] if x is not None]
-        t = f"{sum(train) / len(train) / 60:.0f} per seed" if train else "—"
-        lines.append(f"| {r['model']} | {len(r['seeds'])} | {t} | {evals[key] / 60:.0f} |")
+        cells = []
+        for k in ("train_s", "train_cpu_s"):
+            vals = [x for x in r[k] if x is not None]
+            cells.append(f"{sum(vals) / len(vals) / 60:.0f} per seed" if vals else "—")
+        lines.append(
+            f"| {r['model']} | {len(r['seeds'])} | {cells[0]} | {cells[1]} | "
+            f"{evals[key] / 60:.0f} |"
+        )
     return "\n".join(lines)
 
 

@@ -168,6 +168,9 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
     assert r.returncode == 0, r.stderr
     for f in ("config.json", "train.csv", "val.csv", "il_model.pt", "checkpoint.pt", "model.pt"):
         assert (a / f).exists(), f
+    timing = json.loads((a / "timing.json").read_text())
+    phases = ("il_sampling", "il_sgd", "rl_sampling", "rl_sgd", "validation")
+    assert all(timing[k] >= 0 for k in phases) and 0 < timing["cpu"] < 600
     cfg = json.loads((a / "config.json").read_text())
     assert cfg["stages"][1] == {"env": "SimpleSquare", "human_model": "diverse", "episodes": 6}
     # an existing directory needs --resume or --overwrite

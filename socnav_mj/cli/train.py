@@ -136,6 +136,18 @@ def resolve_config(args: argparse.Namespace) -> RunConfig:
     )
 
 
+_cpu_mark = [time.process_time()]
+
+
+def cpu_tick(timing: dict[str, float]) -> dict[str, float]:
+    """Add this process's CPU seconds since the last tick to ``timing["cpu"]``: with one
+    torch thread that is the run's cost on one free core, however busy the machine."""
+    now = time.process_time()
+    timing["cpu"] = timing.get("cpu", 0.0) + now - _cpu_mark[0]
+    _cpu_mark[0] = now
+    return timing
+
+
 class Logger:
     """Append-only CSV logs (one row per episode / validation) plus optional TensorBoard."""
 
@@ -279,6 +291,7 @@ def main(argv: list[str] | None = None) -> int:
         "rl_sampling": 0.0,
         "rl_sgd": 0.0,
         "validation": 0.0,
+        "cpu": 0.0,
     }
     start_episode = 0
     target = copy.deepcopy(net)
@@ -296,7 +309,7 @@ def main(argv: list[str] | None = None) -> int:
         gen.set_state(ck["torch_generator"])
         rng.bit_generator.state = ck["numpy_rng"]
         torch.set_rng_state(ck["torch_rng"])
-        start_episode, timing = ck["episode"], ck["timing"]
+        start_episode, timing = ck["episode"], {"cpu": 0.0, **ck["timing"]}
         logger = Logger(out, resume_episode=start_episode)
     elif args.resume and (out / "il_model.pt").exists():
         raise SocNavError(f"{out} has il_model.pt but no checkpoint.pt: rerun with --overwrite")
@@ -409,7 +422,7 @@ def main(argv: list[str] | None = None) -> int:
                     "torch_generator": gen.get_state(),
                     "numpy_rng": rng.bit_generator.state,
                     "torch_rng": torch.get_rng_state(),
-                    "timing": timing,
+                    "timing": cpu_tick(timing),
                 },
                 ckpt_path,
             )
@@ -422,7 +435,8 @@ def main(argv: list[str] | None = None) -> int:
     logger.log("val", {"episode": cfg.rl_episodes, "env": stages[stage_idx].env, **final})
     save_model(out / "model.pt", net, {**meta, "stage": "final"})
     write_json_atomic(
-        out / "timing.json", {**timing, "wall_this_process_s": time.perf_counter() - t_start}
+        out / "timing.json",
+        {**cpu_tick(timing), "wall_this_process_s": time.perf_counter() - t_start},
     )
     load_model(out / "model.pt", expected_kind=run.policy)  # the file we wrote reads back
     print(
