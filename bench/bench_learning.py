@@ -3,9 +3,10 @@
 Planner: our batched lookahead (one forward of 81 x N rows, the env's crowd
 prediction computed once) vs CrowdNav's way (for each of the 81 actions: query
 the crowd models again, build that action's features, one forward of N rows).
-SGD: our index sampling from preallocated tensors vs CrowdNav's
-``next(iter(DataLoader(memory, shuffle=True)))`` rebuilt for every batch over a
-full 100k memory. Both run on one thread, alternating blocks, median of rounds.
+SGD: our index sampling from preallocated tensors and foreach optimizer vs
+CrowdNav's ``next(iter(DataLoader(memory, shuffle=True)))`` rebuilt for every batch
+over a full 100k memory and a per-parameter SGD loop. Both run on one thread,
+alternating blocks, median of rounds.
 
     python bench/bench_learning.py
 """
@@ -114,6 +115,16 @@ def main() -> None:
             torch.randn(100000, n, 13), torch.ones(100000, n, dtype=torch.bool), torch.randn(100000)
         )
         learner = ValueLearner(net, 0.001, 0.9)
+        # CrowdNav's learner: its own net copy, a per-parameter (non-foreach) SGD loop
+        theirs_net = make_network(kind)
+        theirs_net.load_state_dict(net.state_dict())
+        theirs_opt = torch.optim.SGD(theirs_net.parameters(), 0.001, 0.9, foreach=False)
+
+        def crowdnav_step(x, m, y, net=theirs_net, opt=theirs_opt):
+            opt.zero_grad()
+            torch.nn.functional.mse_loss(net(x, m), y).backward()
+            opt.step()
+
         gen = torch.Generator().manual_seed(0)
         loader = DataLoader(_Mem(mem), batch_size=100, shuffle=True)
         ours, theirs = [], []
@@ -123,7 +134,7 @@ def main() -> None:
             ours.append((time.perf_counter() - t) / args.batches)
             t = time.perf_counter()
             for _ in range(args.batches // 3):
-                learner.step(*next(iter(loader)))
+                crowdnav_step(*next(iter(loader)))
             theirs.append((time.perf_counter() - t) / (args.batches // 3))
         o, c = statistics.median(ours) * 1e3, statistics.median(theirs) * 1e3
         print(

@@ -148,6 +148,13 @@ class ObstacleSet:
         self._bc, self._bh = self.centre[b], self.half[b]
         self._cos, self._sin = np.cos(yaw[b]), np.sin(yaw[b])
         self._cc, self._cr = self.centre[self.cyl], self.half[self.cyl, 0]
+        # boxes as complex numbers: a rotation is one multiplication
+        self._zc = self._bc[:, 0] + 1j * self._bc[:, 1]
+        self._zrot = self._cos + 1j * self._sin
+        self._zrot_inv = self._zrot.conj()
+        self._hx, self._hy = self._bh[:, 0].copy(), self._bh[:, 1].copy()
+        self._neg_hx, self._neg_hy = -self._hx, -self._hy
+        self._boxes_only = len(b) == len(self.obstacles)
 
     def __len__(self) -> int:
         return len(self.obstacles)
@@ -161,22 +168,23 @@ class ObstacleSet:
     def nearest(self, points: np.ndarray) -> np.ndarray:
         points = np.atleast_2d(np.asarray(points, float))
         out = np.empty((len(points), len(self), 2))
-        boxes_only = len(self.box) == len(self)
         if len(self.box):
-            px, py = self._box_local(points)
-            hx, hy = self._bh[:, 0], self._bh[:, 1]
-            lx, ly = np.minimum(np.maximum(px, -hx), hx), np.minimum(np.maximum(py, -hy), hy)
+            z = (points[:, 0] + 1j * points[:, 1])[:, None]
+            local = (z - self._zc) * self._zrot_inv  # (K, B) in each box's frame
+            px, py = local.real, local.imag
+            hx, hy = self._hx, self._hy
+            lx = np.minimum(np.maximum(px, self._neg_hx), hx)
+            ly = np.minimum(np.maximum(py, self._neg_hy), hy)
             inside = (lx == px) & (ly == py)  # clipping moved nothing: on or inside the box
             if inside.any():  # a point inside goes to the closest face
                 to_x = (hx - np.abs(px)) <= (hy - np.abs(py))
                 lx = np.where(inside & to_x, np.copysign(hx, px), lx)
                 ly = np.where(inside & ~to_x, np.copysign(hy, py), ly)
-            x = self._bc[:, 0] + lx * self._cos - ly * self._sin
-            y = self._bc[:, 1] + lx * self._sin + ly * self._cos
-            if boxes_only:  # a room of walls: write in place, no index arrays
-                out[..., 0], out[..., 1] = x, y
+            world = self._zc + (lx + 1j * ly) * self._zrot
+            if self._boxes_only:  # a room of walls: write in place
+                out.view(np.complex128)[..., 0] = world
             else:
-                out[:, self.box, 0], out[:, self.box, 1] = x, y
+                out[:, self.box, 0], out[:, self.box, 1] = world.real, world.imag
         if len(self.cyl):
             rel = points[:, None, :] - self._cc[None]
             n = np.linalg.norm(rel, axis=-1, keepdims=True)
