@@ -94,7 +94,7 @@ def rvo_polygons(obstacles: Sequence[Obstacle]) -> list[np.ndarray]:
     every outline counter-clockwise, every enclosed free region (a room ringed by walls)
     clockwise, as RVO2 wants a bounding obstacle. Walls that touch or overlap merge into
     one outline, so RVO2 builds no ORCA lines for edges hidden inside other walls: the
-    same occupied region, about 3x cheaper for a ring of 20 walls (bench/RESULTS.md)."""
+    same occupied region, ~1.4x cheaper for a ring of 20 walls (bench/bench_scene.py)."""
     if not obstacles:
         return []
     import shapely
