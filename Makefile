@@ -1,5 +1,6 @@
 # Two commands do everything on a fresh machine with Python >= 3.11 (see README.md):
-#   make demo   set up .venv (if missing) and evaluate the ORCA robot on Diverse-4
+#   make demo   set up .venv (if missing), evaluate the shipped CD-SARL on Diverse-4 and
+#               write a video of one episode
 #   make test   set up .venv (if missing) and run the default test suite
 PYTHON ?= python3
 VENV   := .venv
@@ -18,7 +19,8 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	MUJOCO_GL=egl $(BIN)/socnav-eval --policy orca --suite diverse-4 --episodes 200 --json out/orca_diverse4.json
+	MUJOCO_GL=egl $(BIN)/socnav-eval --model cd-sarl --goal-horizon 8 --suite diverse-4 --episodes 200 --json out/cd_sarl_diverse4.json
+	MUJOCO_GL=egl $(BIN)/socnav-render --model cd-sarl --goal-horizon 8 --env DenseSquare --human-model diverse --seed 1000 --out out/videos
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -2,6 +2,7 @@
 
     socnav-sweep --out runs/sweep --workers 2                  # the whole ablation, resumable
     socnav-sweep --out runs/sweep --seeds 0 1 2                # mean +- std over seeds
+    socnav-sweep --out runs/sweep --export models              # ship the finished models
     socnav-sweep --eval-only --out runs/shipped                # re-evaluate models/ only
     socnav-sweep --out runs/sweep --backend ray --address auto # the same trials on Ray Tune
 
@@ -66,7 +67,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="train nothing: evaluate the models in --models (default: the shipped ones)",
     )
     p.add_argument("--models", help="with --eval-only: a directory of model directories")
-    p.add_argument("--export", metavar="DIR", help="copy the finished models to DIR (models/)")
+    p.add_argument(
+        "--export",
+        metavar="DIR",
+        help="train nothing: copy the finished models of --out, with their configs and "
+        "evaluation summaries, to DIR (e.g. models/)",
+    )
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
     p.add_argument("--no-progress", action="store_true")
     return p
@@ -185,6 +191,15 @@ def main(argv: list[str] | None = None) -> int:
         trials = sweep.shipped_trials(settings.models)
     else:
         trials = sweep.trials(args.policies, args.regimes, args.seeds)
+    if args.export:
+        if args.eval_only:
+            raise ConfigError("--export copies trained runs; it does not go with --eval-only")
+        done = sweep.export_models(trials, settings, args.export)
+        for d in done:
+            print(f"exported {d}")
+        missing = len(trials) - len(done)
+        print(f"{len(done)} models exported" + (f", {missing} not trained yet" if missing else ""))
+        return 0
     Path(settings.out).mkdir(parents=True, exist_ok=True)
     from tqdm import tqdm
 
@@ -199,9 +214,6 @@ def main(argv: list[str] | None = None) -> int:
             failures = run_local(trials, settings, min(args.workers, len(trials)), bar)
     rows = sweep.collect(trials, settings)
     paths = sweep.write_results(rows, settings)
-    if args.export and not args.eval_only:
-        for d in sweep.export_models(trials, settings, args.export):
-            print(f"exported {d}")
     for p in paths:
         print(f"wrote {p}")
     if failures:
