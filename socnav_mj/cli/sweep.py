@@ -43,7 +43,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, help="RL episodes per model (default 10000)")
     p.add_argument("--il-episodes", type=int, help="imitation episodes (default 3000)")
     p.add_argument("--set", metavar="train.KEY=VALUE", action="append", default=[])
-    p.add_argument("--suites", nargs="+", choices=sorted(SUITES), default=list(sweep.SUITES))
+    p.add_argument(
+        "--suites",
+        nargs="+",
+        choices=sorted(SUITES),
+        help="evaluation suites (default: original diverse-4 simple; with --eval-only: "
+        "original diverse-4, what Table 2 and Figure 3 need)",
+    )
     p.add_argument("--eval-episodes", type=int, default=200, help="per environment")
     p.add_argument("--eval-seed", type=int, default=1000, help="test case i uses SEED + i")
     p.add_argument(
@@ -97,9 +103,10 @@ def _settings(args: argparse.Namespace) -> sweep.Settings:
         from socnav_mj.policies.checkpoint import shipped_models_dir
 
         models = str(Path(args.models or shipped_models_dir()).resolve())
+    suites = args.suites or (["original", "diverse-4"] if args.eval_only else sweep.SUITES)
     return sweep.Settings(
         out=str(Path(args.out).resolve()),
-        suites=tuple(args.suites),
+        suites=tuple(suites),
         eval_episodes=args.eval_episodes,
         eval_seed=args.eval_seed,
         episodes=args.episodes,
