@@ -105,6 +105,16 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
     said = r.stdout + r.stderr
     assert "bl-cadrl-s0: done" in said and "d-cadrl-s0: resumed" in said
     assert (out / "d-cadrl-s0" / "model.pt").exists()
+    # ship them, then regenerate the table from the shipped weights alone
+    r = cli(*args, "--export", str(tmp_path / "models"))
+    assert r.returncode == 0 and "2 models exported" in r.stdout, r.stderr
+    assert sorted(p.name for p in (tmp_path / "models").iterdir()) == ["bl-cadrl", "d-cadrl"]
+    ev = tmp_path / "shipped"
+    r = cli("--eval-only", "--models", str(tmp_path / "models"), "--out", str(ev),
+            "--eval-episodes", "2", "--suites", "original", "--no-progress")  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "| BL | CADRL | ours (1 seed) |" in (ev / "table.md").read_text()
+    assert not (ev / "bl-cadrl-s0" / "model.pt").exists()  # evaluated, not trained
 
 
 @pytest.mark.parametrize(
