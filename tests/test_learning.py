@@ -1,3 +1,4 @@
+import csv
 import json
 import subprocess
 import sys
@@ -262,3 +263,41 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
 def test_train_bad_input_is_one_line(tmp_path, args, message):
     r = train(*args, "--out", str(tmp_path / "x"))
     assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr
+
+
+def _kill_after_first_checkpoint(out, *args):
+    import time
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "socnav_mj.cli.train", "--out", str(out), *args],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    while not (out / "checkpoint.pt").exists() and proc.poll() is None:
+        time.sleep(0.02)
+    proc.kill()
+    proc.wait()
+
+
+def test_overlap_sampling_lags_one_episode_and_resumes_exactly(tmp_path):
+    """Episode 0 is the sequential loop's (same weights, same RNG); later episodes are
+    explored one update behind. A killed overlapped run resumes to identical weights."""
+    args = ["--policy", "sarl", "--regime", "curriculum_diverse", *TINY]
+    overlap = [*args, "--set", "train.overlap_sampling=true"]
+    a, b, seq = tmp_path / "a", tmp_path / "b", tmp_path / "seq"
+    assert train("--out", str(a), *overlap).returncode == 0
+    assert train("--out", str(seq), *args).returncode == 0
+    rows = [list(csv.DictReader((d / "train.csv").open())) for d in (a, seq)]
+    first = [r for r in rows[0] if r["episode"] == "0"], [r for r in rows[1] if r["episode"] == "0"]
+    assert (
+        first[0][0]["reward"] == first[1][0]["reward"]
+        and first[0][0]["loss"] == first[1][0]["loss"]
+    )
+    assert json.loads((a / "timing.json").read_text())["cpu"] > 0
+    _kill_after_first_checkpoint(b, *overlap)
+    r = train("--out", str(b), "--resume", *overlap)
+    assert r.returncode == 0, r.stderr
+    wa, wb = torch.load(a / "model.pt")["state_dict"], torch.load(b / "model.pt")["state_dict"]
+    for k in wa:
+        torch.testing.assert_close(wa[k], wb[k], rtol=0, atol=0)
+    assert (a / "val.csv").read_text() == (b / "val.csv").read_text()

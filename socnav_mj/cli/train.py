@@ -29,7 +29,14 @@ from socnav_mj.cli.common import one_line_errors
 from socnav_mj.config import from_dict, parse_overrides, to_dict
 from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.files import write_json_atomic, write_text_atomic
-from socnav_mj.learning.regimes import REGIMES, Stage, parse_curriculum, regime_stages, stage_at
+from socnav_mj.learning.regimes import (
+    REGIMES,
+    Stage,
+    parse_curriculum,
+    regime_stages,
+    stage_at,
+    stage_env,
+)
 
 TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
 VAL_SEED_BASE = 0  # validation case i uses seed i
@@ -61,6 +68,9 @@ class TrainConfig:
     kinematics: str = "holonomic"
     cadrl_humans: int = 1
     threads: int = 1
+    overlap_sampling: bool = False
+    """Explore the next episode in a second process while SGD runs (both cores busy; a
+    one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler)."""
 
 
 @dataclass(frozen=True)
@@ -192,15 +202,6 @@ class Logger:
                     self.tb.add_scalar(f"{kind}/{k}", v, row["episode"])
 
 
-def make_env(stage: Stage, policy: str, cfg: TrainConfig):
-    from socnav_mj.env import SocNavEnv
-
-    opts: dict[str, Any] = {"human_model": stage.human_model}
-    if policy == "cadrl":
-        opts["n_humans"] = cfg.cadrl_humans
-    return SocNavEnv(stage.env, **opts)
-
-
 def validate(env, planner, episodes: int) -> dict[str, float]:
     """Greedy episodes with seeds 0..episodes-1; rates and mean time to goal."""
     from socnav_mj.learning.explorer import run_episode
@@ -239,6 +240,8 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     if args.resume and (out / "config.json").exists():
         saved = json.loads((out / "config.json").read_text())
+        # options added after a run started are at their defaults in that run
+        saved["train"] = {**asdict(TrainConfig()), **saved.get("train", {})}
         if saved != json.loads(json.dumps(to_dict(run))):
             raise SocNavError(
                 f"{out}/config.json differs from these arguments: resume with the "
@@ -251,6 +254,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from socnav_mj.learning.explorer import run_episode
     from socnav_mj.learning.memory import ReplayMemory
+    from socnav_mj.learning.sampler import Sampler, SamplerSpec
     from socnav_mj.learning.schedule import epsilon
     from socnav_mj.learning.value_learning import ValueLearner, push_imitation, push_td
     from socnav_mj.policies.checkpoint import load_model, save_model, save_torch_atomic
@@ -261,7 +265,7 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(run.seed)
     stages = [Stage(**s) for s in run.stages]
-    envs = [make_env(s, run.policy, cfg) for s in stages]
+    envs = [stage_env(s, run.policy, cfg.cadrl_humans) for s in stages]
     n_max = max(e.n_max for e in envs)
     dt = envs[0].dt
     gamma_bar = cfg.gamma ** (dt * envs[0].cfg.scenario.robot_v_pref)
@@ -274,6 +278,7 @@ def main(argv: list[str] | None = None) -> int:
         "prediction": cfg.prediction,
     }
     planner = Planner(net, **planner_meta)
+    holonomic = cfg.kinematics == "holonomic"
     memory = ReplayMemory(cfg.capacity, n_max, device=device)
     learner = ValueLearner(net, cfg.il_lr, cfg.momentum)
     gen = torch.Generator().manual_seed(run.seed)
@@ -325,7 +330,7 @@ def main(argv: list[str] | None = None) -> int:
             disable=args.no_progress,
             dynamic_ncols=True,
         ):
-            ep = run_episode(env, orca.act, TRAIN_SEED_BASE + k, query=False)
+            ep = run_episode(env, orca.act, TRAIN_SEED_BASE + k, query=False, holonomic=holonomic)
             if ep.outcome in ("success", "collision"):
                 push_imitation(memory, ep, gamma_bar)
                 kept += 1
@@ -352,6 +357,12 @@ def main(argv: list[str] | None = None) -> int:
         learner.reset_optimizer(cfg.rl_lr)
 
     # --- reinforcement learning: explore, push TD targets, learn ------------------------------
+    def explore_eps(k: int) -> float:
+        return epsilon(k, cfg.epsilon_start, cfg.epsilon_end, cfg.epsilon_decay)
+
+    def weights_copy(module) -> dict:
+        return {name: t.detach().cpu().clone() for name, t in module.state_dict().items()}
+
     stage_idx = stage_at(stages, start_episode) if stages else 0
     bar = tqdm(
         total=cfg.rl_episodes,
@@ -362,6 +373,23 @@ def main(argv: list[str] | None = None) -> int:
     )
     recent: list[str] = []
     t_window = time.perf_counter()
+    sampler, pending = None, None
+    if cfg.overlap_sampling and start_episode < cfg.rl_episodes:
+        sampler = Sampler(
+            SamplerSpec(
+                run.stages,
+                run.policy,
+                planner_meta,
+                cfg.cadrl_humans,
+                TRAIN_SEED_BASE + cfg.il_episodes,
+                holonomic,
+            )
+        )
+        # the episode in flight at the checkpoint, or the first one
+        pending = ck.get("sampler") if resumed else None
+        pending = pending or (weights_copy(net), rng.bit_generator.state)
+        first = start_episode
+        sampler.submit(first, stage_at(stages, first), explore_eps(first), *pending)
     for k in range(start_episode, cfg.rl_episodes):
         s = stage_at(stages, k)
         if s != stage_idx:
@@ -374,14 +402,23 @@ def main(argv: list[str] | None = None) -> int:
             v = validate(env, planner, cfg.val_episodes)
             timing["validation"] += time.perf_counter() - t0
             logger.log("val", {"episode": k, "env": stages[stage_idx].env, **v})
-        eps = epsilon(k, cfg.epsilon_start, cfg.epsilon_end, cfg.epsilon_decay)
+        eps = explore_eps(k)
         t0 = time.perf_counter()
-        ep = run_episode(
-            env,
-            lambda o, p, e=eps: planner.decide(o, p, epsilon=e, rng=rng).action,
-            TRAIN_SEED_BASE + cfg.il_episodes + k,
-            query=True,
-        )
+        if sampler is not None:  # episode k came from the sampler; hand it episode k + 1
+            got = sampler.result()
+            ep, timing["cpu"] = got.episode, timing.get("cpu", 0.0) + got.cpu_s
+            pending = None
+            if k + 1 < cfg.rl_episodes:
+                pending = (weights_copy(net), got.rng_state)
+                sampler.submit(k + 1, stage_at(stages, k + 1), explore_eps(k + 1), *pending)
+        else:
+            ep = run_episode(
+                env,
+                lambda o, p, e=eps: planner.decide(o, p, epsilon=e, rng=rng).action,
+                TRAIN_SEED_BASE + cfg.il_episodes + k,
+                query=True,
+                holonomic=holonomic,
+            )
         if ep.outcome in ("success", "collision"):
             push_td(memory, ep, target, gamma_bar)
         timing["rl_sampling"] += time.perf_counter() - t0
@@ -423,10 +460,13 @@ def main(argv: list[str] | None = None) -> int:
                     "numpy_rng": rng.bit_generator.state,
                     "torch_rng": torch.get_rng_state(),
                     "timing": cpu_tick(timing),
+                    **({"sampler": pending} if pending is not None else {}),
                 },
                 ckpt_path,
             )
     bar.close()
+    if sampler is not None:
+        sampler.close()
 
     # --- final validation and model ------------------------------------------------------------
     t0 = time.perf_counter()

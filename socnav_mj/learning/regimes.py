@@ -58,6 +58,16 @@ def parse_curriculum(text: str) -> list[Stage]:
     return stages
 
 
+def stage_env(stage: Stage, policy: str, cadrl_humans: int = 1):
+    """The env a stage trains in. CADRL (pairwise) trains with ``cadrl_humans`` humans."""
+    from socnav_mj.env import SocNavEnv
+
+    opts: dict = {"human_model": stage.human_model}
+    if policy == "cadrl":
+        opts["n_humans"] = cadrl_humans
+    return SocNavEnv(stage.env, **opts)
+
+
 def stage_at(stages: list[Stage], episode: int) -> int:
     """Index of the stage that RL episode ``episode`` belongs to."""
     end = 0

@@ -1,0 +1,112 @@
+"""Episode sampling in a second process, overlapped with the learner's SGD.
+
+With ``train.overlap_sampling`` the learner hands episode k + 1 to this process
+(with its current weights) before it runs the 100 minibatches of episode k, so both
+cores work at once. Episode k + 1 is therefore explored with the weights from before
+episode k's update: a one-episode lag, unlike CrowdNav's strictly alternating loop,
+so runs differ from sequential ones beyond float noise (docs/differences.md). It is
+deterministic all the same: the process owns its exploration RNG and reports the
+RNG state after every episode, which a checkpoint stores to resume exactly.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from socnav_mj.learning.explorer import Episode
+
+
+@dataclass(frozen=True)
+class SamplerSpec:
+    """Everything the process needs to build its own envs, network and planner."""
+
+    stages: list[dict[str, Any]]
+    policy: str
+    planner: dict[str, Any]
+    cadrl_humans: int
+    seed_base: int
+    holonomic: bool
+
+
+@dataclass(frozen=True)
+class Sampled:
+    episode: Episode
+    rng_state: dict
+    cpu_s: float
+
+
+def _serve(conn, spec: SamplerSpec) -> None:
+    import numpy as np
+    import torch
+
+    from socnav_mj.learning.explorer import run_episode
+    from socnav_mj.learning.regimes import Stage, stage_env
+    from socnav_mj.policies.networks import make_network
+    from socnav_mj.policies.planner import Planner
+
+    torch.set_num_threads(1)
+    envs = [stage_env(Stage(**s), spec.policy, spec.cadrl_humans) for s in spec.stages]
+    net = make_network(spec.policy).eval()
+    planner = Planner(net, **spec.planner)
+    rng = np.random.default_rng()
+    while True:
+        try:
+            msg = conn.recv()
+        except EOFError:  # the learner is gone (killed): nothing left to do
+            return
+        if msg is None:
+            return
+        k, stage, eps, weights, rng_state = msg
+        t0 = time.process_time()
+        net.load_state_dict(weights)
+        rng.bit_generator.state = rng_state
+        ep = run_episode(
+            envs[stage],
+            lambda o, p, e=eps: planner.decide(o, p, epsilon=e, rng=rng).action,
+            spec.seed_base + k,
+            query=True,
+            holonomic=spec.holonomic,
+        )
+        conn.send(Sampled(ep, rng.bit_generator.state, time.process_time() - t0))
+
+
+class Sampler:
+    """One worker process; ``submit`` an episode, then ``result`` it (one at a time)."""
+
+    def __init__(self, spec: SamplerSpec) -> None:
+        ctx = mp.get_context("spawn")
+        self._conn, child = ctx.Pipe()
+        self._proc = ctx.Process(target=_serve, args=(child, spec), daemon=True)
+        self._proc.start()
+        child.close()
+        self._pending = False
+
+    def submit(self, k: int, stage: int, epsilon: float, weights: dict, rng_state: dict) -> None:
+        if self._pending:
+            raise RuntimeError("the sampler is still running an episode")
+        self._conn.send((k, stage, epsilon, weights, rng_state))
+        self._pending = True
+
+    def result(self) -> Sampled:
+        if not self._pending:
+            raise RuntimeError("no episode was submitted")
+        try:
+            out = self._conn.recv()
+        except EOFError:
+            raise RuntimeError("the sampling process died") from None
+        self._pending = False
+        return out
+
+    def close(self) -> None:
+        try:
+            if self._pending:
+                self._conn.recv()
+            self._conn.send(None)
+        except (OSError, EOFError):
+            pass
+        self._proc.join(timeout=10)
+        if self._proc.is_alive():
+            self._proc.kill()
