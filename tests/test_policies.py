@@ -99,6 +99,25 @@ class GoalDistance(torch.nn.Module):
         return -x[:, 0, COL["dg"]]
 
 
+def test_sarl_unpadded_fast_path_is_bitwise_the_masked_computation():
+    torch.manual_seed(0)
+    net = SARL()
+    e = torch.randn(7, 5, 100, requires_grad=True)
+    full = torch.ones(7, 5, dtype=torch.bool)
+    fast = net.weights(e, full)
+    # the general path, written out: masked mean, masked softmax, NaN guard
+    m = full.to(e.dtype)[..., None]
+    mean = (e * m).sum(1) / m.sum(1).clamp(min=1.0)
+    first = net.attention[0]
+    hidden = e @ first.weight[:, :100].T + (mean @ first.weight[:, 100:].T + first.bias)[:, None]
+    scores = net.attention[2:](torch.relu(hidden)).squeeze(-1).masked_fill(~full, -float("inf"))
+    slow = torch.softmax(scores, dim=1).nan_to_num(0.0)
+    assert torch.equal(fast, slow)
+    (g_fast,) = torch.autograd.grad(fast[:, 0].sum(), e)
+    (g_slow,) = torch.autograd.grad(slow[:, 0].sum(), e)
+    assert torch.equal(g_fast, g_slow)
+
+
 def test_planner_heads_for_the_goal_and_avoids_a_collision(staged):
     env = SocNavEnv("SimpleCircle", n_humans=1)
     planner = Planner(GoalDistance(), prediction=Prediction.QUERY)

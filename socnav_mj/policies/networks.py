@@ -101,12 +101,18 @@ class SARL(nn.Module):
         self.last_weights: torch.Tensor | None = None
 
     def weights(self, e: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-        m = mask.to(e.dtype)[..., None]
-        mean = (e * m).sum(1) / m.sum(1).clamp(min=1.0)
+        full = bool(mask.all())  # no padding (most batches): skip the masking ops, same values
+        if full:
+            mean = e.sum(1) / e.shape[1]
+        else:
+            m = mask.to(e.dtype)[..., None]
+            mean = (e * m).sum(1) / m.sum(1).clamp(min=1.0)
         first: nn.Linear = self.attention[0]
         w1, w2 = first.weight[:, :100], first.weight[:, 100:]
         hidden = e @ w1.T + (mean @ w2.T + first.bias)[:, None, :]
         scores = self.attention[2:](torch.relu(hidden)).squeeze(-1)
+        if full:
+            return torch.softmax(scores, dim=1)
         scores = scores.masked_fill(~mask, float("-inf"))
         return torch.softmax(scores, dim=1).nan_to_num(0.0)
 
