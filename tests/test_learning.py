@@ -178,28 +178,7 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
     r = train("--policy", "sarl", "--out", str(a), *TINY)
     assert r.returncode == 2 and "--resume" in r.stderr
     # interrupted run: stop after the first checkpoint (4 episodes), then resume
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "socnav_mj.cli.train",
-            "--policy",
-            "sarl",
-            "--regime",
-            "curriculum_diverse",
-            "--out",
-            str(b),
-            *TINY,
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    import time
-
-    while not (b / "checkpoint.pt").exists() and proc.poll() is None:
-        time.sleep(0.02)
-    proc.kill()
-    proc.wait()
+    _kill_after_first_checkpoint(b, "--policy", "sarl", "--regime", "curriculum_diverse", *TINY)
     r = train(
         "--policy", "sarl", "--regime", "curriculum_diverse", "--out", str(b), "--resume", *TINY
     )
