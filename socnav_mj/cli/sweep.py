@@ -139,9 +139,10 @@ def run_local(trials: list[sweep.Trial], settings: sweep.Settings, workers: int,
                 try:
                     res = fut.result()
                     bar.write(f"{t.name}: {res['state']}, evaluated")
-                except SocNavError as exc:
-                    failures.append(f"{t.name}: {exc}")
-                    bar.write(f"{t.name}: FAILED ({exc})")
+                except Exception as exc:  # one failed trial must not stop the others
+                    msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+                    failures.append(f"{t.name}: {msg}")
+                    bar.write(f"{t.name}: FAILED ({msg})")
             bar.n = sum(sweep.progress(t, settings) for t in trials)
             bar.set_postfix_str(f"{len(futs) - len(pending)}/{len(futs)} trials")
             bar.refresh()
