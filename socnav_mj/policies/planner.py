@@ -48,7 +48,8 @@ class Decision:
 
 def present(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """(robot (9,), humans (N, 5)) in float64, padding dropped. Obstacles, when the scene
-    has them, come last as static entries of radius 0 (their nearest points): the networks
+    has them, come last as static entries (their nearest points, with the wall's contact
+    margin as radius): the networks
     see them as standing humans, and the lookahead's collision test covers them."""
     mask = obs["humans_mask"] > 0.5
     humans = obs["humans"][mask]
