@@ -314,7 +314,7 @@ def main(argv: list[str] | None = None) -> int:
         gen.set_state(ck["torch_generator"])
         rng.bit_generator.state = ck["numpy_rng"]
         torch.set_rng_state(ck["torch_rng"])
-        start_episode, timing = ck["episode"], {"cpu": 0.0, **ck["timing"]}
+        start_episode, timing = ck["episode"], ck["timing"]  # cpu_tick adds "cpu" if absent
         logger = Logger(out, resume_episode=start_episode)
     elif args.resume and (out / "il_model.pt").exists():
         raise SocNavError(f"{out} has il_model.pt but no checkpoint.pt: rerun with --overwrite")
