@@ -221,7 +221,7 @@ def run_trial(trial: Trial, settings: Settings) -> dict[str, Any]:
 
 def progress(trial: Trial, settings: Settings) -> int:
     """RL episodes done so far (the last row of train.csv; a finished model counts all)."""
-    from socnav_mj.cli.train import TrainConfig
+    from socnav_mj.learning.run_config import TrainConfig
 
     run = model_dir(trial, settings)
     total = settings.episodes if settings.episodes is not None else TrainConfig.rl_episodes

@@ -3,7 +3,7 @@
     python train/train.py --policy sarl --regime curriculum_diverse --out runs/cd-sarl
 
 Regimes are data in ``socnav_mj/learning/regimes.py``; hyper-parameter defaults in
-``socnav_mj/cli/train.py`` (TrainConfig), overridable with ``--set train.KEY=VALUE``.
+``socnav_mj/learning/run_config.py`` (TrainConfig), overridable with ``--set train.KEY=VALUE``.
 """
 
 import sys

@@ -1,0 +1,54 @@
+"""What one training run is: policy, regime stages, seed, device and hyper-parameters.
+
+Plain dataclasses (no torch), so the CLI, the sweep and the trainer share one
+definition and ``config.json`` round-trips through ``socnav_mj.config``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
+VAL_SEED_BASE = 0  # validation case i uses seed i
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Hyper-parameters; defaults are CrowdNav's (SPEC section 6)."""
+
+    il_episodes: int = 3000
+    il_epochs: int = 50
+    il_lr: float = 0.01
+    rl_episodes: int = 10000
+    rl_lr: float = 0.001
+    momentum: float = 0.9
+    batch_size: int = 100
+    train_batches: int = 100
+    capacity: int = 100000
+    target_update_interval: int = 50
+    epsilon_start: float = 0.5
+    epsilon_end: float = 0.1
+    epsilon_decay: int = 4000
+    val_interval: int = 1000
+    val_episodes: int = 100
+    checkpoint_interval: int = 250
+    gamma: float = 0.9
+    fresh_optimizer_at_switch: bool = True
+    prediction: str = "query"
+    kinematics: str = "holonomic"
+    cadrl_humans: int = 1
+    threads: int = 1
+    overlap_sampling: bool = False
+    """Explore the next episode in a second process while SGD runs (both cores busy; a
+    one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler)."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    policy: str = "sarl"
+    regime: str = "baseline"
+    seed: int = 0
+    device: str = "cpu"
+    stages: list[dict[str, Any]] = field(default_factory=list)
+    train: TrainConfig = field(default_factory=TrainConfig)

@@ -1,0 +1,316 @@
+"""One training run: imitation from ORCA, then deep V-learning (CrowdNav's loop).
+
+``Trainer`` owns the network, target, replay memory, optimizer and RNGs of one
+run and writes into its run directory: il_model.pt, checkpoint.pt (model,
+target, optimizer, replay memory, RNG states, timing), train.csv / val.csv and
+model.pt, each atomically. A run killed at any point resumes from its last
+checkpoint and ends with the same weights as an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from socnav_mj.config import to_dict
+from socnav_mj.files import write_json_atomic
+from socnav_mj.learning.explorer import run_episode
+from socnav_mj.learning.memory import ReplayMemory
+from socnav_mj.learning.regimes import REGIMES, Stage, stage_at, stage_env
+from socnav_mj.learning.run_config import TRAIN_SEED_BASE, VAL_SEED_BASE, RunConfig
+from socnav_mj.learning.run_log import Logger, cpu_tick
+from socnav_mj.learning.sampler import Sampler, SamplerSpec
+from socnav_mj.learning.schedule import epsilon
+from socnav_mj.learning.value_learning import ValueLearner, push_imitation, push_td
+from socnav_mj.policies.checkpoint import load_model, save_model, save_torch_atomic
+from socnav_mj.policies.networks import DISPLAY_NAMES, make_network
+from socnav_mj.policies.orca_robot import OrcaRobotPolicy
+from socnav_mj.policies.planner import Planner
+
+TIMING_PHASES = ("il_sampling", "il_sgd", "rl_sampling", "rl_sgd", "validation")
+
+
+def validate(env, planner: Planner, episodes: int) -> dict[str, float]:
+    """Greedy episodes with seeds 0..episodes-1; rates and mean time to goal."""
+    outcomes, times = [], []
+    for i in range(episodes):
+        ep = run_episode(
+            env, lambda o, p: planner.decide(o, p).action, VAL_SEED_BASE + i, query=True
+        )
+        outcomes.append(ep.outcome)
+        if ep.outcome == "success":
+            times.append(ep.time)
+    n = max(len(outcomes), 1)
+    return {
+        "success": outcomes.count("success") / n,
+        "collision": outcomes.count("collision") / n,
+        "timeout": outcomes.count("timeout") / n,
+        "time_to_goal": float(np.mean(times)) if times else float("nan"),
+    }
+
+
+def _weights_copy(module: torch.nn.Module) -> dict[str, torch.Tensor]:
+    return {name: t.detach().cpu().clone() for name, t in module.state_dict().items()}
+
+
+class Trainer:
+    """Set up from a RunConfig, then ``resume()`` or ``imitate()``, ``reinforce()``,
+    ``finish()``."""
+
+    def __init__(self, run: RunConfig, out: Path, *, progress: bool = True) -> None:
+        cfg = self.cfg = run.train
+        self.run, self.out, self.progress = run, out, progress
+        torch.set_num_threads(cfg.threads)
+        torch.manual_seed(run.seed)  # before the network: its initial weights
+        self.stages = [Stage(**s) for s in run.stages]
+        self.envs = [stage_env(s, run.policy, cfg.cadrl_humans) for s in self.stages]
+        dt = self.envs[0].dt
+        self.gamma_bar = cfg.gamma ** (dt * self.envs[0].cfg.scenario.robot_v_pref)
+        self.device = torch.device(run.device)
+        self.net = make_network(run.policy).to(self.device)
+        self.planner_meta = {
+            "dt": dt,
+            "gamma": cfg.gamma,
+            "kinematics": cfg.kinematics,
+            "prediction": cfg.prediction,
+        }
+        self.planner = Planner(self.net, **self.planner_meta)
+        self.holonomic = cfg.kinematics == "holonomic"
+        self.memory = ReplayMemory(
+            cfg.capacity, max(e.n_max for e in self.envs), device=self.device
+        )
+        self.learner = ValueLearner(self.net, cfg.il_lr, cfg.momentum)
+        self.gen = torch.Generator().manual_seed(run.seed)
+        self.rng = np.random.default_rng(run.seed)
+        prefix = REGIMES[run.regime][0] if run.regime in REGIMES else "custom"
+        self.meta = {
+            "name": f"{prefix}-{DISPLAY_NAMES[run.policy]}",
+            "planner": self.planner_meta,
+            "config": to_dict(run),
+        }
+        self.t_start = time.perf_counter()
+        self.timing: dict[str, float] = {k: 0.0 for k in TIMING_PHASES} | {"cpu": 0.0}
+        self.target = copy.deepcopy(self.net)
+        self.ckpt_path = out / "checkpoint.pt"
+        self.logger = Logger(out, resume_episode=None)
+        self.start_episode = 0
+        self.sampler_pending: tuple | None = None  # the episode in flight at a checkpoint
+        self.stage_idx = 0
+
+    # --- start: from a checkpoint, or by imitation ---------------------------------------
+    def resume(self) -> None:
+        """Load checkpoint.pt: weights, target, memory, optimizer, RNGs, timing, episode."""
+        ck = torch.load(self.ckpt_path, weights_only=False, map_location=self.device)
+        self.net.load_state_dict(ck["net"])
+        self.target.load_state_dict(ck["target"])
+        self.memory.load_state_dict(ck["memory"])
+        self.learner.reset_optimizer(self.cfg.rl_lr)
+        self.learner.optimizer.load_state_dict(ck["optimizer"])
+        self.gen.set_state(ck["torch_generator"])
+        self.rng.bit_generator.state = ck["numpy_rng"]
+        torch.set_rng_state(ck["torch_rng"])
+        self.start_episode, self.timing = ck["episode"], ck["timing"]  # cpu_tick adds "cpu"
+        self.sampler_pending = ck.get("sampler")
+        self.logger = Logger(self.out, resume_episode=self.start_episode)
+
+    def imitate(self) -> None:
+        """ORCA demonstrations in the first stage's env, then epochs of SGD on their returns."""
+        cfg, timing = self.cfg, self.timing
+        orca = OrcaRobotPolicy(dt=self.planner_meta["dt"])
+        env = self.envs[0]
+        t0 = time.perf_counter()
+        kept = 0
+        for k in tqdm(
+            range(cfg.il_episodes),
+            desc="imitation episodes",
+            disable=not self.progress,
+            dynamic_ncols=True,
+        ):
+            ep = run_episode(
+                env, orca.act, TRAIN_SEED_BASE + k, query=False, holonomic=self.holonomic
+            )
+            if ep.outcome in ("success", "collision"):
+                push_imitation(self.memory, ep, self.gamma_bar)
+                kept += 1
+        timing["il_sampling"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        il_loss = (
+            self.learner.epochs(self.memory, cfg.il_epochs, cfg.batch_size, self.gen)
+            if len(self.memory)
+            else 0.0
+        )
+        timing["il_sgd"] = time.perf_counter() - t0
+        save_model(self.out / "il_model.pt", self.net, {**self.meta, "stage": "imitation"})
+        self.logger.log(
+            "train",
+            {
+                "episode": -1,
+                "stage": "imitation",
+                "env": self.stages[0].env,
+                "outcome": f"kept {kept}/{cfg.il_episodes}",
+                "reward": 0.0,
+                "epsilon": 0.0,
+                "loss": il_loss,
+                "memory": len(self.memory),
+                "episodes_per_s": 0.0,
+            },
+        )
+        self.target.load_state_dict(self.net.state_dict())
+        self.learner.reset_optimizer(cfg.rl_lr)
+
+    # --- reinforcement learning: explore, push TD targets, learn --------------------------
+    def _epsilon(self, k: int) -> float:
+        c = self.cfg
+        return epsilon(k, c.epsilon_start, c.epsilon_end, c.epsilon_decay)
+
+    def _start_sampler(self) -> Sampler | None:
+        cfg = self.cfg
+        if not (cfg.overlap_sampling and self.start_episode < cfg.rl_episodes):
+            return None
+        spec = SamplerSpec(
+            self.run.stages,
+            self.run.policy,
+            self.planner_meta,
+            cfg.cadrl_humans,
+            TRAIN_SEED_BASE + cfg.il_episodes,
+            self.holonomic,
+        )
+        sampler = Sampler(spec)
+        first = self.start_episode
+        pending = self.sampler_pending or (_weights_copy(self.net), self.rng.bit_generator.state)
+        self.sampler_pending = pending
+        sampler.submit(first, stage_at(self.stages, first), self._epsilon(first), *pending)
+        return sampler
+
+    def _explore(self, k: int, eps: float, sampler: Sampler | None):
+        """Episode k: run here, or collected from the sampler (which then gets k + 1)."""
+        if sampler is None:
+            return run_episode(
+                self.envs[self.stage_idx],
+                lambda o, p: self.planner.decide(o, p, epsilon=eps, rng=self.rng).action,
+                TRAIN_SEED_BASE + self.cfg.il_episodes + k,
+                query=True,
+                holonomic=self.holonomic,
+            )
+        got = sampler.result()
+        self.timing["cpu"] = self.timing.get("cpu", 0.0) + got.cpu_s
+        self.sampler_pending = None
+        if k + 1 < self.cfg.rl_episodes:
+            self.sampler_pending = (_weights_copy(self.net), got.rng_state)
+            nxt = k + 1
+            sampler.submit(
+                nxt, stage_at(self.stages, nxt), self._epsilon(nxt), *self.sampler_pending
+            )
+        return got.episode
+
+    def _checkpoint(self, episode: int) -> None:
+        pending = self.sampler_pending
+        save_torch_atomic(
+            {
+                "episode": episode,
+                "net": self.net.state_dict(),
+                "target": self.target.state_dict(),
+                "optimizer": self.learner.optimizer.state_dict(),
+                "memory": self.memory.state_dict(),
+                "torch_generator": self.gen.get_state(),
+                "numpy_rng": self.rng.bit_generator.state,
+                "torch_rng": torch.get_rng_state(),
+                "timing": cpu_tick(self.timing),
+                **({"sampler": pending} if pending is not None else {}),
+            },
+            self.ckpt_path,
+        )
+
+    def reinforce(self) -> None:
+        """RL episodes from ``start_episode`` to the end, checkpointing as it goes."""
+        cfg, timing = self.cfg, self.timing
+        self.stage_idx = stage_at(self.stages, self.start_episode) if self.stages else 0
+        bar = tqdm(
+            total=cfg.rl_episodes,
+            initial=self.start_episode,
+            desc="RL episodes",
+            disable=not self.progress,
+            dynamic_ncols=True,
+        )
+        recent: list[str] = []
+        t_window = time.perf_counter()
+        sampler = self._start_sampler()
+        try:
+            for k in range(self.start_episode, cfg.rl_episodes):
+                s = stage_at(self.stages, k)
+                if s != self.stage_idx:
+                    self.stage_idx = s
+                    if cfg.fresh_optimizer_at_switch:
+                        self.learner.reset_optimizer(cfg.rl_lr)
+                stage = self.stages[self.stage_idx]
+                if k % cfg.val_interval == 0:
+                    t0 = time.perf_counter()
+                    v = validate(self.envs[self.stage_idx], self.planner, cfg.val_episodes)
+                    timing["validation"] += time.perf_counter() - t0
+                    self.logger.log("val", {"episode": k, "env": stage.env, **v})
+                eps = self._epsilon(k)
+                t0 = time.perf_counter()
+                ep = self._explore(k, eps, sampler)
+                if ep.outcome in ("success", "collision"):
+                    push_td(self.memory, ep, self.target, self.gamma_bar)
+                timing["rl_sampling"] += time.perf_counter() - t0
+                t0 = time.perf_counter()
+                loss = (
+                    self.learner.optimize(self.memory, cfg.train_batches, cfg.batch_size, self.gen)
+                    if len(self.memory)
+                    else 0.0
+                )
+                timing["rl_sgd"] += time.perf_counter() - t0
+                if k % cfg.target_update_interval == 0:
+                    self.target.load_state_dict(self.net.state_dict())
+                recent = (recent + [ep.outcome])[-100:]
+                now = time.perf_counter()
+                self.logger.log(
+                    "train",
+                    {
+                        "episode": k,
+                        "stage": self.stage_idx,
+                        "env": stage.env,
+                        "outcome": ep.outcome,
+                        "reward": float(ep.rewards.sum()),
+                        "epsilon": eps,
+                        "loss": loss,
+                        "memory": len(self.memory),
+                        "episodes_per_s": 1.0 / max(now - t_window, 1e-9),
+                    },
+                )
+                t_window = now
+                bar.update(1)
+                bar.set_postfix(
+                    success=f"{recent.count('success') / len(recent):.2f}", eps=f"{eps:.2f}"
+                )
+                if (k + 1) % cfg.checkpoint_interval == 0 or k + 1 == cfg.rl_episodes:
+                    self._checkpoint(k + 1)
+        finally:
+            bar.close()
+            if sampler is not None:
+                sampler.close()
+
+    # --- end: final validation, model.pt, timing.json -------------------------------------
+    def finish(self) -> dict[str, float]:
+        """Validate the final weights, write model.pt and timing.json; the validation rates."""
+        t0 = time.perf_counter()
+        env = self.envs[self.stage_idx]
+        final = validate(env, self.planner, self.cfg.val_episodes)
+        self.timing["validation"] += time.perf_counter() - t0
+        self.logger.log(
+            "val",
+            {"episode": self.cfg.rl_episodes, "env": self.stages[self.stage_idx].env, **final},
+        )
+        save_model(self.out / "model.pt", self.net, {**self.meta, "stage": "final"})
+        wall = time.perf_counter() - self.t_start
+        write_json_atomic(
+            self.out / "timing.json", {**cpu_tick(self.timing), "wall_this_process_s": wall}
+        )
+        load_model(self.out / "model.pt", expected_kind=self.run.policy)  # it reads back
+        return final
