@@ -69,22 +69,32 @@ def test_memory_mixes_crowd_sizes_and_wraps():
 
 
 def test_learner_steps_equal_a_plain_per_parameter_sgd_loop():
-    """The foreach optimizer is a speed-up only: bitwise the same weights as the
-    reference SGD + momentum loop over 20 minibatches."""
+    """The lean foreach update is a speed-up only: bitwise the same weights as the
+    reference SGD + momentum loop over 20 minibatches, across a checkpoint round trip
+    of the optimizer state (in torch.optim.SGD's format) after 10 of them."""
     torch.manual_seed(0)
     fast, slow = make_network("sarl"), make_network("sarl")
     slow.load_state_dict(fast.state_dict())
     learner = ValueLearner(fast, 0.01, 0.9)
     reference = torch.optim.SGD(slow.parameters(), lr=0.01, momentum=0.9, foreach=False)
-    for _ in range(20):
+    for i in range(20):
         x, m, y = torch.randn(32, 4, 13), torch.rand(32, 4) > 0.3, torch.randn(32)
         m[:, 0] = True
         learner.step(x, m, y)
         reference.zero_grad()
         torch.nn.functional.mse_loss(slow(x, m), y).backward()
         reference.step()
+        if i == 9:
+            saved = learner.optimizer_state()
+            learner = ValueLearner(fast, 0.5, 0.0)  # wrong numbers: the state must restore them
+            learner.load_optimizer_state(saved)
+            assert learner.lr == 0.01 and learner.momentum == 0.9
     for a, b in zip(fast.parameters(), slow.parameters(), strict=True):
         assert torch.equal(a, b)
+    assert torch.equal(
+        learner.optimizer_state()["state"][0]["momentum_buffer"],
+        reference.state_dict()["state"][0]["momentum_buffer"],
+    )
 
 
 class StaticHuman(gym.Wrapper):

@@ -110,7 +110,7 @@ class Trainer:
         self.target.load_state_dict(ck["target"])
         self.memory.load_state_dict(ck["memory"])
         self.learner.reset_optimizer(self.cfg.rl_lr)
-        self.learner.optimizer.load_state_dict(ck["optimizer"])
+        self.learner.load_optimizer_state(ck["optimizer"])
         self.gen.set_state(ck["torch_generator"])
         self.rng.bit_generator.state = ck["numpy_rng"]
         torch.set_rng_state(ck["torch_rng"])
@@ -215,7 +215,7 @@ class Trainer:
                 "episode": episode,
                 "net": self.net.state_dict(),
                 "target": self.target.state_dict(),
-                "optimizer": self.learner.optimizer.state_dict(),
+                "optimizer": self.learner.optimizer_state(),
                 "memory": self.memory.state_dict(),
                 "torch_generator": self.gen.get_state(),
                 "numpy_rng": self.rng.bit_generator.state,
