@@ -50,10 +50,14 @@ class MaskedLSTM(nn.Module):
         b, n, _ = x.shape
         h = x.new_zeros(b, self.hidden)
         c = x.new_zeros(b, self.hidden)
+        full = bool(mask.all())  # no padding (most batches): skip the selects, same values
         for t in range(n):
             h_new, c_new = self.cell(x[:, t], (h, c))
-            m = mask[:, t, None]
-            h, c = torch.where(m, h_new, h), torch.where(m, c_new, c)
+            if full:
+                h, c = h_new, c_new
+            else:
+                m = mask[:, t, None]
+                h, c = torch.where(m, h_new, h), torch.where(m, c_new, c)
         return h
 
 
