@@ -437,9 +437,15 @@ def write_results(rows: list[dict[str, Any]], settings: Settings) -> list[Path]:
     return paths
 
 
+def outcome_string(episodes: list[dict[str, Any]]) -> str:
+    """Episode outcomes in seed order as letters (S success, C collision, T timeout): the
+    shipped summaries stay small and a test can replay any episode against them."""
+    return "".join(e["outcome"][0].upper() for e in episodes)
+
+
 def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path) -> list[Path]:
     """Copy finished models with their config, timing and evaluation summaries (per-episode
-    lists dropped) to ``dest/<cell>`` (seed 0) or ``dest/<cell>-s<seed>``."""
+    lists reduced to outcome letters) to ``dest/<cell>`` (seed 0) or ``dest/<cell>-s<seed>``."""
     written = []
     for t in all_trials:
         src = model_dir(t, settings)
@@ -453,7 +459,8 @@ def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path)
                 (dst / (name + ".tmp")).replace(dst / name)
         for path in sorted(eval_dir(t, settings).glob("eval_*.json")):
             doc = json.loads(path.read_text())
-            doc.pop("per_episode", None)
+            episodes = doc.pop("per_episode", None) or {}
+            doc["outcomes"] = {env: outcome_string(eps) for env, eps in episodes.items()}
             write_json_atomic(dst / path.name, doc)
         written.append(dst)
     return written

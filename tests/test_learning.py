@@ -270,7 +270,8 @@ def _kill_after_first_checkpoint(out, *args):
 
 def test_overlap_sampling_lags_one_episode_and_resumes_exactly(tmp_path):
     """Episode 0 is the sequential loop's (same weights, same RNG); later episodes are
-    explored one update behind. A killed overlapped run resumes to identical weights."""
+    explored one update behind. A killed overlapped run resumes to identical weights and
+    logs."""
     args = ["--policy", "sarl", "--regime", "curriculum_diverse", *TINY]
     overlap = [*args, "--set", "train.overlap_sampling=true"]
     a, b, seq = tmp_path / "a", tmp_path / "b", tmp_path / "seq"
@@ -283,6 +284,11 @@ def test_overlap_sampling_lags_one_episode_and_resumes_exactly(tmp_path):
         and first[0][0]["loss"] == first[1][0]["loss"]
     )
     assert json.loads((a / "timing.json").read_text())["cpu"] > 0
+    # validation runs in a process of its own: the row before episode 0 (same weights in
+    # both runs) is the sequential loop's, and every interval plus the final one is logged
+    vals = [list(csv.DictReader((d / "val.csv").open())) for d in (a, seq)]
+    assert [r["episode"] for r in vals[0]] == ["0", "6", "12"]
+    assert vals[0][0] == vals[1][0]
     _kill_after_first_checkpoint(b, *overlap)
     r = train("--out", str(b), "--resume", *overlap)
     assert r.returncode == 0, r.stderr

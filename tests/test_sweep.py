@@ -50,7 +50,8 @@ def _fake_eval(settings, trial, success, episodes=10):
     doc = {"episodes": episodes, "seed": 1000, "aggregate": agg, "envs": {"A": agg, "B": agg}}
     path = sweep.eval_path(trial, settings, "diverse-4", None)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({**doc, "per_episode": {"A": [1, 2]}}))
+    per_episode = {"A": [{"outcome": "success"}, {"outcome": "timeout"}], "B": []}
+    path.write_text(json.dumps({**doc, "per_episode": per_episode}))
 
 
 def test_collect_means_over_seeds_with_pooled_wilson_intervals(tmp_path):
@@ -81,6 +82,7 @@ def test_export_copies_models_without_per_episode_lists(tmp_path):
     assert dst.name == "bl-sarl" and (dst / "model.pt").read_bytes() == b"weights"
     doc = json.loads((dst / "eval_diverse-4.json").read_text())
     assert "per_episode" not in doc and doc["aggregate"]["success"] == 0.5
+    assert doc["outcomes"] == {"A": "ST", "B": ""}
     assert sweep.shipped_trials(tmp_path / "models") == [t]
 
 

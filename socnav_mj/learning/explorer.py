@@ -1,4 +1,5 @@
-"""Run one training episode and return what the learner stores: state features and rewards.
+"""Run one training episode and return what the learner stores: state features and rewards;
+and the greedy validation episodes a run logs.
 
 States are the observations the robot decided from (CrowdNav's ``last_state``);
 their features are computed once per episode in one batched call.
@@ -58,3 +59,25 @@ def run_episode(env, decide: Decide, seed: int, *, query: bool, holonomic: bool 
     return Episode(
         x[:-1], m[:-1], x[-1:], m[-1:], np.asarray(rewards), info["outcome"], info["time"]
     )
+
+
+VAL_SEED_BASE = 0  # validation case i uses seed i
+
+
+def validate(env, planner, episodes: int) -> dict[str, float]:
+    """Greedy episodes with seeds 0..episodes-1; rates and mean time to goal."""
+    outcomes, times = [], []
+    for i in range(episodes):
+        ep = run_episode(
+            env, lambda o, p: planner.decide(o, p).action, VAL_SEED_BASE + i, query=True
+        )
+        outcomes.append(ep.outcome)
+        if ep.outcome == "success":
+            times.append(ep.time)
+    n = max(len(outcomes), 1)
+    return {
+        "success": outcomes.count("success") / n,
+        "collision": outcomes.count("collision") / n,
+        "timeout": outcomes.count("timeout") / n,
+        "time_to_goal": float(np.mean(times)) if times else float("nan"),
+    }

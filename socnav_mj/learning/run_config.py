@@ -10,7 +10,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
-VAL_SEED_BASE = 0  # validation case i uses seed i
 
 
 @dataclass(frozen=True)
@@ -41,7 +40,8 @@ class TrainConfig:
     threads: int = 1
     overlap_sampling: bool = False
     """Explore the next episode in a second process while SGD runs (both cores busy; a
-    one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler)."""
+    one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler).
+    Validation then also runs in a process of its own (same weights, same rows)."""
 
 
 @dataclass(frozen=True)

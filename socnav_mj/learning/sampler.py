@@ -7,6 +7,10 @@ episode k's update: a one-episode lag, unlike CrowdNav's strictly alternating lo
 so runs differ from sequential ones beyond float noise (docs/differences.md). It is
 deterministic all the same: the process owns its exploration RNG and reports the
 RNG state after every episode, which a checkpoint stores to resume exactly.
+
+A second ``Sampler`` runs the periodic validation episodes the same way (greedy, the
+weights of that moment, its own seeds), so the learner does not wait for them; its rows
+are exactly the ones the learner would have computed.
 """
 
 from __future__ import annotations
@@ -38,11 +42,17 @@ class Sampled:
     cpu_s: float
 
 
+@dataclass(frozen=True)
+class Validated:
+    metrics: dict[str, float]
+    cpu_s: float
+
+
 def _serve(conn, spec: SamplerSpec) -> None:
     import numpy as np
     import torch
 
-    from socnav_mj.learning.explorer import run_episode
+    from socnav_mj.learning.explorer import run_episode, validate
     from socnav_mj.learning.regimes import Stage, stage_env
     from socnav_mj.policies.networks import make_network
     from socnav_mj.policies.planner import Planner
@@ -59,8 +69,15 @@ def _serve(conn, spec: SamplerSpec) -> None:
             return
         if msg is None:
             return
-        k, stage, eps, weights, rng_state = msg
+        kind, *args = msg
         t0 = time.process_time()
+        if kind == "validate":
+            stage, weights, episodes = args
+            net.load_state_dict(weights)
+            metrics = validate(envs[stage], planner, episodes)
+            conn.send(Validated(metrics, time.process_time() - t0))
+            continue
+        k, stage, eps, weights, rng_state = args
         net.load_state_dict(weights)
         rng.bit_generator.state = rng_state
         ep = run_episode(
@@ -74,7 +91,8 @@ def _serve(conn, spec: SamplerSpec) -> None:
 
 
 class Sampler:
-    """One worker process; ``submit`` an episode, then ``result`` it (one at a time)."""
+    """One worker process; ``submit`` an episode (or a validation), then ``result`` it (one at
+    a time)."""
 
     def __init__(self, spec: SamplerSpec) -> None:
         ctx = mp.get_context("spawn")
@@ -84,13 +102,25 @@ class Sampler:
         child.close()
         self._pending = False
 
-    def submit(self, k: int, stage: int, epsilon: float, weights: dict, rng_state: dict) -> None:
+    @property
+    def pending(self) -> bool:
+        return self._pending
+
+    def _send(self, msg: tuple) -> None:
         if self._pending:
             raise RuntimeError("the sampler is still running an episode")
-        self._conn.send((k, stage, epsilon, weights, rng_state))
+        self._conn.send(msg)
         self._pending = True
 
-    def result(self) -> Sampled:
+    def submit(self, k: int, stage: int, epsilon: float, weights: dict, rng_state: dict) -> None:
+        """Explore training episode k with these weights and this exploration RNG state."""
+        self._send(("explore", k, stage, epsilon, weights, rng_state))
+
+    def submit_validation(self, stage: int, weights: dict, episodes: int) -> None:
+        """Run the greedy validation episodes of a stage with these weights."""
+        self._send(("validate", stage, weights, episodes))
+
+    def result(self) -> Sampled | Validated:
         if not self._pending:
             raise RuntimeError("no episode was submitted")
         try:

@@ -19,10 +19,10 @@ from tqdm import tqdm
 
 from socnav_mj.config import to_dict
 from socnav_mj.files import write_json_atomic
-from socnav_mj.learning.explorer import run_episode
+from socnav_mj.learning.explorer import run_episode, validate
 from socnav_mj.learning.memory import ReplayMemory
 from socnav_mj.learning.regimes import REGIMES, Stage, stage_at, stage_env
-from socnav_mj.learning.run_config import TRAIN_SEED_BASE, VAL_SEED_BASE, RunConfig
+from socnav_mj.learning.run_config import TRAIN_SEED_BASE, RunConfig
 from socnav_mj.learning.run_log import Logger, cpu_tick
 from socnav_mj.learning.sampler import Sampler, SamplerSpec
 from socnav_mj.learning.schedule import epsilon
@@ -33,25 +33,6 @@ from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
 
 TIMING_PHASES = ("il_sampling", "il_sgd", "rl_sampling", "rl_sgd", "validation")
-
-
-def validate(env, planner: Planner, episodes: int) -> dict[str, float]:
-    """Greedy episodes with seeds 0..episodes-1; rates and mean time to goal."""
-    outcomes, times = [], []
-    for i in range(episodes):
-        ep = run_episode(
-            env, lambda o, p: planner.decide(o, p).action, VAL_SEED_BASE + i, query=True
-        )
-        outcomes.append(ep.outcome)
-        if ep.outcome == "success":
-            times.append(ep.time)
-    n = max(len(outcomes), 1)
-    return {
-        "success": outcomes.count("success") / n,
-        "collision": outcomes.count("collision") / n,
-        "timeout": outcomes.count("timeout") / n,
-        "time_to_goal": float(np.mean(times)) if times else float("nan"),
-    }
 
 
 def _weights_copy(module: torch.nn.Module) -> dict[str, torch.Tensor]:
@@ -101,6 +82,8 @@ class Trainer:
         self.start_episode = 0
         self.sampler_pending: tuple | None = None  # the episode in flight at a checkpoint
         self.stage_idx = 0
+        self.validator: Sampler | None = None  # overlap_sampling: validation off the learner
+        self.validating: tuple[int, str] | None = None  # (episode, env) of the one in flight
 
     # --- start: from a checkpoint, or by imitation ---------------------------------------
     def resume(self) -> None:
@@ -168,11 +151,9 @@ class Trainer:
         c = self.cfg
         return epsilon(k, c.epsilon_start, c.epsilon_end, c.epsilon_decay)
 
-    def _start_sampler(self) -> Sampler | None:
+    def _sampler_spec(self) -> SamplerSpec:
         cfg = self.cfg
-        if not (cfg.overlap_sampling and self.start_episode < cfg.rl_episodes):
-            return None
-        spec = SamplerSpec(
+        return SamplerSpec(
             self.run.stages,
             self.run.policy,
             self.planner_meta,
@@ -180,7 +161,12 @@ class Trainer:
             TRAIN_SEED_BASE + cfg.il_episodes,
             self.holonomic,
         )
-        sampler = Sampler(spec)
+
+    def _start_sampler(self) -> Sampler | None:
+        if not (self.cfg.overlap_sampling and self.start_episode < self.cfg.rl_episodes):
+            return None
+        self.validator = Sampler(self._sampler_spec())
+        sampler = Sampler(self._sampler_spec())
         first = self.start_episode
         pending = self.sampler_pending or (_weights_copy(self.net), self.rng.bit_generator.state)
         self.sampler_pending = pending
@@ -208,7 +194,34 @@ class Trainer:
             )
         return got.episode
 
+    def _validate(self, k: int) -> None:
+        """Validation before episode k: here, or handed to the validator process (whose row
+        is logged when it is done, at the latest before the next checkpoint)."""
+        env_name = self.stages[self.stage_idx].env
+        if self.validator is not None:
+            self._collect_validation()
+            weights = _weights_copy(self.net)
+            self.validator.submit_validation(self.stage_idx, weights, self.cfg.val_episodes)
+            self.validating = (k, env_name)
+            return
+        t0 = time.perf_counter()
+        v = validate(self.envs[self.stage_idx], self.planner, self.cfg.val_episodes)
+        self.timing["validation"] += time.perf_counter() - t0
+        self.logger.log("val", {"episode": k, "env": env_name, **v})
+
+    def _collect_validation(self) -> None:
+        if self.validating is None or self.validator is None:
+            return
+        t0 = time.perf_counter()
+        got = self.validator.result()
+        k, env_name = self.validating
+        self.validating = None
+        self.timing["cpu"] = self.timing.get("cpu", 0.0) + got.cpu_s
+        self.timing["validation"] += time.perf_counter() - t0
+        self.logger.log("val", {"episode": k, "env": env_name, **got.metrics})
+
     def _checkpoint(self, episode: int) -> None:
+        self._collect_validation()  # val.csv then matches the checkpoint
         pending = self.sampler_pending
         save_torch_atomic(
             {
@@ -249,10 +262,7 @@ class Trainer:
                         self.learner.reset_optimizer(cfg.rl_lr)
                 stage = self.stages[self.stage_idx]
                 if k % cfg.val_interval == 0:
-                    t0 = time.perf_counter()
-                    v = validate(self.envs[self.stage_idx], self.planner, cfg.val_episodes)
-                    timing["validation"] += time.perf_counter() - t0
-                    self.logger.log("val", {"episode": k, "env": stage.env, **v})
+                    self._validate(k)
                 eps = self._epsilon(k)
                 t0 = time.perf_counter()
                 ep = self._explore(k, eps, sampler)
@@ -291,10 +301,13 @@ class Trainer:
                 )
                 if (k + 1) % cfg.checkpoint_interval == 0 or k + 1 == cfg.rl_episodes:
                     self._checkpoint(k + 1)
+            self._collect_validation()
         finally:
             bar.close()
-            if sampler is not None:
-                sampler.close()
+            for proc in (sampler, self.validator):
+                if proc is not None:
+                    proc.close()
+            self.validator = None
 
     # --- end: final validation, model.pt, timing.json -------------------------------------
     def finish(self) -> dict[str, float]:
