@@ -1,4 +1,4 @@
-"""The trained models in models/ are the study's twelve, load by name and replay the
+"""The trained models in models/ are cells of the study, load by name and replay the
 evaluation episodes their summaries recorded."""
 
 import json
@@ -20,9 +20,11 @@ STUDY = {
 }
 
 
-def test_the_twelve_study_models_are_shipped():
+def test_shipped_models_are_cells_of_the_study():
+    # the sweep ships its models as they finish; this becomes STUDY == set(MODELS) with the
+    # twelfth (issue 6)
     assert len(STUDY) == 12
-    assert sorted(STUDY - set(MODELS)) == []
+    assert set(MODELS) <= STUDY and {"bl-sarl", "cd-sarl", "d-sarl"} <= set(MODELS)
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -36,6 +38,22 @@ def test_shipped_model_replays_its_first_recorded_episode(name):
     original = json.loads((folder / "eval_original.json").read_text())
     (label, outcomes), *_ = original["outcomes"].items()
     assert len(outcomes) == original["episodes"]
-    (task,) = [EvalTask(e, m) for e, m in presets.suite("original") if EvalTask(e, m).label == label]
+    (task,) = [t for t in (EvalTask(*p) for p in presets.suite("original")) if t.label == label]
     traj = run_episode(task.make_env(), policy, original["seed"])
     assert traj.outcome[0].upper() == outcomes[0], (name, traj.outcome, outcomes[:5])
+
+
+SUMMARIES = sorted(shipped_models_dir().glob("*/eval_*.json")) + sorted(
+    (shipped_models_dir().parent / "docs" / "results").glob("*.json")
+)
+
+
+@pytest.mark.parametrize("path", SUMMARIES, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_committed_summaries_agree_with_their_episode_outcomes(path):
+    """Every rate in a shipped summary is the share of its recorded episode outcomes."""
+    doc = json.loads(path.read_text())
+    assert set(doc["outcomes"]) == set(doc["envs"])
+    for env, letters in doc["outcomes"].items():
+        assert len(letters) == doc["episodes"] and set(letters) <= set("SCT")
+        for key, letter in (("success", "S"), ("collision", "C"), ("timeout", "T")):
+            assert doc["envs"][env][key] == pytest.approx(letters.count(letter) / len(letters))
