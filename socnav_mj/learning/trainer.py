@@ -19,7 +19,7 @@ from tqdm import tqdm
 
 from socnav_mj.config import to_dict
 from socnav_mj.files import write_json_atomic
-from socnav_mj.learning.explorer import run_episode, validate
+from socnav_mj.learning.explorer import Episode, run_episode, validate
 from socnav_mj.learning.memory import ReplayMemory
 from socnav_mj.learning.regimes import REGIMES, Stage, stage_at, stage_env
 from socnav_mj.learning.run_config import TRAIN_SEED_BASE, RunConfig
@@ -173,7 +173,7 @@ class Trainer:
         sampler.submit(first, stage_at(self.stages, first), self._epsilon(first), *pending)
         return sampler
 
-    def _explore(self, k: int, eps: float, sampler: Sampler | None):
+    def _explore(self, k: int, eps: float, sampler: Sampler | None) -> Episode:
         """Episode k: run here, or collected from the sampler (which then gets k + 1)."""
         if sampler is None:
             return run_episode(
