@@ -24,7 +24,7 @@ def test_shipped_models_are_cells_of_the_study():
     # the sweep ships its models as they finish; this becomes STUDY == set(MODELS) with the
     # twelfth (issue 6)
     assert len(STUDY) == 12
-    assert set(MODELS) <= STUDY and {"bl-sarl", "cd-sarl", "d-sarl"} <= set(MODELS)
+    assert set(MODELS) <= STUDY and {"bl-sarl", "c-sarl", "d-sarl", "cd-sarl"} <= set(MODELS)
 
 
 @pytest.mark.parametrize("name", MODELS)
