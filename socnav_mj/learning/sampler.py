@@ -102,10 +102,6 @@ class Sampler:
         child.close()
         self._pending = False
 
-    @property
-    def pending(self) -> bool:
-        return self._pending
-
     def _send(self, msg: tuple) -> None:
         if self._pending:
             raise RuntimeError("the sampler is still running an episode")
