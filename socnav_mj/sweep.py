@@ -310,7 +310,6 @@ def collect(all_trials: list[Trial], settings: Settings) -> list[dict[str, Any]]
             for env in items[0][1]["envs"]
         }
         row["train_s"] = [_train_seconds(model_dir(t, settings)) for t, _ in items]
-        row["train_cpu_s"] = [_timing(model_dir(t, settings)).get("cpu") for t, _ in items]
         row["eval_s"] = [doc.get("wall_s") for _, doc in items]
         rows.append(row)
     order = {r: i for i, r in enumerate(REGIMES)}
@@ -380,9 +379,12 @@ def generalization_markdown(rows: list[dict[str, Any]], horizon: float | None = 
 
 
 def timing_markdown(rows: list[dict[str, Any]]) -> str:
+    """Per-model wall clock: training (phases summed over resumes) and evaluation. CPU
+    seconds stay in each run's timing.json: runs resumed from before they were recorded
+    hold only part of them, so a table column would mislead."""
     lines = [
-        "| model | seeds | training wall (min) | training CPU (min) | evaluation wall (min) |",
-        "|---|---|---|---|---|",
+        "| model | seeds | training wall (min) | evaluation wall (min) |",
+        "|---|---|---|---|",
     ]
     seen: set[tuple] = set()
     evals: dict[tuple, float] = defaultdict(float)
@@ -393,14 +395,9 @@ def timing_markdown(rows: list[dict[str, Any]]) -> str:
         if key in seen:
             continue
         seen.add(key)
-        cells = []
-        for k in ("train_s", "train_cpu_s"):
-            vals = [x for x in r[k] if x is not None]
-            cells.append(f"{sum(vals) / len(vals) / 60:.0f} per seed" if vals else "—")
-        lines.append(
-            f"| {r['model']} | {len(r['seeds'])} | {cells[0]} | {cells[1]} | "
-            f"{evals[key] / 60:.0f} |"
-        )
+        vals = [x for x in r["train_s"] if x is not None]
+        train = f"{sum(vals) / len(vals) / 60:.0f} per seed" if vals else "—"
+        lines.append(f"| {r['model']} | {len(r['seeds'])} | {train} | {evals[key] / 60:.0f} |")
     return "\n".join(lines)
 
 

@@ -70,6 +70,24 @@ def test_collect_means_over_seeds_with_pooled_wilson_intervals(tmp_path):
     assert "| | | study | 0.95 | 0.04 | 0.01 | 12.56 ± 2 |" in table
 
 
+def test_timing_table_sums_training_phases_and_evaluations(tmp_path):
+    settings = sweep.Settings(out=str(tmp_path), suites=("diverse-4",))
+    ts = sweep.trials(["sarl"], ["baseline"], [0, 1])
+    for t, minutes in zip(ts, (60, 120), strict=True):
+        _fake_eval(settings, t, 0.9)
+        phases = dict.fromkeys(sweep.TRAIN_PHASES, minutes * 60 / len(sweep.TRAIN_PHASES))
+        timing = {**phases, "cpu": 1.0, "wall_this_process_s": 5.0}  # neither is a phase
+        (sweep.model_dir(t, settings) / "timing.json").write_text(json.dumps(timing))
+        doc = json.loads(sweep.eval_path(t, settings, "diverse-4", None).read_text())
+        sweep.eval_path(t, settings, "diverse-4", None).write_text(
+            json.dumps({**doc, "wall_s": 300.0})
+        )
+    rows = sweep.collect(ts, settings)
+    assert rows[0]["train_s"] == pytest.approx([3600.0, 7200.0])
+    # 90 min mean training per seed; evaluation 2 x 5 min summed over the seeds
+    assert "| BL-SARL | 2 | 90 per seed | 10 |" in sweep.timing_markdown(rows)
+
+
 def test_export_copies_models_without_per_episode_lists(tmp_path):
     settings = sweep.Settings(out=str(tmp_path / "runs"), suites=("diverse-4",))
     (t,) = sweep.trials(["sarl"], ["baseline"], [0])
