@@ -112,6 +112,30 @@ def _worker_init() -> None:
         pass
 
 
+def worker_pool(workers: int) -> cf.ProcessPoolExecutor:
+    """Spawned evaluation workers with one torch thread each."""
+    ctx = mp.get_context("spawn")
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
+
+
+def _run_in(
+    pool: cf.Executor,
+    jobs: list[tuple[EvalTask, list[int]]],
+    policy_factory: PolicyFactory,
+    videos: VideoPlan | None,
+    results: dict[int, list[EpisodeMetrics]],
+    bar: Any,
+) -> None:
+    futs = {
+        pool.submit(_run_chunk, t, policy_factory, s, None, videos): j
+        for j, (t, s) in enumerate(jobs)
+    }
+    for fut in cf.as_completed(futs):
+        j = futs[fut]
+        results[j] = fut.result()
+        bar.update(len(jobs[j][1]))
+
+
 def evaluate(
     tasks: list[EvalTask],
     policy_factory: PolicyFactory,
@@ -122,11 +146,14 @@ def evaluate(
     chunk: int = 25,
     progress: bool = True,
     videos: VideoPlan | None = None,
+    executor: cf.Executor | None = None,
 ) -> dict[str, Any]:
     """Evaluate a policy on each task with seeds ``seed .. seed + episodes - 1``.
 
     ``policy_factory`` must be picklable when ``workers > 1`` (a module-level
-    function or a ``functools.partial`` of one).
+    function or a ``functools.partial`` of one). ``executor``: a process pool to run the
+    chunks in instead of a new one (many evaluations in a row pay its start-up once);
+    ``workers`` is then ignored. Chunks and seeds, hence results, do not depend on either.
 
     Returns ``{"configs": {label: resolved env config}, "envs": {label: metrics},
     "aggregate": metrics, "episodes": {label: [per-episode metrics]}}``.
@@ -146,23 +173,15 @@ def evaluate(
         dynamic_ncols=True,
     )
     try:
-        if workers <= 1:
+        if executor is None and workers <= 1:
             for j, (t, s) in enumerate(jobs):
                 bar.set_postfix_str(t.label)
                 results[j] = _run_chunk(t, policy_factory, s, lambda: bar.update(1), videos)
+        elif executor is not None:
+            _run_in(executor, jobs, policy_factory, videos, results, bar)
         else:
-            ctx = mp.get_context("spawn")
-            with cf.ProcessPoolExecutor(
-                max_workers=workers, mp_context=ctx, initializer=_worker_init
-            ) as pool:
-                futs = {
-                    pool.submit(_run_chunk, t, policy_factory, s, None, videos): j
-                    for j, (t, s) in enumerate(jobs)
-                }
-                for fut in cf.as_completed(futs):
-                    j = futs[fut]
-                    results[j] = fut.result()
-                    bar.update(len(jobs[j][1]))
+            with worker_pool(workers) as pool:
+                _run_in(pool, jobs, policy_factory, videos, results, bar)
     finally:
         bar.close()
     per_env: dict[str, list[EpisodeMetrics]] = {t.label: [] for t in tasks}

@@ -10,6 +10,7 @@ Backends (socnav_mj.cli.sweep) only decide where ``run_trial`` runs.
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import functools
 import json
 import math
@@ -169,8 +170,11 @@ def suites_for(settings: Settings, horizon: float | None) -> list[str]:
     return [s for s in settings.suites if s in settings.horizon_suites]
 
 
-def evaluate_trial(trial: Trial, settings: Settings) -> list[Path]:
-    """Evaluate the trial's model on every suite (and goal horizon) not yet evaluated."""
+def evaluate_trial(
+    trial: Trial, settings: Settings, executor: cf.Executor | None = None, progress: bool = False
+) -> list[Path]:
+    """Evaluate the trial's model on every suite (and goal horizon) not yet evaluated, in
+    this process or, given one, in ``executor``'s workers (the same episodes either way)."""
     from socnav_mj import evaluation, presets
     from socnav_mj.policies.value_policy import load_value_policy
 
@@ -191,7 +195,8 @@ def evaluate_trial(trial: Trial, settings: Settings) -> list[Path]:
                 episodes=settings.eval_episodes,
                 seed=settings.eval_seed,
                 workers=1,
-                progress=False,
+                progress=progress,
+                executor=executor,
             )
             doc = {
                 "trial": asdict(trial),

@@ -131,10 +131,15 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
     assert sorted(p.name for p in (tmp_path / "models").iterdir()) == ["bl-cadrl", "d-cadrl"]
     ev = tmp_path / "shipped"
     r = cli("--eval-only", "--models", str(tmp_path / "models"), "--out", str(ev),
-            "--eval-episodes", "2", "--suites", "original", "--no-progress")  # fmt: skip
+            "--eval-episodes", "2", "--suites", "original", "--workers", "2",
+            "--no-progress")  # fmt: skip
     assert r.returncode == 0, r.stderr
     assert "| BL | CADRL | ours (1 seed) |" in (ev / "table.md").read_text()
     assert not (ev / "bl-cadrl-s0" / "model.pt").exists()  # evaluated, not trained
+    # the shared worker pool plays the sweep's own episodes
+    name = "bl-cadrl-s0"
+    ours, theirs = (json.loads((d / name / "eval_original.json").read_text()) for d in (ev, out))
+    assert ours["per_episode"] == theirs["per_episode"]
 
 
 @pytest.mark.parametrize(

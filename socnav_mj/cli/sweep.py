@@ -149,6 +149,25 @@ def run_local(trials: list[sweep.Trial], settings: sweep.Settings, workers: int,
     return failures
 
 
+def run_eval_only(
+    trials: list[sweep.Trial], settings: sweep.Settings, workers: int, progress: bool
+) -> list:
+    """Trained models only: one pool of episode workers for every model and suite, so no
+    worker idles while another finishes a model (the episodes are the sweep's own)."""
+    from socnav_mj.evaluation import worker_pool
+
+    failures = []
+    with worker_pool(workers) as pool:
+        for t in trials:
+            try:
+                sweep.evaluate_trial(t, settings, executor=pool, progress=progress)
+                print(f"{t.name}: evaluated", flush=True)
+            except SocNavError as exc:  # one broken model must not stop the others
+                failures.append(f"{t.name}: {str(exc).splitlines()[0]}")
+                print(f"{t.name}: FAILED ({failures[-1]})", flush=True)
+    return failures
+
+
 def _ray_trial(config: dict, settings: sweep.Settings) -> None:
     from ray import tune
 
@@ -211,11 +230,13 @@ def main(argv: list[str] | None = None) -> int:
     Path(settings.out).mkdir(parents=True, exist_ok=True)
     from tqdm import tqdm
 
-    total = 0 if args.eval_only else len(trials) * (args.episodes or 10000)
     print(f"{len(trials)} trials -> {settings.out}", flush=True)
     if args.backend == "ray":
         failures = run_ray(trials, settings, args.workers, args.address)
+    elif args.eval_only:
+        failures = run_eval_only(trials, settings, args.workers, not args.no_progress)
     else:
+        total = len(trials) * (args.episodes or 10000)
         with tqdm(
             total=total, desc="RL episodes", disable=args.no_progress, dynamic_ncols=True
         ) as bar:
