@@ -1,15 +1,18 @@
-"""ValueLearner's lean momentum update vs torch.optim.SGD(foreach=True), side by side.
+"""ValueLearner's lean momentum update vs torch.optim.SGD (its default per-tensor loop and
+foreach=True), side by side.
 
-    python bench/bench_sgd_update.py [--steps 200] [--rounds 5]
+    python bench/bench_sgd_update.py [--steps 200] [--rounds 7]
 
-Both start from the same SARL weights and take the same minibatches; the script checks
-that the weights stay bitwise equal, then prints the median ms per minibatch and the ratio.
+All three start from the same SARL weights and take the same minibatch, interleaved round
+by round so machine load hits them alike; the script checks that the weights stay bitwise
+equal, then prints the median ms per minibatch and the ratios to the lean update.
 """
 
 import argparse
 import copy
 import statistics
 import time
+from collections.abc import Callable
 
 import torch
 
@@ -20,41 +23,50 @@ from socnav_mj.policies.networks import make_network
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--steps", type=int, default=200)
-    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--rounds", type=int, default=7)
     args = ap.parse_args()
     torch.set_num_threads(1)
     torch.manual_seed(0)
     net = make_network("sarl")
     x, m, y = torch.randn(100, 5, 13), torch.ones(100, 5, dtype=torch.bool), torch.randn(100)
-    ref_net, lean_net = copy.deepcopy(net), copy.deepcopy(net)
-    opt = torch.optim.SGD(ref_net.parameters(), lr=1e-3, momentum=0.9, foreach=True)
-    lean = ValueLearner(lean_net, 1e-3, 0.9)
+    nets = {k: copy.deepcopy(net) for k in ("torch SGD loop", "torch SGD foreach", "lean")}
+    lean = ValueLearner(nets["lean"], 1e-3, 0.9)
 
-    def ref_step() -> None:
-        opt.zero_grad(set_to_none=True)
-        torch.nn.functional.mse_loss(ref_net(x, m), y).backward()
-        opt.step()
+    def torch_step(net: torch.nn.Module, foreach: bool | None) -> Callable[[], None]:
+        opt = torch.optim.SGD(net.parameters(), lr=1e-3, momentum=0.9, foreach=foreach)
 
-    def lean_step() -> None:
-        lean.step(x, m, y)
+        def step() -> None:
+            opt.zero_grad(set_to_none=True)
+            torch.nn.functional.mse_loss(net(x, m), y).backward()
+            opt.step()
 
+        return step
+
+    steps = {
+        "torch SGD loop": torch_step(nets["torch SGD loop"], None),
+        "torch SGD foreach": torch_step(nets["torch SGD foreach"], True),
+        "lean": lambda: lean.step(x, m, y),
+    }
     for _ in range(20):
-        ref_step()
-        lean_step()
-    pairs = zip(ref_net.parameters(), lean_net.parameters(), strict=True)
-    same = all(torch.equal(a, b) for a, b in pairs)
-    times: dict[str, list[float]] = {"torch.optim.SGD": [], "lean update": []}
+        for f in steps.values():
+            f()
+    ref = list(nets["torch SGD loop"].parameters())
+    same = all(
+        all(torch.equal(a, b) for a, b in zip(ref, n.parameters(), strict=True))
+        for n in nets.values()
+    )
+    times: dict[str, list[float]] = {k: [] for k in steps}
     for _ in range(args.rounds):
-        for name, f in (("torch.optim.SGD", ref_step), ("lean update", lean_step)):
+        for name, f in steps.items():
             t0 = time.perf_counter()
             for _ in range(args.steps):
                 f()
             times[name].append((time.perf_counter() - t0) / args.steps * 1e3)
     med = {k: statistics.median(v) for k, v in times.items()}
     for k, v in med.items():
-        print(f"{k:16s} {v:.2f} ms per SARL minibatch of 100 (5 humans)")
-    ratio = med["torch.optim.SGD"] / med["lean update"]
-    print(f"ratio {ratio:.2f}x; weights bitwise equal: {same}")
+        print(f"{k:18s} {v:.2f} ms per SARL minibatch of 100 (5 humans), "
+              f"{v / med['lean']:.3f}x the lean update")  # fmt: skip
+    print(f"weights bitwise equal: {same}")
 
 
 if __name__ == "__main__":

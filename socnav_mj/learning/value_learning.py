@@ -53,7 +53,8 @@ class ValueLearner:
 
     The update is torch.optim.SGD's (momentum, no dampening, no weight decay) done in
     three foreach calls: bitwise the same weights (tests/test_learning.py) without the
-    optimizer's per-step Python bookkeeping (~0.3 ms of a ~4 ms SARL minibatch). The
+    optimizer's per-step Python bookkeeping (~0.17 ms of a ~3.5 ms SARL minibatch,
+    bench/bench_sgd_update.py). The
     momentum buffers live in a real ``torch.optim.SGD`` so checkpoints keep its format.
     """
 
