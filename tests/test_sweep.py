@@ -34,7 +34,7 @@ def test_trials_names_and_order():
         sweep.Trial("sarl", "curriculm")
 
 
-def _fake_eval(settings, trial, success, episodes=10):
+def _fake_eval(settings, trial, success, episodes=10, suite="diverse-4", horizon=None):
     agg = {
         "episodes": 2 * episodes,
         "success": success,
@@ -48,7 +48,7 @@ def _fake_eval(settings, trial, success, episodes=10):
         "path_length_mean": 9.0,
     }
     doc = {"episodes": episodes, "seed": 1000, "aggregate": agg, "envs": {"A": agg, "B": agg}}
-    path = sweep.eval_path(trial, settings, "diverse-4", None)
+    path = sweep.eval_path(trial, settings, suite, horizon)
     path.parent.mkdir(parents=True, exist_ok=True)
     per_episode = {"A": [{"outcome": "success"}, {"outcome": "timeout"}], "B": []}
     path.write_text(json.dumps({**doc, "per_episode": per_episode}))
@@ -86,6 +86,27 @@ def test_timing_table_sums_training_phases_and_evaluations(tmp_path):
     assert rows[0]["train_s"] == pytest.approx([3600.0, 7200.0])
     # 90 min mean training per seed; evaluation 2 x 5 min summed over the seeds
     assert "| BL-SARL | 2 | 90 per seed | 10 |" in sweep.timing_markdown(rows)
+
+
+def test_results_files_and_figure3_with_a_goal_horizon(tmp_path):
+    import imageio.v3 as iio
+
+    settings = sweep.Settings(
+        out=str(tmp_path), suites=("original", "diverse-4"), goal_horizons=(None, 8.0)
+    )
+    ts = sweep.trials(["cadrl", "sarl"], ["baseline", "diverse"], [0])
+    for t in ts:
+        _fake_eval(settings, t, 0.9, suite="original")
+        _fake_eval(settings, t, 0.5, suite="diverse-4")
+        _fake_eval(settings, t, 0.8, suite="diverse-4", horizon=8.0)
+    rows = sweep.collect(ts, settings)
+    assert len(rows) == 12  # 4 models x (original, diverse-4, diverse-4 with the horizon)
+    paths = {p.name for p in sweep.write_results(rows, settings)}
+    assert paths == {"results.json", "results.csv", "table.md", "figure3.png"}
+    table = (tmp_path / "table.md").read_text()
+    assert "## diverse-4 (goal horizon 8 m)" in table and "| D-SARL | 0.90 |" in table
+    image = iio.imread(tmp_path / "figure3.png")
+    assert image.shape[1] == round(3.6 * 2 * 110)  # one panel per regime
 
 
 def test_export_copies_models_without_per_episode_lists(tmp_path):

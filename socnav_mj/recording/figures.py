@@ -170,33 +170,49 @@ def value_heatmap(
 
 def generalization_bars(rows: list[dict], out: str | Path) -> Path:
     """One panel per regime: for each policy, success on ``original`` and ``diverse-4``
-    (mean over seeds, with their std as error bars), plain planner rows only."""
+    (mean over seeds, with their std as error bars), then Diverse-4 again with the first
+    goal horizon the rows hold, if any; a black tick marks the study's Diverse-4 success."""
     import io
 
     from socnav_mj.files import write_bytes_atomic
-    from socnav_mj.sweep import POLICY_LABELS
+    from socnav_mj.sweep import POLICY_LABELS, STUDY_TABLE2
 
     plt = _pyplot()
-    by = {(r["regime"], r["policy"], r["suite"]): r for r in rows if r["goal_horizon"] is None}
+    by = {(r["regime"], r["policy"], r["suite"], r["goal_horizon"]): r for r in rows}
+    horizons = sorted({r["goal_horizon"] for r in rows if r["goal_horizon"] is not None})
+    bars = [("original", None, "original", "#7a9cc6"), ("diverse-4", None, "diverse-4", "#d9823b")]
+    if horizons:
+        h = horizons[0]
+        bars.append(("diverse-4", h, f"diverse-4, goal horizon {h:g} m", "#5a9e6f"))
     regimes = list(dict.fromkeys(r["regime"] for r in rows))
     policies = list(dict.fromkeys(r["policy"] for r in rows))
-    fig, axes = plt.subplots(1, len(regimes), figsize=(3.2 * len(regimes), 3.4), sharey=True)
+    fig, axes = plt.subplots(1, len(regimes), figsize=(3.6 * len(regimes), 3.6), sharey=True)
     axes = np.atleast_1d(axes)
     x = np.arange(len(policies))
+    width = 0.8 / len(bars)
     for ax, regime in zip(axes, regimes, strict=True):
-        for k, (suite, colour) in enumerate((("original", "#7a9cc6"), ("diverse-4", "#d9823b"))):
-            cells = [by.get((regime, p, suite)) for p in policies]
+        for k, (suite, horizon, label, colour) in enumerate(bars):
+            cells = [by.get((regime, p, suite, horizon)) for p in policies]
             vals = [c["success"] if c else 0.0 for c in cells]
             errs = [c["success_std"] if c and len(c["seeds"]) > 1 else 0.0 for c in cells]
-            ax.bar(x + (k - 0.5) * 0.38, vals, 0.38, yerr=errs, color=colour, label=suite)
+            offset = (k - (len(bars) - 1) / 2) * width
+            ax.bar(x + offset, vals, width, yerr=errs, color=colour, label=label)
+        study = [(i, STUDY_TABLE2.get((regime, p))) for i, p in enumerate(policies)]
+        study = [(i, v[0]) for i, v in study if v is not None]
+        if study:
+            xs, ys = zip(*study, strict=True)
+            at = np.array(xs) + (1 - (len(bars) - 1) / 2) * width  # over our diverse-4 bar
+            ax.hlines(ys, at - width / 2, at + width / 2, color="black", linewidths=2,
+                      label="study, diverse-4", zorder=3)  # fmt: skip
         prefix = next(r["prefix"] for r in rows if r["regime"] == regime)
         ax.set_title(f"{prefix}: {regime.replace('_', ' + ')}", fontsize=10)
         ax.set_xticks(x, [POLICY_LABELS[p] for p in policies])
         ax.set_ylim(0, 1.05)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("success rate")
-    axes[-1].legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
     plt.close(fig)
