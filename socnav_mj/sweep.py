@@ -447,11 +447,13 @@ def outcome_string(episodes: list[dict[str, Any]]) -> str:
 
 def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path) -> list[Path]:
     """Copy finished models with their config, timing and evaluation summaries (per-episode
-    lists reduced to outcome letters) to ``dest/<cell>`` (seed 0) or ``dest/<cell>-s<seed>``."""
+    lists reduced to outcome letters) to ``dest/<cell>`` (seed 0) or ``dest/<cell>-s<seed>``.
+    A model still being evaluated on one of ``settings.suites`` is not finished: skipped."""
     written = []
     for t in all_trials:
         src = model_dir(t, settings)
-        if not (src / "model.pt").exists():
+        evaluated = all(eval_path(t, settings, s, None).exists() for s in settings.suites)
+        if not (src / "model.pt").exists() or not evaluated:
             continue
         dst = Path(dest) / (t.cell if t.seed == 0 else t.name)
         dst.mkdir(parents=True, exist_ok=True)

@@ -116,6 +116,7 @@ def test_export_copies_models_without_per_episode_lists(tmp_path):
     run.mkdir(parents=True)
     (run / "model.pt").write_bytes(b"weights")
     (run / "config.json").write_text(json.dumps({"policy": "sarl", "regime": "baseline"}))
+    assert sweep.export_models([t], settings, tmp_path / "models") == []  # not evaluated yet
     _fake_eval(settings, t, 0.5)
     (dst,) = sweep.export_models([t], settings, tmp_path / "models")
     assert dst.name == "bl-sarl" and (dst / "model.pt").read_bytes() == b"weights"
@@ -147,7 +148,9 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
     assert "bl-cadrl-s0: done" in said and "d-cadrl-s0: resumed" in said
     assert (out / "d-cadrl-s0" / "model.pt").exists()
     # ship them, then regenerate the table from the shipped weights alone
-    r = cli(*args, "--export", str(tmp_path / "models"))
+    r = cli(*args, "--export", str(tmp_path / "models"))  # not evaluated on simple, diverse-4
+    assert r.returncode == 0 and "0 models exported, 2 not trained and evaluated" in r.stdout
+    r = cli(*args, "--export", str(tmp_path / "models"), "--suites", "original")
     assert r.returncode == 0 and "2 models exported" in r.stdout, r.stderr
     assert sorted(p.name for p in (tmp_path / "models").iterdir()) == ["bl-cadrl", "d-cadrl"]
     ev = tmp_path / "shipped"

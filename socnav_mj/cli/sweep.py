@@ -225,7 +225,8 @@ def main(argv: list[str] | None = None) -> int:
         for d in done:
             print(f"exported {d}")
         missing = len(trials) - len(done)
-        print(f"{len(done)} models exported" + (f", {missing} not trained yet" if missing else ""))
+        later = f", {missing} not trained and evaluated yet" if missing else ""
+        print(f"{len(done)} models exported{later}")
         return 0
     Path(settings.out).mkdir(parents=True, exist_ok=True)
     from tqdm import tqdm
