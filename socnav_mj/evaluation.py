@@ -173,12 +173,12 @@ def evaluate(
         dynamic_ncols=True,
     )
     try:
-        if executor is None and workers <= 1:
+        if executor is not None:
+            _run_in(executor, jobs, policy_factory, videos, results, bar)
+        elif workers <= 1:
             for j, (t, s) in enumerate(jobs):
                 bar.set_postfix_str(t.label)
                 results[j] = _run_chunk(t, policy_factory, s, lambda: bar.update(1), videos)
-        elif executor is not None:
-            _run_in(executor, jobs, policy_factory, videos, results, bar)
         else:
             with worker_pool(workers) as pool:
                 _run_in(pool, jobs, policy_factory, videos, results, bar)

@@ -26,6 +26,7 @@ from typing import Any
 from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.files import write_json_atomic, write_text_atomic
 from socnav_mj.learning.regimes import REGIMES
+from socnav_mj.learning.run_log import TIMING_PHASES
 
 POLICIES = ("cadrl", "lstm_rl", "sarl")
 POLICY_LABELS = {"cadrl": "CADRL", "lstm_rl": "LSTM-RL", "sarl": "SARL"}
@@ -258,9 +259,6 @@ def _mean_std(vals: list[float]) -> tuple[float | None, float | None]:
     return m, math.sqrt(var)
 
 
-TRAIN_PHASES = ("il_sampling", "il_sgd", "rl_sampling", "rl_sgd", "validation")
-
-
 def _timing(run: Path) -> dict[str, float]:
     try:
         return json.loads((run / "timing.json").read_text())
@@ -271,7 +269,7 @@ def _timing(run: Path) -> dict[str, float]:
 def _train_seconds(run: Path) -> float | None:
     """Wall-clock seconds of a training, summed over its phases (and over resumes)."""
     t = _timing(run)
-    return sum(t[k] for k in TRAIN_PHASES if k in t) if t else None
+    return sum(t[k] for k in TIMING_PHASES if k in t) if t else None
 
 
 def collect(all_trials: list[Trial], settings: Settings) -> list[dict[str, Any]]:

@@ -75,7 +75,7 @@ def test_timing_table_sums_training_phases_and_evaluations(tmp_path):
     ts = sweep.trials(["sarl"], ["baseline"], [0, 1])
     for t, minutes in zip(ts, (60, 120), strict=True):
         _fake_eval(settings, t, 0.9)
-        phases = dict.fromkeys(sweep.TRAIN_PHASES, minutes * 60 / len(sweep.TRAIN_PHASES))
+        phases = dict.fromkeys(sweep.TIMING_PHASES, minutes * 60 / len(sweep.TIMING_PHASES))
         timing = {**phases, "cpu": 1.0, "wall_this_process_s": 5.0}  # neither is a phase
         (sweep.model_dir(t, settings) / "timing.json").write_text(json.dumps(timing))
         doc = json.loads(sweep.eval_path(t, settings, "diverse-4", None).read_text())

@@ -10,6 +10,9 @@ from typing import Any
 
 from socnav_mj.files import write_text_atomic
 
+# the wall-clock phases of a run's timing.json (seconds, summed over resumes)
+TIMING_PHASES = ("il_sampling", "il_sgd", "rl_sampling", "rl_sgd", "validation")
+
 _cpu_mark = [time.process_time()]
 
 

@@ -23,7 +23,7 @@ from socnav_mj.learning.explorer import Episode, run_episode, validate
 from socnav_mj.learning.memory import ReplayMemory
 from socnav_mj.learning.regimes import REGIMES, Stage, stage_at, stage_env
 from socnav_mj.learning.run_config import TRAIN_SEED_BASE, RunConfig
-from socnav_mj.learning.run_log import Logger, cpu_tick
+from socnav_mj.learning.run_log import TIMING_PHASES, Logger, cpu_tick
 from socnav_mj.learning.sampler import Sampler, SamplerSpec
 from socnav_mj.learning.schedule import epsilon
 from socnav_mj.learning.value_learning import ValueLearner, push_imitation, push_td
@@ -31,8 +31,6 @@ from socnav_mj.policies.checkpoint import load_model, save_model, save_torch_ato
 from socnav_mj.policies.networks import DISPLAY_NAMES, make_network
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
-
-TIMING_PHASES = ("il_sampling", "il_sgd", "rl_sampling", "rl_sgd", "validation")
 
 
 def _weights_copy(module: torch.nn.Module) -> dict[str, torch.Tensor]:
