@@ -20,11 +20,8 @@ STUDY = {
 }
 
 
-def test_shipped_models_are_cells_of_the_study():
-    # the sweep ships its models as they finish; this becomes STUDY == set(MODELS) with the
-    # twelfth (issue 6)
-    assert len(STUDY) == 12
-    assert set(MODELS) <= STUDY and {"bl-sarl", "c-sarl", "d-sarl", "cd-sarl"} <= set(MODELS)
+def test_shipped_models_are_the_studys_twelve_cells():
+    assert len(STUDY) == 12 and set(MODELS) == STUDY
 
 
 @pytest.mark.parametrize("name", MODELS)
