@@ -468,6 +468,32 @@ def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path)
     return written
 
 
+def replay_check(trial: Trial, settings: Settings) -> tuple[int, list[str]]:
+    """Compare an ``--eval-only`` evaluation with the outcome letters shipped beside the
+    model (same episodes and seed): (suites compared, one line per differing env). Equal
+    letters mean this machine replays the sweep's episodes; a difference is reported, not
+    raised, since another CPU's floating point may legitimately fork a trajectory."""
+    compared, diffs = 0, []
+    for path in sorted(eval_dir(trial, settings).glob("eval_*.json")):
+        shipped = model_dir(trial, settings) / path.name
+        if not shipped.exists() or shipped.resolve() == path.resolve():
+            continue
+        ref = json.loads(shipped.read_text())
+        doc = json.loads(path.read_text())
+        if "outcomes" not in ref or (ref.get("episodes"), ref.get("seed")) != (
+            doc.get("episodes"),
+            doc.get("seed"),
+        ):
+            continue
+        compared += 1
+        for env, eps in doc.get("per_episode", {}).items():
+            ours, theirs = outcome_string(eps), ref["outcomes"].get(env, "")
+            n = sum(a != b for a, b in zip(ours, theirs)) + abs(len(ours) - len(theirs))
+            if n:
+                diffs.append(f"{path.name} {env}: {n} of {len(ours)} episodes differ")
+    return compared, diffs
+
+
 def shipped_trials(models: str | Path) -> list[Trial]:
     """Trials of the model directories under ``models`` (from their config.json)."""
     out = []

@@ -126,6 +126,21 @@ def test_export_copies_models_without_per_episode_lists(tmp_path):
     assert sweep.shipped_trials(tmp_path / "models") == [t]
 
 
+def test_replay_check_counts_differing_outcome_letters(tmp_path):
+    (t,) = sweep.trials(["sarl"], ["baseline"], [0])
+    settings = sweep.Settings(out=str(tmp_path / "again"), models=str(tmp_path / "models"))
+    _fake_eval(settings, t, 0.5)  # per-episode A: success, timeout
+    shipped = sweep.model_dir(t, settings)
+    shipped.mkdir(parents=True)
+    ref = {"episodes": 10, "seed": 1000, "outcomes": {"A": "ST", "B": ""}}
+    (shipped / "eval_diverse-4.json").write_text(json.dumps(ref))
+    assert sweep.replay_check(t, settings) == (1, [])
+    (shipped / "eval_diverse-4.json").write_text(json.dumps({**ref, "outcomes": {"A": "CT"}}))
+    assert sweep.replay_check(t, settings) == (1, ["eval_diverse-4.json A: 1 of 2 episodes differ"])
+    (shipped / "eval_diverse-4.json").write_text(json.dumps({**ref, "seed": 7}))
+    assert sweep.replay_check(t, settings) == (0, [])  # other episodes: nothing to compare
+
+
 def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
     out = tmp_path / "sweep"
     args = ["--out", str(out), "--policies", "cadrl", "--regimes", "baseline", "diverse"]
@@ -158,6 +173,7 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
             "--eval-episodes", "2", "--suites", "original", "--workers", "2",
             "--no-progress")  # fmt: skip
     assert r.returncode == 0, r.stderr
+    assert "bl-cadrl-s0: evaluated, 1 suite(s) replay the shipped outcomes" in r.stdout
     assert "| BL | CADRL | ours (1 seed) |" in (ev / "table.md").read_text()
     assert not (ev / "bl-cadrl-s0" / "model.pt").exists()  # evaluated, not trained
     # the shared worker pool plays the sweep's own episodes

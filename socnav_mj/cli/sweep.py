@@ -161,7 +161,11 @@ def run_eval_only(
         for t in trials:
             try:
                 sweep.evaluate_trial(t, settings, executor=pool, progress=progress)
-                print(f"{t.name}: evaluated", flush=True)
+                compared, diffs = sweep.replay_check(t, settings)
+                same = f", {compared} suite(s) replay the shipped outcomes" if compared else ""
+                if diffs:
+                    same = f", DIFFERS from the shipped outcomes: {'; '.join(diffs)}"
+                print(f"{t.name}: evaluated{same}", flush=True)
             except SocNavError as exc:  # one broken model must not stop the others
                 failures.append(f"{t.name}: {str(exc).splitlines()[0]}")
                 print(f"{t.name}: FAILED ({failures[-1]})", flush=True)
