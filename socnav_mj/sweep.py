@@ -488,7 +488,8 @@ def replay_check(trial: Trial, settings: Settings) -> tuple[int, list[str]]:
         compared += 1
         for env, eps in doc.get("per_episode", {}).items():
             ours, theirs = outcome_string(eps), ref["outcomes"].get(env, "")
-            n = sum(a != b for a, b in zip(ours, theirs)) + abs(len(ours) - len(theirs))
+            n = sum(a != b for a, b in zip(ours, theirs, strict=False))
+            n += abs(len(ours) - len(theirs))
             if n:
                 diffs.append(f"{path.name} {env}: {n} of {len(ours)} episodes differ")
     return compared, diffs

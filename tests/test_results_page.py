@@ -1,0 +1,43 @@
+"""docs/results.md shows the committed sweep results, and those results are the shipped
+models' own evaluations: a regenerated table cannot drift from the page unnoticed."""
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from socnav_mj.policies.checkpoint import shipped_models_dir
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+TABLE = (DOCS / "results" / "sweep" / "table.md").read_text()
+ROWS = json.loads((DOCS / "results" / "sweep" / "results.json").read_text())["rows"]
+
+
+def _section(name: str) -> str:
+    m = re.search(rf"^## {re.escape(name)}\n\n(.*?)(?=\n## |\Z)", TABLE, re.S | re.M)
+    assert m, name
+    return m.group(1).strip()
+
+
+@pytest.mark.parametrize(
+    "name", ["diverse-4", "diverse-4 (goal horizon 8 m)", "original", "Generalization"]
+)
+def test_results_page_quotes_the_committed_tables(name):
+    assert _section(name) in (DOCS / "results.md").read_text()
+
+
+def test_committed_rows_are_the_shipped_models_evaluations():
+    cells = {f"{r['prefix'].lower()}-{r['policy'].replace('_', '-')}" for r in ROWS}
+    assert len(cells) == 12
+    for r in ROWS:
+        cell = f"{r['prefix'].lower()}-{r['policy'].replace('_', '-')}"
+        tag = "" if r["goal_horizon"] is None else f"_gh{r['goal_horizon']:g}"
+        shipped = json.loads(
+            (shipped_models_dir() / cell / f"eval_{r['suite']}{tag}.json").read_text()
+        )
+        assert r["episodes_per_env"] == shipped["episodes"] == 200
+        for key in ("success", "collision", "timeout", "time_to_goal_mean", "discomfort_rate"):
+            assert r[key] == pytest.approx(shipped["aggregate"][key]), (cell, r["suite"], key)
+    suites = {(r["suite"], r["goal_horizon"]) for r in ROWS}
+    assert suites == {("original", None), ("diverse-4", None), ("simple", None), ("diverse-4", 8.0)}
