@@ -47,16 +47,22 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--replace", nargs="+", default=[], metavar="CELL=RUN")
     args = ap.parse_args()
+    if any("=" not in item for item in args.replace):
+        raise SystemExit("error: --replace takes CELL=RUN, e.g. c-sarl=runs/clean/c-sarl-s0")
     replaced = dict(item.split("=", 1) for item in args.replace)
     order = sweep.trials(list(sweep.POLICIES), list(REGIMES), [0])
-    missing = [t.cell for t in order if not (args.models / t.cell / "timing.json").exists()]
+    unknown = set(replaced) - {t.cell for t in order}
+    if unknown:
+        raise SystemExit(f"error: --replace: no sweep cell {', '.join(sorted(unknown))}")
+    runs = {t.cell: Path(replaced.get(t.cell, args.models / t.cell)) for t in order}
+    missing = [str(run) for run in runs.values() if not (run / "timing.json").exists()]
     if missing:
-        raise SystemExit(f"error: no timing.json for {', '.join(missing)} under {args.models}")
+        raise SystemExit(f"error: no timing.json in {', '.join(missing)}")
     print("| model | training (min) | evaluation (min) | source of the training time |")
     print("|---|---|---|---|")
     jobs, train_total, eval_total = [], 0.0, 0.0
     for t in order:
-        run = Path(replaced.get(t.cell, args.models / t.cell))
+        run = runs[t.cell]
         tr, ev = training_seconds(run), evaluation_seconds(args.models / t.cell)
         jobs.append(tr + ev)
         train_total, eval_total = train_total + tr, eval_total + ev

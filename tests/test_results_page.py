@@ -41,3 +41,20 @@ def test_committed_rows_are_the_shipped_models_evaluations():
             assert r[key] == pytest.approx(shipped["aggregate"][key]), (cell, r["suite"], key)
     suites = {(r["suite"], r["goal_horizon"]) for r in ROWS}
     assert suites == {("original", None), ("diverse-4", None), ("simple", None), ("diverse-4", 8.0)}
+
+
+def _wall_clock_script():
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "bench" / "sweep_wall_clock.py"
+    spec = importlib.util.spec_from_file_location("sweep_wall_clock", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_wall_clock_replay_hands_each_trial_to_the_first_free_worker():
+    makespan = _wall_clock_script().makespan
+    # 10 | 7 -> worker 2 free at 7 takes 5 (12), worker 1 free at 10 takes 4 (14)
+    assert makespan([10, 7, 5, 4], 2) == 14
+    assert makespan([10, 7, 5, 4], 1) == 26 and makespan([3], 4) == 3
