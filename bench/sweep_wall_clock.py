@@ -20,13 +20,7 @@ from pathlib import Path
 
 from socnav_mj import sweep
 from socnav_mj.learning.regimes import REGIMES
-from socnav_mj.learning.run_log import TIMING_PHASES
 from socnav_mj.policies.checkpoint import shipped_models_dir
-
-
-def training_seconds(run: Path) -> float:
-    timing = json.loads((run / "timing.json").read_text())
-    return sum(timing.get(k, 0.0) for k in TIMING_PHASES)
 
 
 def evaluation_seconds(model: Path) -> float:
@@ -63,7 +57,7 @@ def main() -> None:
     jobs, train_total, eval_total = [], 0.0, 0.0
     for t in order:
         run = runs[t.cell]
-        tr, ev = training_seconds(run), evaluation_seconds(args.models / t.cell)
+        tr, ev = sweep._train_seconds(run), evaluation_seconds(args.models / t.cell)
         jobs.append(tr + ev)
         train_total, eval_total = train_total + tr, eval_total + ev
         print(f"| {t.label} | {tr / 60:.0f} | {ev / 60:.1f} | {os.path.relpath(run)} |")

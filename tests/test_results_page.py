@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from socnav_mj import sweep
 from socnav_mj.policies.checkpoint import shipped_models_dir
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
@@ -28,10 +29,9 @@ def test_results_page_quotes_the_committed_tables(name):
 
 
 def test_committed_rows_are_the_shipped_models_evaluations():
-    cells = {f"{r['prefix'].lower()}-{r['policy'].replace('_', '-')}" for r in ROWS}
-    assert len(cells) == 12
+    assert len({sweep.Trial(r["policy"], r["regime"]).cell for r in ROWS}) == 12
     for r in ROWS:
-        cell = f"{r['prefix'].lower()}-{r['policy'].replace('_', '-')}"
+        cell = sweep.Trial(r["policy"], r["regime"]).cell
         tag = "" if r["goal_horizon"] is None else f"_gh{r['goal_horizon']:g}"
         shipped = json.loads(
             (shipped_models_dir() / cell / f"eval_{r['suite']}{tag}.json").read_text()
