@@ -12,6 +12,14 @@ from socnav_mj.types import HumanModel  # noqa: E402
 torch.set_num_threads(1)  # tests also run subprocesses; no oversubscription on 2 cores
 
 
+def pytest_report_header(config):
+    """Print the versions this run tests (README's tested range is what passed here)."""
+    from importlib.metadata import version
+
+    names = ("mujoco", "gymnasium", "numpy", "torch", "pyrvo2-danieldugas")
+    return "socnav_mj tested with: " + ", ".join(f"{n} {version(n)}" for n in names)
+
+
 def make_scenario(
     human_starts,
     human_goals,

@@ -88,20 +88,64 @@ class SceneRenderer:
                 f"{first}); set MUJOCO_GL=egl (headless, Mesa) before starting Python"
             ) from None
         self.camera = mujoco.MjvCamera()
-        self.extent = extent
         if camera == "top":
             self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
             self.camera.elevation, self.camera.azimuth = -90.0, 90.0
             self.camera.orthographic = 1
             self.camera.lookat[:] = 0.0
-            self.camera.distance = 30.0
         else:
             self.camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
             self.camera.trackbodyid = int(world.handles.body_ids[0])
             self.camera.elevation, self.camera.azimuth, self.camera.distance = -35.0, 90.0, 9.0
+        self.extent = extent  # after the camera: in the top view it sets the zoom
         self._font = None
 
+    @property
+    def extent(self) -> float:
+        """Half-height in m of the top view (the follow view ignores it)."""
+        return self._extent
+
+    @extent.setter
+    def extent(self, value: float) -> None:
+        self._extent = float(value)
+        if self.camera_mode == "top":
+            self._top_fovy, self.camera.distance = self._calibrate_top_view(self._extent)
+
     # -- geometry --------------------------------------------------------------------------
+
+    def _half_height(self, fovy: float, distance: float) -> float:
+        """Half-height in m of the top view as MuJoCo itself will draw it."""
+        mj, model = self._mj, self.world.model
+        saved, self.camera.distance = model.vis.global_.fovy, distance
+        model.vis.global_.fovy = fovy
+        zver, zhor, zclip = (np.zeros(2, np.float32) for _ in range(3))
+        mj.mjv_cameraFrustum(zver, zhor, zclip, model, self.camera)
+        model.vis.global_.fovy = saved
+        return float(zver[0])
+
+    def _calibrate_top_view(self, extent: float) -> tuple[float, float]:
+        """(global fovy, camera distance) whose orthographic view is 2 * extent m tall.
+
+        MuJoCo changed what an orthographic free camera's ``global/fovy`` means: up to
+        4.0.x it is the view height in metres; from 4.1.0 it is an angle and the height is
+        2 * distance * tan(fovy / 2). Rather than branch on version numbers, ask the
+        library's own frustum (``mjv_cameraFrustum``) and solve for the setting that gives
+        the wanted height, then check it: the overlays (``to_pixels``) assume exactly it.
+        """
+        fovy, near, far = 45.0, 10.0, 20.0
+        h_near, h_far = self._half_height(fovy, near), self._half_height(fovy, far)
+        if np.isclose(h_near, h_far, rtol=1e-6):  # height ignores distance: fovy is a length
+            fovy, distance = 2.0 * extent, 30.0
+        else:  # height proportional to distance
+            distance = near * extent / h_near
+        got = self._half_height(fovy, distance)
+        if not np.isclose(got, extent, rtol=1e-4):
+            raise SocNavError(
+                f"mujoco {self._mj.__version__}: the orthographic top view is {2 * got:.3f} m "
+                f"tall where {2 * extent:.3f} m was set; this MuJoCo release changed the "
+                "camera model again (see docs/differences.md, 'Supported MuJoCo versions')"
+            )
+        return fovy, distance
 
     def to_pixels(self, xy: np.ndarray) -> np.ndarray:
         """World (..., 2) -> pixel (..., 2) coordinates in the top view."""
@@ -196,7 +240,7 @@ class SceneRenderer:
         """An RGB frame (H, W, 3) uint8 of ``s``; the world's state must already show it."""
         mj = self._mj
         if self.camera_mode == "top":
-            self.world.model.vis.global_.fovy = 2.0 * self.extent  # orthographic: a length
+            self.world.model.vis.global_.fovy = self._top_fovy
         else:
             self.world.model.vis.global_.fovy = 45.0
         self._colour_agents(s)
