@@ -9,6 +9,7 @@ from typing import Any
 import torch
 
 from socnav_mj.errors import SocNavError
+from socnav_mj.policies import crowdnav
 from socnav_mj.policies.networks import NETWORKS, make_network
 
 
@@ -43,13 +44,18 @@ def shipped_models() -> list[str]:
     return sorted(p.parent.name for p in d.glob("*/model.pt")) if d.is_dir() else []
 
 
+CROWDNAV_WEIGHTS = "rl_model.pth"  # what CrowdNav's train.py leaves in its output directory
+
+
 def resolve_model_path(path: str | os.PathLike) -> Path:
-    """A run directory (-> its model.pt), a .pt file, or a shipped model's name (cd-sarl)."""
+    """A run directory (-> its model.pt, or a CrowdNav output directory's rl_model.pth),
+    a model file, or a shipped model's name (cd-sarl)."""
     p = Path(path)
     if not p.exists() and len(p.parts) == 1 and (shipped_models_dir() / p / "model.pt").is_file():
         p = shipped_models_dir() / p
     if p.is_dir():
-        p = p / "model.pt"
+        ours, theirs = p / "model.pt", p / CROWDNAV_WEIGHTS
+        p = theirs if theirs.is_file() and not ours.is_file() else ours
     if not p.is_file():
         names = shipped_models()
         hint = f" or name a shipped model ({', '.join(names)})" if names else ""
@@ -60,13 +66,22 @@ def resolve_model_path(path: str | os.PathLike) -> Path:
 def load_model(
     path: str | os.PathLike, *, expected_kind: str | None = None
 ) -> tuple[torch.nn.Module, dict[str, Any]]:
-    """Network and metadata from a file written by ``save_model``."""
+    """Network and metadata from a file written by ``save_model``, or from a CrowdNav /
+    SNT ``ValueNetwork`` state dict (``rl_model.pth``; see socnav_mj.policies.crowdnav)."""
     p = resolve_model_path(path)
     try:
         blob = torch.load(p, map_location="cpu", weights_only=True)
-        kind = blob["kind"]
     except Exception as exc:  # unpickling errors come in many types
-        raise CheckpointError(f"{p} is not a socnav_mj model file ({type(exc).__name__})") from None
+        raise CheckpointError(f"{p} is not a model file ({type(exc).__name__})") from None
+    if crowdnav.looks_like_crowdnav(blob):
+        return _load_crowdnav(p, blob, expected_kind)
+    try:
+        kind = blob["kind"]
+    except Exception as exc:
+        raise CheckpointError(
+            f"{p} is neither a socnav_mj model file nor a CrowdNav state dict "
+            f"({type(exc).__name__})"
+        ) from None
     if kind not in NETWORKS:
         raise CheckpointError(f"{p} holds an unknown policy kind {kind!r}")
     if expected_kind is not None and kind != expected_kind:
@@ -81,3 +96,17 @@ def load_model(
         raise CheckpointError(f"{p}: weights do not fit the {kind} network") from None
     net.eval()
     return net, blob.get("meta", {})
+
+
+def _load_crowdnav(
+    p: Path, state_dict: dict, expected_kind: str | None
+) -> tuple[torch.nn.Module, dict[str, Any]]:
+    """A CrowdNav network with CrowdNav's planner: gamma and kinematics from the
+    ``policy.config`` beside the file when there is one, CrowdNav's defaults otherwise."""
+    try:
+        net, _ = crowdnav.convert(state_dict, expected_kind=expected_kind)
+        planner = crowdnav.planner_settings(p.parent / "policy.config")
+    except crowdnav.CrowdNavLayoutError as exc:
+        raise CheckpointError(f"{p}: {exc}") from None
+    name = f"{p.parent.name}-{p.stem}" if p.parent.name else p.stem
+    return net, {"name": name, "planner": planner, "source": "crowdnav"}
