@@ -140,6 +140,14 @@ class PhysicsConfig:
     wall from 5 cm out, so even a 1.5 m/s impact stops short of the surface (2 cm: up to
     2 cm of overlap at this step). A robot contact with an obstacle, i.e. a collision,
     therefore means "within 5 cm"; the observation gives obstacles this radius."""
+    human_margin: float = 0.08
+    """MuJoCo contact margin between two humans, in m (explicit contact pairs): the solver
+    starts pushing two humans apart this far before they touch (they keep up to 8 cm of
+    personal space from each other). Measured worst overlap at any physics sample over
+    1,620 random-robot episodes: 0 cm at 0.08, 1.1 cm at 0.07, 2.2 cm at 0.05, 7.7 cm
+    at 0 (bench/human_overlap.py, docs/differences.md).
+    Robot-human contacts keep margin 0: a robot-human contact, i.e. a collision, still
+    means the bodies touch."""
     sample_interval: float = 0.025
     """How often the trace samples positions and contacts (d_min, collisions, pairs):
     every physics step in open scenes, every other one at the wall step, so both kinds
@@ -177,6 +185,10 @@ class PhysicsConfig:
                 )
         if not self.wall_margin >= 0:
             raise ConfigError(f"physics.wall_margin must be >= 0 m, got {self.wall_margin}")
+        if not 0 <= self.human_margin <= 0.2:
+            raise ConfigError(
+                f"physics.human_margin must be in [0, 0.2] m, got {self.human_margin}"
+            )
         if not self.sample_interval > 0:
             raise ConfigError(f"physics.sample_interval must be > 0, got {self.sample_interval}")
         if not self.actuator_time_constant > 0:

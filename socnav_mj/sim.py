@@ -79,7 +79,7 @@ class Simulator:
                 lo, hi = owners.min(axis=1), owners.max(axis=1)
                 robot_human |= bool(np.any((lo == 0) & (hi > 0)))
                 robot_obstacle |= bool(np.any((hi == 0) & (lo == NOT_AGENT)))
-                humans = lo > 0
+                humans = (lo > 0) & (data.contact.dist[: data.ncon] < 0)  # touching, not in margin
                 if humans.any():
                     pairs.append(lo[humans] * self._n_agents + hi[humans])
         # MuJoCo answers a diverged state by silently resetting the data (and a bad

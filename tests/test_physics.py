@@ -99,8 +99,10 @@ def test_parked_humans_never_interact(staged):
     assert np.all(np.hypot(*(start - [500.0, 500.0]).T) < 30)
 
 
-def test_two_humans_crossing_collide_physically(staged):
-    env = SocNavEnv("SimpleCircle", n_humans=2, robot_visible=False)
+def _drive_two_humans_head_on(staged, **physics):
+    """Gaps (m) between two humans driven into each other at 1 m/s each, and whether
+    they touched (a human pair reported)."""
+    env = SocNavEnv("SimpleCircle", n_humans=2, robot_visible=False, config={"physics": physics})
     env.reset(options={"scenario": staged([[-2.0, 3.0], [2.0, 3.0]], [[2.0, 3.0], [-2.0, 3.0]])})
     sim = Simulator(env.world)
     sp = np.zeros((env.world.handles.n_agents, 2))
@@ -110,10 +112,19 @@ def test_two_humans_crossing_collide_physically(staged):
         ev = sim.step(sp)
         touched |= len(ev.human_pairs) > 0
         gaps += list(np.hypot(*(ev.trace[:, 1] - ev.trace[:, 2]).T) - 0.6)
-    assert touched
-    # transient overlap at impact is at most the closing speed (2 m/s) x timestep (5 cm),
-    # then the solver pushes the bodies back to within millimetres: they never pass through
-    assert min(gaps) >= -0.05 - 1e-6
+    return np.array(gaps), touched
+
+
+def test_two_humans_crossing_collide_physically(staged):
+    # default: the human-pair margin (8 cm) starts the solver before they touch, so they
+    # stop short of each other and are held apart, pushing, within the margin
+    gaps, touched = _drive_two_humans_head_on(staged)
+    assert not touched and gaps.min() > -0.02
+    assert 0.0 < gaps[-1] < 0.08
+    # margin 0 (before): contact only once they overlap; the transient overlap at impact is
+    # at most closing speed (2 m/s) x timestep (5 cm), then the solver pushes them back
+    gaps, touched = _drive_two_humans_head_on(staged, human_margin=0.0)
+    assert touched and -0.05 - 1e-6 <= gaps.min() < -0.02
     assert -0.01 < gaps[-1] <= 0.0
 
 

@@ -16,17 +16,20 @@ Physics choices (tested in tests/test_physics.py):
   body reaches >= 95 % of a new setpoint within 0.1 s. A 0.05 s step would
   need tau <= 0.011 s and penetrates deeper in contacts; 0.025 s keeps
   contact penetration to millimetres at 1.5 m/s closing speeds.
-* Contacts use margin 0, so a MuJoCo contact means the bodies really touch.
-  Being discrete, a contact is found one substep after first overlap: at
-  impact, bodies overlap by up to closing speed x timestep (2.5 cm for the
-  robot at 1 m/s, ~5-10 cm for two humans meeting head-on at full speed);
-  the solver then separates them to millimetres. Humans are soft: we accept
-  the transient overlap rather than halve the step (2x the physics cost).
+* Robot-human contacts use margin 0, so such a contact (a collision) means the
+  bodies really touch. Being discrete, a contact is found one substep after
+  first overlap: at impact, the robot overlaps a human by up to closing speed x
+  timestep (2.5 cm at 1 m/s); the solver then separates them to millimetres.
 * Contacts are capsule-capsule (same planar geometry as cylinders, ~5x
   cheaper) and frictionless (condim 1): agents have no yaw joint, and
   tangential friction between upright bodies would only add stiffness.
-* Bits: agents contype 1 / conaffinity 3, walls 2 / 0, floor 0 / 0, so agents
-  touch agents and walls but never the floor.
+* Two humans touch through explicit contact pairs with margin
+  ``physics.human_margin`` (8 cm): the solver starts separating them before they
+  touch, so fast meetings no longer overlap (up to ~8 cm with margin 0)
+  (bench/human_overlap.py). Robot-human contacts keep margin 0.
+* Bits: robot contype 1 / conaffinity 2, humans 4 / 3, walls 2 / 0, floor 0 / 0,
+  so the robot touches humans and walls, humans touch walls, two humans make no
+  contact through bits (only through their pair), nothing touches the floor.
 """
 
 from __future__ import annotations
@@ -42,7 +45,13 @@ from socnav_mj.config import PhysicsConfig
 from socnav_mj.errors import ConfigError
 from socnav_mj.world.handles import COLLIDER, HUMAN, ROBOT, VISUAL, Handles
 from socnav_mj.world.scene import OBSTACLE_CONAFFINITY, OBSTACLE_CONTYPE
-from socnav_mj.world.state import AGENT_CONAFFINITY, AGENT_CONTYPE, AgentState
+from socnav_mj.world.state import (
+    HUMAN_CONAFFINITY,
+    HUMAN_CONTYPE,
+    ROBOT_CONAFFINITY,
+    ROBOT_CONTYPE,
+    AgentState,
+)
 
 # MuJoCo appends warnings to MUJOCO_LOG.TXT in the working directory by default;
 # a library must not litter the user's folders (errors are raised instead).
@@ -75,7 +84,7 @@ class World:
 
 
 def _add_agent(
-    spec: mujoco.MjSpec, name: str, mass: float, rgba: tuple, cfg: PhysicsConfig
+    spec: mujoco.MjSpec, name: str, mass: float, rgba: tuple, bits: tuple, cfg: PhysicsConfig
 ) -> None:
     half = cfg.agent_height / 2
     body = spec.worldbody.add_body(name=name, pos=[0, 0, half])
@@ -89,8 +98,8 @@ def _add_agent(
         name=name + COLLIDER,
         type=mujoco.mjtGeom.mjGEOM_CAPSULE,
         size=[0.3, half - 0.3, 0],
-        contype=AGENT_CONTYPE,
-        conaffinity=AGENT_CONAFFINITY,
+        contype=bits[0],
+        conaffinity=bits[1],
         condim=1,
         group=COLLIDER_GROUP,
         rgba=[1, 0, 0, 0.3],
@@ -144,9 +153,16 @@ def build_spec(
     walls = prepare_scene_geoms(spec, cfg.wall_margin) > 0
     spec.option.timestep = cfg.step_for(walls=walls)
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, cfg)
-    for i in range(n_max):
-        _add_agent(spec, HUMAN.format(i), cfg.human_mass, HUMAN_RGBA, cfg)
+    _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, (ROBOT_CONTYPE, ROBOT_CONAFFINITY), cfg)
+    humans = [HUMAN.format(i) for i in range(n_max)]
+    for name in humans:
+        _add_agent(spec, name, cfg.human_mass, HUMAN_RGBA, (HUMAN_CONTYPE, HUMAN_CONAFFINITY), cfg)
+    # Two humans collide through explicit pairs: a pair's margin is its own (geom margins
+    # would also widen robot-human and wall contacts), and the contact bits exclude them.
+    for i, a in enumerate(humans):
+        for b in humans[i + 1 :]:
+            pair = spec.add_pair(geomname1=a + COLLIDER, geomname2=b + COLLIDER)
+            pair.condim, pair.margin = 1, cfg.human_margin
     return spec
 
 

@@ -13,8 +13,11 @@ from socnav_mj.world.handles import Handles
 
 PARK_ORIGIN = np.array([500.0, 500.0])
 PARK_SPACING = 3.0
-AGENT_CONTYPE = 1
-AGENT_CONAFFINITY = 3
+# Contact bits (obstacles are contype 2 / conaffinity 0): the robot touches humans and
+# obstacles, humans touch the robot and obstacles. Two humans never make a contact through
+# these bits: explicit MuJoCo pairs with their own margin do (builder, physics.human_margin).
+ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 2
+HUMAN_CONTYPE, HUMAN_CONAFFINITY = 4, 3
 
 
 class AgentState:
@@ -26,6 +29,9 @@ class AgentState:
         self.pos = data.qpos[handles.qpos_start : handles.qpos_start + 2 * n].reshape(n, 2)
         self.vel = data.qvel[handles.dof_start : handles.dof_start + 2 * n].reshape(n, 2)
         self.ctrl = data.ctrl[handles.ctrl_start : handles.ctrl_start + 2 * n].reshape(n, 2)
+        # each agent's compiled contact bits, restored when it takes part again
+        self._contype = model.geom_contype[handles.collider_geoms].copy()
+        self._conaffinity = model.geom_conaffinity[handles.collider_geoms].copy()
 
     def snapshot(self) -> tuple[np.ndarray, np.ndarray]:
         """Copies of (positions, velocities), each (n_agents, 2)."""
@@ -39,15 +45,16 @@ class AgentState:
         """Start an episode: agents at ``positions`` (n_agents, 2), at rest.
 
         Inactive agents (``active`` False) are parked far outside the arena with
-        contacts disabled, so they never interact; the model keeps its structure.
+        contacts disabled (and ``PARK_SPACING`` apart, beyond any human-pair margin), so
+        they never interact; the model keeps its structure.
         """
         mujoco.mj_resetData(self.model, self.data)
         idx = np.arange(self.handles.n_agents)
         parked = PARK_ORIGIN + PARK_SPACING * np.stack([idx, np.zeros_like(idx)], axis=1)
         self.pos[:] = np.where(active[:, None], positions, parked)
         geoms = self.handles.collider_geoms
-        self.model.geom_contype[geoms] = np.where(active, AGENT_CONTYPE, 0)
-        self.model.geom_conaffinity[geoms] = np.where(active, AGENT_CONAFFINITY, 0)
+        self.model.geom_contype[geoms] = np.where(active, self._contype, 0)
+        self.model.geom_conaffinity[geoms] = np.where(active, self._conaffinity, 0)
         set_radii(self.model, self.handles, radii)
         self.model.geom_rgba[self.handles.visual_geoms, 3] = np.where(active, 1.0, 0.0)
         mujoco.mj_forward(self.model, self.data)
