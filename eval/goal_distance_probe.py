@@ -23,18 +23,12 @@ import sys
 import numpy as np
 
 from socnav_mj.env import SocNavEnv
+from socnav_mj.learning.probe import with_goal_at
 from socnav_mj.policies.value_policy import load_value_policy
 
 
 def toward_goal(policy, obs: dict, prediction: dict, goal_dir: np.ndarray) -> float:
     return float(policy.planner.decide(obs, prediction).action @ goal_dir)
-
-
-def with_goal_at(obs: dict, dist: float) -> dict:
-    out = {k: v.copy() for k, v in obs.items()}
-    pos, goal = obs["robot"][0:2], obs["robot"][5:7]
-    out["robot"][5:7] = pos + (goal - pos) / np.linalg.norm(goal - pos) * dist
-    return out
 
 
 def with_humans_within(obs: dict, prediction: dict, radius: float) -> tuple[dict, dict]:

@@ -163,6 +163,8 @@ TINY = [
     "train.checkpoint_interval=4",
     "--set",
     "train.train_batches=4",
+    "--set",
+    "train.probe_interval=4",
     "--no-progress",
 ]
 
@@ -199,6 +201,12 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
         torch.testing.assert_close(wa[k], wb[k], rtol=0, atol=0)
     va = (a / "val.csv").read_text()
     assert va == (b / "val.csv").read_text()
+    # the goal-distance probe: after imitation, every 4 RL episodes and at the end
+    probe = list(csv.DictReader((a / "probe.csv").open()))
+    assert [int(r["episode"]) for r in probe] == [-1, 4, 8, 12]
+    assert {f"{k}_{d}" for k in ("value", "toward") for d in (8, 10, 12, 14)} < set(probe[0])
+    assert all(-1.0 - 1e-6 <= float(r["toward_12"]) <= 1.0 + 1e-6 for r in probe)
+    assert (a / "probe.csv").read_text() == (b / "probe.csv").read_text()
     # the trained model evaluates through socnav-eval --model
     r = subprocess.run(
         [
@@ -296,3 +304,22 @@ def test_overlap_sampling_lags_one_episode_and_resumes_exactly(tmp_path):
     for k in wa:
         torch.testing.assert_close(wa[k], wb[k], rtol=0, atol=0)
     assert (a / "val.csv").read_text() == (b / "val.csv").read_text()
+
+
+def test_rl_can_start_from_given_weights_such_as_a_crowdnav_il_model(tmp_path):
+    from socnav_mj.policies.checkpoint import load_model
+
+    torch.manual_seed(5)
+    source = make_network("cadrl")  # saved in CrowdNav's layout (tests/test_crowdnav.py)
+    crowdnav = {k.replace("value.", "value_network."): v for k, v in source.state_dict().items()}
+    torch.save(crowdnav, tmp_path / "il_model.pth")
+    out = tmp_path / "run"
+    init = f"train.init_model={tmp_path / 'il_model.pth'}"
+    r = train("--policy", "cadrl", "--out", str(out), *TINY, "--episodes", "0", "--set", init)
+    assert r.returncode == 0, r.stderr
+    got, _ = load_model(out / "model.pt")
+    for k, v in source.state_dict().items():  # no imitation SGD ran: the given weights
+        torch.testing.assert_close(got.state_dict()[k], v, rtol=0, atol=0)
+    assert "kept" in (out / "train.csv").read_text()  # the demonstrations still ran
+    r = train("--policy", "sarl", "--out", str(tmp_path / "x"), "--set", init)
+    assert r.returncode == 2 and "cannot be loaded as sarl" in r.stderr

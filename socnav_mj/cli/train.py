@@ -68,6 +68,12 @@ def resolve_config(args: argparse.Namespace) -> RunConfig:
         train = replace(train, il_episodes=args.il_episodes)
     if train.rl_episodes < 0 or train.il_episodes < 0:
         raise ConfigError("episode counts must be >= 0")
+    if train.probe_interval < 0:
+        raise ConfigError(f"train.probe_interval must be >= 0 (0: off), got {train.probe_interval}")
+    if train.init_model:
+        from socnav_mj.policies.checkpoint import load_model
+
+        load_model(train.init_model, expected_kind=args.policy)  # a bad file fails before work
     stages = (
         parse_curriculum(args.curriculum)
         if args.curriculum

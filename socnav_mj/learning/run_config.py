@@ -38,6 +38,12 @@ class TrainConfig:
     kinematics: str = "holonomic"
     cadrl_humans: int = 1
     threads: int = 1
+    probe_interval: int = 250
+    """Log the goal-distance probe (socnav_mj.learning.probe) to probe.csv every this many
+    RL episodes and at the end of imitation; 0 turns it off."""
+    init_model: str | None = None
+    """Start RL from these weights instead of imitation SGD: a socnav_mj model file or a
+    CrowdNav ``il_model.pth``. The ORCA demonstrations still fill the replay memory."""
     overlap_sampling: bool = False
     """Explore the next episode in a second process while SGD runs (both cores busy; a
     one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler).

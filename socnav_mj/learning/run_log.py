@@ -29,7 +29,11 @@ class Logger:
     """Append-only CSV logs (one row per episode / validation) plus optional TensorBoard."""
 
     def __init__(self, out: Path, *, resume_episode: int | None) -> None:
-        self.paths = {"train": out / "train.csv", "val": out / "val.csv"}
+        self.paths = {
+            "train": out / "train.csv",
+            "val": out / "val.csv",
+            "probe": out / "probe.csv",
+        }
         if resume_episode is not None:  # drop rows written after the checkpoint
             for path in self.paths.values():
                 if path.exists():

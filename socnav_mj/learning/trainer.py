@@ -21,6 +21,7 @@ from socnav_mj.config import to_dict
 from socnav_mj.files import write_json_atomic
 from socnav_mj.learning.explorer import Episode, run_episode, validate
 from socnav_mj.learning.memory import ReplayMemory
+from socnav_mj.learning.probe import GoalDistanceProbe
 from socnav_mj.learning.regimes import REGIMES, Stage, stage_at, stage_env
 from socnav_mj.learning.run_config import TRAIN_SEED_BASE, RunConfig
 from socnav_mj.learning.run_log import TIMING_PHASES, Logger, cpu_tick
@@ -82,6 +83,7 @@ class Trainer:
         self.stage_idx = 0
         self.validator: Sampler | None = None  # overlap_sampling: validation off the learner
         self.validating: tuple[int, str] | None = None  # (episode, env) of the one in flight
+        self.probe = GoalDistanceProbe.make() if cfg.probe_interval > 0 else None
 
     # --- start: from a checkpoint, or by imitation ---------------------------------------
     def resume(self) -> None:
@@ -120,11 +122,14 @@ class Trainer:
                 kept += 1
         timing["il_sampling"] = time.perf_counter() - t0
         t0 = time.perf_counter()
-        il_loss = (
-            self.learner.epochs(self.memory, cfg.il_epochs, cfg.batch_size, self.gen)
-            if len(self.memory)
-            else 0.0
-        )
+        if cfg.init_model:  # given weights replace imitation SGD (the memory stays filled)
+            net, _ = load_model(cfg.init_model, expected_kind=self.run.policy)
+            self.net.load_state_dict(net.state_dict())
+            il_loss = 0.0
+        elif len(self.memory):
+            il_loss = self.learner.epochs(self.memory, cfg.il_epochs, cfg.batch_size, self.gen)
+        else:
+            il_loss = 0.0
         timing["il_sgd"] = time.perf_counter() - t0
         save_model(self.out / "il_model.pt", self.net, {**self.meta, "stage": "imitation"})
         self.logger.log(
@@ -141,8 +146,18 @@ class Trainer:
                 "episodes_per_s": 0.0,
             },
         )
+        self._probe(-1)
         self.target.load_state_dict(self.net.state_dict())
         self.learner.reset_optimizer(cfg.rl_lr)
+
+    def _probe(self, episode: int) -> None:
+        """One goal-distance probe row (before RL episode ``episode``; -1: after imitation)."""
+        if self.probe is None:
+            return
+        t0 = time.perf_counter()
+        row = self.probe.measure(self.planner)
+        self.timing["validation"] += time.perf_counter() - t0
+        self.logger.log("probe", {"episode": episode, **row})
 
     # --- reinforcement learning: explore, push TD targets, learn --------------------------
     def _epsilon(self, k: int) -> float:
@@ -261,6 +276,8 @@ class Trainer:
                 stage = self.stages[self.stage_idx]
                 if k % cfg.val_interval == 0:
                     self._validate(k)
+                if cfg.probe_interval and k % cfg.probe_interval == 0 and k > 0:
+                    self._probe(k)
                 eps = self._epsilon(k)
                 t0 = time.perf_counter()
                 ep = self._explore(k, eps, sampler)
@@ -318,6 +335,7 @@ class Trainer:
             "val",
             {"episode": self.cfg.rl_episodes, "env": self.stages[self.stage_idx].env, **final},
         )
+        self._probe(self.cfg.rl_episodes)
         save_model(self.out / "model.pt", self.net, {**self.meta, "stage": "final"})
         wall = time.perf_counter() - self.t_start
         write_json_atomic(

@@ -1,0 +1,85 @@
+"""Goal-distance probe: how a value network rates, and acts on, goals beyond its training range.
+
+The training scenarios put the goal 8 m from the robot's start; the test environments put
+it up to 12 m away. A model that extrapolates badly values far-goal states oddly and
+drives away from the goal there. The probe holds fixed start states (seeded resets of a
+LargeCircle crowd, seeds no training or test episode uses), moves the goal along the same
+line to each distance, and records per distance
+
+* ``value_<d>``: the mean state value V(s) of the start states (the robot at rest);
+* ``toward_<d>``: the mean component, toward the goal, of the planner's greedy first
+  velocity (m/s; +v_pref = straight at the goal, negative = away).
+
+The trainer logs one row every ``train.probe_interval`` RL episodes (probe.csv), so a
+run shows when and how turning away appears.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from socnav_mj.policies.features import rotate
+from socnav_mj.policies.planner import Planner, present
+
+PROBE_GOALS = (8.0, 10.0, 12.0, 14.0)
+PROBE_SEED_BASE = 5000  # training uses 2000 + k, tests 1000 + i
+
+
+def with_goal_at(obs: dict[str, np.ndarray], dist: float) -> dict[str, np.ndarray]:
+    """A copy of ``obs`` with the goal moved along the robot-goal line to ``dist`` m."""
+    out = {k: v.copy() for k, v in obs.items()}
+    pos, goal = obs["robot"][0:2], obs["robot"][5:7]
+    out["robot"][5:7] = pos + (goal - pos) / np.linalg.norm(goal - pos) * dist
+    return out
+
+
+@dataclass
+class GoalDistanceProbe:
+    """Fixed start states; ``measure(planner)`` gives one probe row."""
+
+    states: list[tuple[dict, dict]]
+    goals: tuple[float, ...] = PROBE_GOALS
+
+    @classmethod
+    def make(
+        cls,
+        env_name: str = "LargeCircle",
+        human_model: str = "diverse",
+        n_states: int = 20,
+        goals: tuple[float, ...] = PROBE_GOALS,
+    ) -> GoalDistanceProbe:
+        from socnav_mj.env import SocNavEnv
+
+        env = SocNavEnv(env_name, human_model=human_model)
+        states = []
+        for i in range(n_states):
+            obs, _ = env.reset(seed=PROBE_SEED_BASE + i)
+            states.append((obs, env.predict_humans()))
+        env.close()
+        return cls(states, tuple(goals))
+
+    def measure(self, planner: Planner) -> dict[str, float]:
+        holonomic = planner.kinematics == "holonomic"
+        row: dict[str, float] = {}
+        for d in self.goals:
+            values, toward = [], []
+            for obs, pred in self.states:
+                moved = with_goal_at(obs, d)
+                robot, humans = present(moved)
+                with torch.inference_mode():
+                    x = rotate(
+                        torch.as_tensor(robot[None], dtype=torch.float32),
+                        torch.as_tensor(humans[None], dtype=torch.float32),
+                        holonomic=holonomic,
+                    )
+                    mask = torch.ones(x.shape[:2], dtype=torch.bool)
+                    values.append(float(planner.net(x.to(planner.device), mask.to(planner.device))))
+                direction = robot[5:7] - robot[0:2]
+                action = planner.decide(moved, pred).action
+                toward.append(float(action @ direction / np.linalg.norm(direction)))
+            row[f"value_{d:g}"] = float(np.mean(values))
+            row[f"toward_{d:g}"] = float(np.mean(toward))
+        return row
