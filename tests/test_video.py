@@ -86,6 +86,10 @@ def test_video_has_expected_frames_and_moves_toward_goal(gl, traj, tmp_path):
     frames = np.stack(list(iio.imiter(path)))
     assert frames.shape == (traj.n_steps + 1, 240, 320, 3)
     assert all(f.std() > 5 for f in frames[::5])  # not blank
+    # the robot (yellow) and its goal (green) are in the picture in every frame
+    r, g, b = (frames[..., i].astype(int) for i in range(3))
+    assert ((r > 200) & (g > 150) & (b < 90)).sum(axis=(1, 2)).min() > 30
+    assert ((g > 150) & (r < 100) & (b < 120)).sum(axis=(1, 2)).min() > 10
     assert np.abs(frames[-1].astype(int) - frames[0].astype(int)).mean() > 0.5  # changes
     (y0, _), (y1, _) = yellow_centroid(frames[0]), yellow_centroid(frames[-1])
     assert y1[1] < y0[1] - 50  # the robot rose toward its goal at the top of the picture
