@@ -35,6 +35,11 @@ def test_targets_by_hand():
         td_targets(np.array([0.0, -0.01, 1.0]), np.array([0.5, 0.6, 0.7]), g),
         [0.5 * g, -0.01 + 0.6 * g, 1.0],
     )
+    # a timeout is truncated, not terminal: its last target bootstraps too
+    np.testing.assert_allclose(
+        td_targets(np.array([0.0, -0.01, 0.0]), np.array([0.5, 0.6, 0.7]), g, terminal=False),
+        [0.5 * g, -0.01 + 0.6 * g, 0.7 * g],
+    )
 
 
 def test_epsilon_schedule():

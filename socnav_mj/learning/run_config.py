@@ -38,6 +38,12 @@ class TrainConfig:
     kinematics: str = "holonomic"
     cadrl_humans: int = 1
     threads: int = 1
+    il_epsilon: float = 0.0
+    """Chance that the ORCA demonstrator takes a uniformly random action of the planner's
+    action set at an imitation step instead of its own (0: CrowdNav's pure demonstrations)."""
+    store_timeouts: bool = False
+    """Also store RL episodes that hit the time limit, bootstrapping their last target
+    (a time limit truncates an episode, it does not end the task). CrowdNav drops them."""
     probe_interval: int = 250
     """Log the goal-distance probe (socnav_mj.learning.probe) to probe.csv every this many
     RL episodes and at the end of imitation; 0 turns it off."""

@@ -32,6 +32,7 @@ from socnav_mj.policies.checkpoint import load_model, save_model, save_torch_ato
 from socnav_mj.policies.networks import DISPLAY_NAMES, make_network
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
+from socnav_mj.robot import N_ACTIONS, action_velocities
 
 
 def _weights_copy(module: torch.nn.Module) -> dict[str, torch.Tensor]:
@@ -106,6 +107,15 @@ class Trainer:
         cfg, timing = self.cfg, self.timing
         orca = OrcaRobotPolicy(dt=self.planner_meta["dt"])
         env = self.envs[0]
+        demo_rng = np.random.default_rng(self.run.seed + 1)  # the run's own stream untouched
+
+        def demonstrate(obs, _prediction):
+            if cfg.il_epsilon > 0 and demo_rng.random() < cfg.il_epsilon:
+                robot = obs["robot"]
+                table = action_velocities(float(robot[7]), float(robot[8]), cfg.kinematics)
+                return table[demo_rng.integers(N_ACTIONS)]
+            return orca.act(obs)
+
         t0 = time.perf_counter()
         kept = 0
         for k in tqdm(
@@ -115,7 +125,7 @@ class Trainer:
             dynamic_ncols=True,
         ):
             ep = run_episode(
-                env, orca.act, TRAIN_SEED_BASE + k, query=False, holonomic=self.holonomic
+                env, demonstrate, TRAIN_SEED_BASE + k, query=False, holonomic=self.holonomic
             )
             if ep.outcome in ("success", "collision"):
                 push_imitation(self.memory, ep, self.gamma_bar)
@@ -281,7 +291,7 @@ class Trainer:
                 eps = self._epsilon(k)
                 t0 = time.perf_counter()
                 ep = self._explore(k, eps, sampler)
-                if ep.outcome in ("success", "collision"):
+                if ep.outcome in ("success", "collision") or cfg.store_timeouts:
                     push_td(self.memory, ep, self.target, self.gamma_bar)
                 timing["rl_sampling"] += time.perf_counter() - t0
                 t0 = time.perf_counter()

@@ -26,10 +26,15 @@ def discounted_returns(rewards: np.ndarray, gamma_bar: float) -> np.ndarray:
     return out
 
 
-def td_targets(rewards: np.ndarray, next_values: np.ndarray, gamma_bar: float) -> np.ndarray:
-    """(T,) r_i + gamma_bar V(s_{i+1}); the last step is terminal (success or collision)."""
+def td_targets(
+    rewards: np.ndarray, next_values: np.ndarray, gamma_bar: float, *, terminal: bool = True
+) -> np.ndarray:
+    """(T,) r_i + gamma_bar V(s_{i+1}). The last step is terminal (y = r) for a success or a
+    collision; an episode cut by the time limit is truncated, not ended, so its last target
+    bootstraps like the others (``terminal=False``)."""
     y = rewards + gamma_bar * next_values
-    y[-1] = rewards[-1]
+    if terminal:
+        y[-1] = rewards[-1]
     return y
 
 
@@ -44,7 +49,9 @@ def push_td(memory: ReplayMemory, ep: Episode, target: nn.Module, gamma_bar: flo
     device = next(target.parameters()).device  # features come from the CPU explorer
     with torch.inference_mode():
         v = target(nxt.to(device), nxt_m.to(device)).double().cpu().numpy()
-    y = torch.as_tensor(td_targets(ep.rewards, v, gamma_bar), dtype=torch.float32)
+    terminal = ep.outcome != "timeout"
+    y = td_targets(ep.rewards, v, gamma_bar, terminal=terminal)
+    y = torch.as_tensor(y, dtype=torch.float32)
     memory.push(ep.features, ep.masks, y)
 
 

@@ -72,15 +72,16 @@ def load_model(
     try:
         blob = torch.load(p, map_location="cpu", weights_only=True)
     except Exception as exc:  # unpickling errors come in many types
-        raise CheckpointError(f"{p} is not a model file ({type(exc).__name__})") from None
+        raise CheckpointError(
+            f"{p} is not a socnav_mj model file or a CrowdNav state dict ({type(exc).__name__})"
+        ) from None
     if crowdnav.looks_like_crowdnav(blob):
         return _load_crowdnav(p, blob, expected_kind)
     try:
         kind = blob["kind"]
     except Exception as exc:
         raise CheckpointError(
-            f"{p} is neither a socnav_mj model file nor a CrowdNav state dict "
-            f"({type(exc).__name__})"
+            f"{p} is not a socnav_mj model file or a CrowdNav state dict ({type(exc).__name__})"
         ) from None
     if kind not in NETWORKS:
         raise CheckpointError(f"{p} holds an unknown policy kind {kind!r}")
