@@ -43,10 +43,19 @@ def _features(obs_list: list[dict[str, np.ndarray]], holonomic: bool) -> tuple[t
     return rotate(robot, humans, holonomic=holonomic), mask
 
 
-def run_episode(env, decide: Decide, seed: int, *, query: bool, holonomic: bool = True) -> Episode:
-    """One episode with ``decide(obs, prediction)``; ``query`` passes env.predict_humans()."""
+def run_episode(
+    env,
+    decide: Decide,
+    seed: int,
+    *,
+    query: bool,
+    holonomic: bool = True,
+    scenario=None,
+) -> Episode:
+    """One episode with ``decide(obs, prediction)``; ``query`` passes env.predict_humans();
+    ``scenario`` replaces the env's own draw."""
     base = env.unwrapped
-    obs, _ = env.reset(seed=seed)
+    obs, _ = env.reset(seed=seed, options=None if scenario is None else {"scenario": scenario})
     states, rewards = [], []
     while True:
         states.append(obs)

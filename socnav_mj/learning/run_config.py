@@ -38,6 +38,10 @@ class TrainConfig:
     kinematics: str = "holonomic"
     cadrl_humans: int = 1
     threads: int = 1
+    il_goal_distances: tuple[float, float] | None = None
+    """Draw each demonstration's start-goal distance uniformly from this range (m; the
+    robot keeps its axis, the crowd is the stage's), so imitation sees goals farther than
+    the stage's own; None: the stage's scenario (CrowdNav)."""
     il_epsilon: float = 0.0
     """Chance that the ORCA demonstrator takes a uniformly random action of the planner's
     action set at an imitation step instead of its own (0: CrowdNav's pure demonstrations)."""

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +34,8 @@ from socnav_mj.policies.networks import DISPLAY_NAMES, make_network
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
 from socnav_mj.robot import N_ACTIONS, action_velocities
+from socnav_mj.scenarios import sample
+from socnav_mj.scenarios.base import robot_endpoints
 
 
 def _weights_copy(module: torch.nn.Module) -> dict[str, torch.Tensor]:
@@ -125,7 +128,12 @@ class Trainer:
             dynamic_ncols=True,
         ):
             ep = run_episode(
-                env, demonstrate, TRAIN_SEED_BASE + k, query=False, holonomic=self.holonomic
+                env,
+                demonstrate,
+                TRAIN_SEED_BASE + k,
+                query=False,
+                holonomic=self.holonomic,
+                scenario=self._demo_scenario(env, TRAIN_SEED_BASE + k),
             )
             if ep.outcome in ("success", "collision"):
                 push_imitation(self.memory, ep, self.gamma_bar)
@@ -159,6 +167,23 @@ class Trainer:
         self._probe(-1)
         self.target.load_state_dict(self.net.state_dict())
         self.learner.reset_optimizer(cfg.rl_lr)
+
+    def _demo_scenario(self, env, seed: int):
+        """With ``il_goal_distances``: the stage's scenario with the robot's start and goal
+        moved to a drawn distance apart on its own axis; otherwise None (the env draws)."""
+        lohi = self.cfg.il_goal_distances
+        if lohi is None:
+            return None
+        rng = np.random.default_rng(seed)
+        base = env.unwrapped.cfg.scenario
+        start, goal = robot_endpoints(base)
+        axis = (goal - start) / np.linalg.norm(goal - start)
+        half = rng.uniform(*lohi) / 2
+        mid = (start + goal) / 2
+        moved = replace(
+            base, robot_start=tuple(mid - half * axis), robot_goal=tuple(mid + half * axis)
+        )
+        return sample(rng, moved, env.unwrapped.obstacles)
 
     def _probe(self, episode: int) -> None:
         """One goal-distance probe row (before RL episode ``episode``; -1: after imitation)."""
