@@ -260,6 +260,8 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
         (["--policy", "sarl", "--set", "train.rl_lrr=0.1"], "did you mean 'train.rl_lr'"),
         (["--policy", "sarl", "--curriculum", "SimpleCirle:orca:10"], "unknown environment"),
         (["--policy", "sarl", "--resume"], "nothing to resume"),
+        (["--policy", "sarl", "--set", "train.il_goal_scale=[2,1]"], "0 < low <= high"),
+        (["--policy", "sarl", "--set", "train.il_epsilon=1.5"], "il_epsilon must be in"),
     ],
 )
 def test_train_bad_input_is_one_line(tmp_path, args, message):
@@ -328,3 +330,33 @@ def test_rl_can_start_from_given_weights_such_as_a_crowdnav_il_model(tmp_path):
     assert "kept" in (out / "train.csv").read_text()  # the demonstrations still ran
     r = train("--policy", "sarl", "--out", str(tmp_path / "x"), "--set", init)
     assert r.returncode == 2 and "cannot be loaded as sarl" in r.stderr
+
+
+def test_demonstrations_can_cover_farther_goals(tmp_path):
+    from dataclasses import replace
+
+    from socnav_mj.learning.run_config import RunConfig, TrainConfig
+    from socnav_mj.learning.trainer import Trainer
+
+    cfg = replace(TrainConfig(), il_goal_scale=(1.0, 2.0), probe_interval=0)
+    stages = [{"env": "SimpleCircle", "human_model": "orca", "episodes": 1}]
+    run = RunConfig("sarl", "baseline", 0, "cpu", stages, cfg)
+    trainer = Trainer(run, tmp_path, progress=False)
+    env = trainer.envs[0]
+    dists = []
+    for seed in range(2000, 2040):
+        sc = trainer._demo_scenario(env, seed)
+        d = sc.robot_goal - sc.robot_start
+        assert abs(d[0]) < 1e-12 and d[1] > 0  # the stage's axis, start below the goal
+        np.testing.assert_allclose(sc.robot_start + sc.robot_goal, 0.0, atol=1e-12)
+        dists.append(float(np.linalg.norm(d)))
+        ring = np.linalg.norm(sc.human_starts, axis=1)  # the stage's own crowd, radius 4
+        assert sc.n_humans == 5 and np.allclose(ring, 4, atol=1.2)
+    assert 8.0 <= min(dists) and max(dists) <= 16.0 and np.std(dists) > 1.5
+    assert trainer._demo_scenario(env, 2000) is not None
+    plain = Trainer(
+        RunConfig("sarl", "baseline", 0, "cpu", stages, replace(cfg, il_goal_scale=None)),
+        tmp_path / "b",
+        progress=False,
+    )
+    assert plain._demo_scenario(env, 2000) is None  # CrowdNav: the env draws its own

@@ -68,6 +68,17 @@ def resolve_config(args: argparse.Namespace) -> RunConfig:
         train = replace(train, il_episodes=args.il_episodes)
     if train.rl_episodes < 0 or train.il_episodes < 0:
         raise ConfigError("episode counts must be >= 0")
+    scale = train.il_goal_scale
+    if scale is not None and not (
+        len(scale) == 2
+        and all(isinstance(v, (int, float)) for v in scale)
+        and 0 < scale[0] <= scale[1]
+    ):
+        raise ConfigError(
+            f"train.il_goal_scale must be [low, high] with 0 < low <= high (or null), got {scale}"
+        )
+    if not 0 <= train.il_epsilon <= 1:
+        raise ConfigError(f"train.il_epsilon must be in [0, 1], got {train.il_epsilon}")
     if train.probe_interval < 0:
         raise ConfigError(f"train.probe_interval must be >= 0 (0: off), got {train.probe_interval}")
     if train.init_model:

@@ -38,10 +38,12 @@ class TrainConfig:
     kinematics: str = "holonomic"
     cadrl_humans: int = 1
     threads: int = 1
-    il_goal_distances: tuple[float, float] | None = None
-    """Draw each demonstration's start-goal distance uniformly from this range (m; the
-    robot keeps its axis, the crowd is the stage's), so imitation sees goals farther than
-    the stage's own; None: the stage's scenario (CrowdNav)."""
+    il_goal_scale: tuple[float, float] | None = (1.0, 2.0)
+    """Each imitation demonstration's start-goal distance is the first stage's own times a
+    factor drawn uniformly from this range (8-16 m on SimpleCircle; the robot keeps its
+    axis, the crowd is the stage's), so the value net learns how far goals compare instead
+    of extrapolating past its training distance (docs/generalization.md, H7). Stages with
+    obstacles keep their own draw. None: CrowdNav's demonstrations (the stage's scenario)."""
     il_epsilon: float = 0.0
     """Chance that the ORCA demonstrator takes a uniformly random action of the planner's
     action set at an imitation step instead of its own (0: CrowdNav's pure demonstrations)."""

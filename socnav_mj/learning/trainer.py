@@ -169,16 +169,18 @@ class Trainer:
         self.learner.reset_optimizer(cfg.rl_lr)
 
     def _demo_scenario(self, env, seed: int):
-        """With ``il_goal_distances``: the stage's scenario with the robot's start and goal
-        moved to a drawn distance apart on its own axis; otherwise None (the env draws)."""
-        lohi = self.cfg.il_goal_distances
-        if lohi is None:
+        """With ``il_goal_scale``: the stage's scenario with the robot's start and goal moved
+        apart on their own axis by a drawn factor; None (the env draws) without it or in a
+        scene with obstacles (moved ends could land in a wall)."""
+        scale = self.cfg.il_goal_scale
+        if scale is None or env.unwrapped.obstacles:
             return None
         rng = np.random.default_rng(seed)
         base = env.unwrapped.cfg.scenario
         start, goal = robot_endpoints(base)
-        axis = (goal - start) / np.linalg.norm(goal - start)
-        half = rng.uniform(*lohi) / 2
+        d0 = float(np.linalg.norm(goal - start))
+        axis = (goal - start) / d0
+        half = rng.uniform(d0 * scale[0], d0 * scale[1]) / 2
         mid = (start + goal) / 2
         moved = replace(
             base, robot_start=tuple(mid - half * axis), robot_goal=tuple(mid + half * axis)
