@@ -360,3 +360,26 @@ def test_demonstrations_can_cover_farther_goals(tmp_path):
         progress=False,
     )
     assert plain._demo_scenario(env, 2000) is None  # CrowdNav: the env draws its own
+
+
+def test_keep_run_evidence_summarizes_outcomes_by_window(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "train" / "keep_run_evidence.py"
+    spec = importlib.util.spec_from_file_location("keep_run_evidence", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.json").write_text("{}")
+    outcomes = ["success", "collision", "timeout", "success", "success"]
+    lines = ["episode,stage,outcome", "-1,imitation,kept 3/3"]
+    lines += [f"{k},0,{o}" for k, o in enumerate(outcomes)]
+    (run / "train.csv").write_text("\n".join(lines) + "\n")
+    kept = mod.keep(run, tmp_path / "kept", window=2)
+    rows = list(csv.DictReader((kept / "outcomes.csv").open()))
+    assert [(int(r["first_episode"]), int(r["episodes"])) for r in rows] == [(0, 2), (2, 2), (4, 1)]
+    assert [float(rows[0][o]) for o in ("success", "collision", "timeout")] == [0.5, 0.5, 0.0]
+    assert [float(rows[1][o]) for o in ("success", "collision", "timeout")] == [0.5, 0.0, 0.5]
+    assert (kept / "config.json").exists() and not (kept / "probe.csv").exists()
