@@ -11,6 +11,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from socnav_mj.errors import ConfigError
+
 
 def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> Path:
     path = Path(path)
@@ -38,3 +40,31 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
 
 def write_json_atomic(path: str | os.PathLike, obj: Any) -> Path:
     return write_text_atomic(path, json.dumps(obj, indent=2, sort_keys=False) + "\n")
+
+
+def check_writable_dir(path: str | os.PathLike, what: str) -> Path:
+    """Create ``path`` (a directory) if needed and prove a file can be written in it, so a
+    bad output location fails in one line before any work; ``what`` names the option."""
+    path = Path(path)
+    _probe_dir(path, f"{what} {path}")
+    return path
+
+
+def check_writable_file(path: str | os.PathLike, what: str) -> Path:
+    """The same for an output file: its folder must take a new file; it is not a folder."""
+    path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{what} {path} is a directory; give a file name")
+    _probe_dir(path.parent, f"{what} {path}")
+    return path
+
+
+def _probe_dir(folder: Path, label: str) -> None:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".write-check-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise ConfigError(f"{label}: cannot write into {folder} ({reason})") from None

@@ -1,6 +1,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,6 +25,10 @@ KEYS = (
     "collision_ci95",
     "timeout_ci95",
 )
+
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
 
 
 def cli(*args):
@@ -101,6 +106,10 @@ def test_socnav_eval_cli_writes_table_and_json(tmp_path):
         ),
         (["--episodes", "0"], "--episodes must be >= 1"),
         (["--goal-horizon", "8"], "--goal-horizon applies to trained models"),
+        # output paths are checked before any episode runs (README is a file, not a folder)
+        (["--json", f"{README}/x.json"], f"--json {README}/x.json: cannot write into"),
+        (["--json", str(ROOT / "docs")], "is a directory"),
+        (["--video", f"{README}/v"], f"--video {README}/v: cannot write into"),
     ],
 )
 def test_bad_input_is_one_line_with_exit_code_2(args, message):

@@ -262,6 +262,8 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
         (["--policy", "sarl", "--resume"], "nothing to resume"),
         (["--policy", "sarl", "--set", "train.il_goal_scale=[2,1]"], "0 < low <= high"),
         (["--policy", "sarl", "--set", "train.il_epsilon=1.5"], "il_epsilon must be in"),
+        (["--policy", "sarl", "--set", "train.rl_lr=-1"], "train.rl_lr must be > 0"),
+        (["--policy", "sarl", "--set", "train.momentum=1"], "train.momentum must be in"),
     ],
 )
 def test_train_bad_input_is_one_line(tmp_path, args, message):

@@ -2,6 +2,7 @@
 evaluation episodes their summaries recorded."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -47,9 +48,15 @@ def test_shipped_model_replays_its_first_recorded_episode(name):
     assert traj.outcome[0].upper() == outcomes[0], (name, traj.outcome, outcomes[:5])
 
 
-SUMMARIES = sorted(shipped_models_dir().glob("*/eval_*.json")) + sorted(
-    (shipped_models_dir().parent / "docs" / "results").glob("*.json")
-)
+REPO_RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
+SHIPPED_SUMMARIES = sorted(shipped_models_dir().glob("*/eval_*.json"))
+RESULT_SUMMARIES = sorted(REPO_RESULTS.glob("*.json"))
+SUMMARIES = SHIPPED_SUMMARIES + RESULT_SUMMARIES
+
+
+def test_summary_globs_find_the_committed_files():
+    # the sweep's four evaluation summaries beside every shipped model, and the docs' own
+    assert len(SHIPPED_SUMMARIES) == 4 * len(MODELS) and RESULT_SUMMARIES
 
 
 @pytest.mark.parametrize("path", SUMMARIES, ids=lambda p: f"{p.parent.name}/{p.name}")

@@ -15,7 +15,7 @@ from socnav_mj import evaluation, presets
 from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
 from socnav_mj.config import parse_overrides
 from socnav_mj.errors import ConfigError
-from socnav_mj.files import write_json_atomic
+from socnav_mj.files import check_writable_dir, check_writable_file, write_json_atomic
 from socnav_mj.policies.orca_robot import make_policy
 
 
@@ -107,6 +107,10 @@ def main(argv: list[str] | None = None) -> int:
         raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
+    if args.json:
+        check_writable_file(args.json, "--json")
+    if args.video:
+        check_writable_dir(args.video, "--video")
     updates = parse_overrides(args.set)
     if args.env:
         name = env_name_from_id(args.env)

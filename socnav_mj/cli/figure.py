@@ -20,7 +20,7 @@ import numpy as np
 
 from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
 from socnav_mj.errors import ConfigError
-from socnav_mj.files import write_json_atomic
+from socnav_mj.files import check_writable_file, write_json_atomic
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -115,6 +115,7 @@ def trajectory(args: argparse.Namespace) -> int:
 @one_line_errors
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    check_writable_file(args.out, "--out")
     return heatmap(args) if args.figure == "heatmap" else trajectory(args)
 
 

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
 from socnav_mj.errors import ConfigError
+from socnav_mj.files import check_writable_dir, check_writable_file
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -56,6 +57,10 @@ def main(argv: list[str] | None = None) -> int:
     width, height = render.parse_size(args.size)
     if not 1 <= args.fps <= 60:
         raise ConfigError(f"--fps must be in 1..60, got {args.fps}")
+    if args.still:
+        check_writable_file(args.still, "--still")
+    elif args.out is not None:
+        check_writable_dir(args.out, "--out")
     if args.still and args.replay:
         import imageio.v3 as iio
 

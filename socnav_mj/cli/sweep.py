@@ -27,6 +27,7 @@ from pathlib import Path
 from socnav_mj import sweep
 from socnav_mj.cli.common import one_line_errors
 from socnav_mj.errors import ConfigError, SocNavError
+from socnav_mj.files import check_writable_dir
 from socnav_mj.learning.regimes import REGIMES
 from socnav_mj.presets import SUITES
 
@@ -104,6 +105,7 @@ def _settings(args: argparse.Namespace) -> sweep.Settings:
 
         models = str(Path(args.models or shipped_models_dir()).resolve())
     suites = args.suites or (["original", "diverse-4"] if args.eval_only else sweep.SUITES)
+    check_writable_dir(args.out, "--out")
     return sweep.Settings(
         out=str(Path(args.out).resolve()),
         suites=tuple(suites),

@@ -20,7 +20,7 @@ from pathlib import Path
 from socnav_mj.cli.common import one_line_errors
 from socnav_mj.config import from_dict, parse_overrides, to_dict
 from socnav_mj.errors import ConfigError, SocNavError
-from socnav_mj.files import write_json_atomic
+from socnav_mj.files import check_writable_dir, write_json_atomic
 from socnav_mj.learning.regimes import REGIMES, parse_curriculum, regime_stages
 from socnav_mj.learning.run_config import RunConfig, TrainConfig
 
@@ -68,6 +68,7 @@ def resolve_config(args: argparse.Namespace) -> RunConfig:
         train = replace(train, il_episodes=args.il_episodes)
     if train.rl_episodes < 0 or train.il_episodes < 0:
         raise ConfigError("episode counts must be >= 0")
+    train.validate()
     scale = train.il_goal_scale
     if scale is not None and not (
         len(scale) == 2
@@ -137,7 +138,7 @@ def prepare_out_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     run = resolve_config(args)
-    out = Path(args.out)
+    out = check_writable_dir(args.out, "--out")
     resume = prepare_out_dir(out, run, resume=args.resume, overwrite=args.overwrite)
 
     from socnav_mj.learning.trainer import Trainer  # torch: only once the arguments are good

@@ -61,6 +61,26 @@ class TrainConfig:
     one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler).
     Validation then also runs in a process of its own (same weights, same rows)."""
 
+    def validate(self) -> None:
+        """One-line errors for values the learner would only reject mid-run (or never)."""
+        from socnav_mj.errors import ConfigError
+
+        positive = ("il_lr", "rl_lr", "batch_size", "capacity", "target_update_interval")
+        positive += ("val_interval", "checkpoint_interval", "threads", "epsilon_decay")
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ConfigError(f"train.{name} must be > 0, got {getattr(self, name)}")
+        for name in ("il_epochs", "train_batches", "val_episodes"):
+            if getattr(self, name) < 0:
+                raise ConfigError(f"train.{name} must be >= 0, got {getattr(self, name)}")
+        if not 0 <= self.momentum < 1:
+            raise ConfigError(f"train.momentum must be in [0, 1), got {self.momentum}")
+        if not 0 < self.gamma <= 1:
+            raise ConfigError(f"train.gamma must be in (0, 1], got {self.gamma}")
+        for name in ("epsilon_start", "epsilon_end"):
+            if not 0 <= getattr(self, name) <= 1:
+                raise ConfigError(f"train.{name} must be in [0, 1], got {getattr(self, name)}")
+
 
 @dataclass(frozen=True)
 class RunConfig:
