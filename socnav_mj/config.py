@@ -162,10 +162,6 @@ class PhysicsConfig:
         """The physics step of a world with or without obstacles."""
         return self.wall_timestep if walls else self.timestep
 
-    @property
-    def n_substeps(self) -> int:
-        return round(self.control_dt / self.timestep)
-
     def sample_stride(self, timestep: float) -> int:
         """Physics steps between trace samples at ``timestep`` (1 when they do not fit)."""
         n = round(self.control_dt / timestep)

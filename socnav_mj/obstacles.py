@@ -83,12 +83,6 @@ def obstacle_distances(
     return obs.distances(points)
 
 
-def nearest_points(obstacles: Sequence[Obstacle] | ObstacleSet, points: np.ndarray) -> np.ndarray:
-    """(K, W, 2) nearest point of each of W obstacles to each of K points."""
-    obs = obstacles if isinstance(obstacles, ObstacleSet) else ObstacleSet(obstacles)
-    return obs.nearest(points)
-
-
 def rvo_polygons(obstacles: Sequence[Obstacle]) -> list[np.ndarray]:
     """The union of the obstacles' polygons in RVO2's convention (vertices (M, 2)):
     every outline counter-clockwise, every enclosed free region (a room ringed by walls)

@@ -1,4 +1,5 @@
-"""The six named environments of SPEC section 2 and the evaluation suites of section 7, as data."""
+"""The named environments (SPEC section 2's six plus the walled Corridor, Doorway and Room)
+and the evaluation suites of section 7, as data."""
 
 from __future__ import annotations
 

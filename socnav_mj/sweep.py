@@ -48,7 +48,6 @@ STUDY_TABLE2: dict[tuple[str, str], tuple[float, ...]] = {
     ("curriculum_diverse", "lstm_rl"): (0.49, 0.34, 0.17, 17.00, 5, 0.18, 0.10, 0.06),
     ("curriculum_diverse", "sarl"): (0.95, 0.04, 0.01, 12.56, 2, 0.13, 0.14, 0.05),
 }
-STUDY_ORCA = (0.36, 0.64, 0.00, 12.64, 2, 0.24, 0.10, 0.06)
 
 
 @dataclass(frozen=True)

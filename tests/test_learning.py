@@ -283,6 +283,8 @@ def _kill_after_first_checkpoint(out, *args):
         time.sleep(0.02)
     proc.kill()
     proc.wait()
+    # it really was interrupted: killed by the signal, before it could write model.pt
+    assert proc.returncode == -9 and not (out / "model.pt").exists(), proc.returncode
 
 
 def test_overlap_sampling_lags_one_episode_and_resumes_exactly(tmp_path):

@@ -2,9 +2,10 @@
 
 ``Trainer`` owns the network, target, replay memory, optimizer and RNGs of one
 run and writes into its run directory: il_model.pt, checkpoint.pt (model,
-target, optimizer, replay memory, RNG states, timing), train.csv / val.csv and
-model.pt, each atomically. A run killed at any point resumes from its last
-checkpoint and ends with the same weights as an uninterrupted one.
+target, optimizer, replay memory, RNG states, timing) and model.pt, each
+atomically, and the append-only logs train.csv / val.csv / probe.csv, whose rows
+after the checkpoint are dropped on resume. A run killed at any point resumes
+from its last checkpoint and ends with the same weights as an uninterrupted one.
 """
 
 from __future__ import annotations

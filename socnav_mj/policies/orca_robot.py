@@ -58,7 +58,8 @@ class OrcaRobotPolicy:
 
 
 def make_policy(spec: str, *, dt: float = 0.25) -> OrcaRobotPolicy:
-    """Policy from a command-line spec; only 'orca' until trained models exist."""
+    """A rule-based policy from a command-line name ('orca'); trained models load through
+    ``--model`` (socnav_mj.policies.value_policy)."""
     from socnav_mj.errors import ConfigError, suggest
 
     if spec == "orca":
