@@ -206,6 +206,8 @@ def evaluate_trial(
                 "episodes": settings.eval_episodes,
                 "seed": settings.eval_seed,
                 "wall_s": time.perf_counter() - t0,
+                # the physics the episodes ran with, so a later replay can use the same
+                "physics": asdict(tasks[0].resolved_config().physics),
                 "envs": res["envs"],
                 "aggregate": res["aggregate"],
                 "per_episode": res["episodes"],

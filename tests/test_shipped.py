@@ -14,9 +14,9 @@ from socnav_mj.policies.value_policy import load_value_policy
 from socnav_mj.recording import run_episode
 
 MODELS = shipped_models()
-# The shipped models were evaluated before two humans got a contact margin
-# (physics.human_margin, default 0.08 since): their recorded episodes replay with margin 0.
-RECORDED_WITH = {"physics": {"human_margin": 0.0}}
+# Summaries record the physics their episodes ran with; those written before two humans
+# got a contact margin (physics.human_margin, default 0.08 since) ran with margin 0.
+BEFORE_THE_MARGIN = {"human_margin": 0.0}
 STUDY = {
     f"{prefix.lower()}-{policy}"
     for prefix, _ in REGIMES.values()
@@ -39,10 +39,9 @@ def test_shipped_model_replays_its_first_recorded_episode(name):
     original = json.loads((folder / "eval_original.json").read_text())
     (label, outcomes), *_ = original["outcomes"].items()
     assert len(outcomes) == original["episodes"]
+    recorded = {"physics": original.get("physics", BEFORE_THE_MARGIN)}
     (task,) = [
-        t
-        for t in (EvalTask(*p, RECORDED_WITH) for p in presets.suite("original"))
-        if t.label == label
+        t for t in (EvalTask(*p, recorded) for p in presets.suite("original")) if t.label == label
     ]
     traj = run_episode(task.make_env(), policy, original["seed"])
     assert traj.outcome[0].upper() == outcomes[0], (name, traj.outcome, outcomes[:5])

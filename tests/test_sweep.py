@@ -150,6 +150,7 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
         assert (out / name / "model.pt").exists()
         doc = json.loads((out / name / "eval_original.json").read_text())
         assert doc["episodes"] == 2 and len(doc["per_episode"]["SimpleCircle/orca"]) == 2
+        assert doc["physics"]["human_margin"] == 0.08  # replays can use the same physics
     rows = json.loads((out / "results.json").read_text())["rows"]
     assert {(x["prefix"], x["suite"]) for x in rows} == {("BL", "original"), ("D", "original")}
     assert "| D | CADRL | ours (1 seed) |" in (out / "table.md").read_text()
