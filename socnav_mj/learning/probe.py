@@ -19,10 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 
-from socnav_mj.policies.features import rotate
-from socnav_mj.policies.planner import Planner, present
+from socnav_mj.policies.planner import Planner
 
 PROBE_GOALS = (8.0, 10.0, 12.0, 14.0)
 PROBE_SEED_BASE = 5000  # training uses 2000 + k, tests 1000 + i
@@ -62,22 +60,13 @@ class GoalDistanceProbe:
         return cls(states, tuple(goals))
 
     def measure(self, planner: Planner) -> dict[str, float]:
-        holonomic = planner.kinematics == "holonomic"
         row: dict[str, float] = {}
         for d in self.goals:
             values, toward = [], []
             for obs, pred in self.states:
                 moved = with_goal_at(obs, d)
-                robot, humans = present(moved)
-                with torch.inference_mode():
-                    x = rotate(
-                        torch.as_tensor(robot[None], dtype=torch.float32),
-                        torch.as_tensor(humans[None], dtype=torch.float32),
-                        holonomic=holonomic,
-                    )
-                    mask = torch.ones(x.shape[:2], dtype=torch.bool)
-                    values.append(float(planner.net(x.to(planner.device), mask.to(planner.device))))
-                direction = robot[5:7] - robot[0:2]
+                values.append(planner.state_value(moved))
+                direction = moved["robot"][5:7] - moved["robot"][0:2]
                 action = planner.decide(moved, pred).action
                 toward.append(float(action @ direction / np.linalg.norm(direction)))
             row[f"value_{d:g}"] = float(np.mean(values))

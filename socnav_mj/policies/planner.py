@@ -140,19 +140,28 @@ class Planner:
             nxt_robot[:, 8] = np.where(
                 np.hypot(*vel.T) > 0, np.arctan2(vel[:, 1], vel[:, 0]), theta
             )
-        rb = torch.as_tensor(nxt_robot, dtype=torch.float32)
-        hb = torch.as_tensor(h_next, dtype=torch.float32)[None].expand(N_ACTIONS, -1, -1)
-        mask = torch.ones(hb.shape[:2], dtype=torch.bool)
-        with torch.inference_mode():
-            x = rotate(rb, hb, holonomic=self.kinematics == Kinematics.HOLONOMIC)
-            if self.device.type != "cpu":
-                x, mask = x.to(self.device), mask.to(self.device)
-            v = self.net(x, mask).double().cpu().numpy()
+        v = self._values(nxt_robot, h_next)
         attention = getattr(self.net, "last_weights", None)
         if attention is not None:
             attention = attention.cpu()
         values = r + self.gamma ** (self.dt * v_pref) * v
         return values, None if attention is None else attention.numpy()
+
+    def _values(self, robots: np.ndarray, humans: np.ndarray) -> np.ndarray:
+        """V of B robot states (B, 9) that share one crowd (N, 5), in one forward pass."""
+        rb = torch.as_tensor(robots, dtype=torch.float32)
+        hb = torch.as_tensor(humans, dtype=torch.float32)[None].expand(len(rb), -1, -1)
+        mask = torch.ones(hb.shape[:2], dtype=torch.bool)
+        with torch.inference_mode():
+            x = rotate(rb, hb, holonomic=self.kinematics == Kinematics.HOLONOMIC)
+            if self.device.type != "cpu":
+                x, mask = x.to(self.device), mask.to(self.device)
+            return self.net(x, mask).double().cpu().numpy()
+
+    def state_value(self, obs: dict[str, np.ndarray]) -> float:
+        """V(s) of the observed state itself (no lookahead), as the network rates it."""
+        robot, humans = present(obs)
+        return float(self._values(robot[None], humans)[0])
 
     def decide(
         self,
