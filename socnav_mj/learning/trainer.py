@@ -35,8 +35,7 @@ from socnav_mj.policies.networks import DISPLAY_NAMES, make_network
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
 from socnav_mj.robot import N_ACTIONS, action_velocities
-from socnav_mj.scenarios import sample
-from socnav_mj.scenarios.base import robot_endpoints
+from socnav_mj.scenarios import robot_endpoints, sample
 
 
 def _weights_copy(module: torch.nn.Module) -> dict[str, torch.Tensor]:

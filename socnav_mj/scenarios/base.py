@@ -1,4 +1,4 @@
-"""The Scenario record and the dispatcher over crossing types.
+"""The Scenario record and the helpers every crossing type's sampler shares.
 
 A scenario is everything random about an episode's start: the robot's start
 and goal, and each human's start, goal, radius, preferred speed and crowd
@@ -8,15 +8,14 @@ simulator), so an episode is reproducible from its seed alone.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from socnav_mj.config import ScenarioConfig
 from socnav_mj.errors import ScenarioError
-from socnav_mj.obstacles import Obstacle, clearance_check
-from socnav_mj.types import Crossing, CrowdMix, HumanModel
+from socnav_mj.types import CrowdMix, HumanModel
 
 
 @dataclass(frozen=True)
@@ -154,41 +153,6 @@ def placement_error(cfg: ScenarioConfig, index: int) -> ScenarioError:
         f"{cfg.crossing.value} crossing, R={cfg.circle_radius} m, w={cfg.square_width} m): "
         "use fewer humans, a larger area or smaller radii"
     )
-
-
-def sample(
-    rng: np.random.Generator, cfg: ScenarioConfig, obstacles: Sequence[Obstacle] = ()
-) -> Scenario:
-    """Sample a scenario of the configured crossing type. Raises ScenarioError if it cannot fit.
-
-    With ``obstacles``, no start or goal lies inside or within radius + clearance of one
-    (open scenes draw exactly the same numbers as without the argument).
-    """
-    from socnav_mj.scenarios import circle, flow, square
-
-    cfg.validate()
-    free = clearance_check(obstacles, cfg.clearance)
-    start, goal = robot_endpoints(cfg)
-    for what, p in (("start", start), ("goal", goal)):
-        if not free(p, cfg.robot_radius):
-            raise ScenarioError(
-                f"an obstacle covers (or is within {cfg.clearance} m of) the "
-                f"robot's {what} at {p.tolist()}: move the obstacle or the {what}"
-            )
-    samplers = {
-        Crossing.CIRCLE: circle.sample,
-        Crossing.SQUARE: square.sample,
-        Crossing.FLOW: flow.sample,
-    }
-    sampler = samplers[cfg.crossing]
-    # Sequential placement can paint itself into a corner (dense circles): start the
-    # whole scene over, a bounded number of times, drawing on from the same generator.
-    for _ in range(cfg.max_restarts - 1):
-        try:
-            return sampler(rng, cfg, free)
-        except ScenarioError:
-            continue
-    return sampler(rng, cfg, free)
 
 
 def robot_endpoints(cfg: ScenarioConfig) -> tuple[np.ndarray, np.ndarray]:
