@@ -19,8 +19,8 @@ import os
 from pathlib import Path
 
 from socnav_mj import sweep
-from socnav_mj.learning.regimes import REGIMES
 from socnav_mj.policies.checkpoint import shipped_models_dir
+from socnav_mj.sweep import REGIMES
 
 
 def evaluation_seconds(model: Path) -> float:
@@ -57,7 +57,7 @@ def main() -> None:
     jobs, train_total, eval_total = [], 0.0, 0.0
     for t in order:
         run = runs[t.cell]
-        tr, ev = sweep._train_seconds(run), evaluation_seconds(args.models / t.cell)
+        tr, ev = sweep.train_seconds(run), evaluation_seconds(args.models / t.cell)
         jobs.append(tr + ev)
         train_total, eval_total = train_total + tr, eval_total + ev
         print(f"| {t.label} | {tr / 60:.0f} | {ev / 60:.1f} | {os.path.relpath(run)} |")

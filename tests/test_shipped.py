@@ -8,20 +8,16 @@ import pytest
 
 from socnav_mj import presets
 from socnav_mj.evaluation import EvalTask
-from socnav_mj.learning.regimes import REGIMES
 from socnav_mj.policies.checkpoint import shipped_models, shipped_models_dir
 from socnav_mj.policies.value_policy import load_value_policy
 from socnav_mj.recording import run_episode
+from socnav_mj.study import PolicyKind, Regime, model_label
 
 MODELS = shipped_models()
 # Summaries record the physics their episodes ran with; those written before two humans
 # got a contact margin (physics.human_margin, default 0.08 since) ran with margin 0.
 BEFORE_THE_MARGIN = {"human_margin": 0.0}
-STUDY = {
-    f"{prefix.lower()}-{policy}"
-    for prefix, _ in REGIMES.values()
-    for policy in ("cadrl", "lstm-rl", "sarl")
-}
+STUDY = {model_label(r, p).lower() for r in Regime for p in PolicyKind}
 
 
 def test_shipped_models_are_the_studys_twelve_cells():

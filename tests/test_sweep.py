@@ -6,7 +6,7 @@ import sys
 import pytest
 
 from socnav_mj import sweep
-from socnav_mj.errors import ConfigError
+from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.metrics import wilson_interval
 
 TINY = [
@@ -188,13 +188,15 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
     [
         (["--workers", "0"], "--workers must be >= 1"),
         (["--set", "lr=3"], "--set keys must start with 'train.'"),
+        (["--set", "train.rl_lr=-1"], "train.rl_lr must be > 0"),
+        (["--set", "train.nope=1"], "train.nope"),
         (["--address", "auto"], "--address goes with --backend ray"),
         (["--eval-only", "--models", "nowhere"], "no trained models under"),
     ],
 )
 def test_bad_input_is_one_line(tmp_path, args, message):
     r = cli("--out", str(tmp_path / "s"), *args)
-    assert r.returncode == 2
+    assert r.returncode == 2 and not any((tmp_path / "s").glob("*"))  # nothing started
     assert r.stderr.strip().splitlines()[-1].startswith("error: ") and message in r.stderr
 
 
@@ -215,3 +217,41 @@ def test_ray_backend_runs_the_same_trials_and_restores(tmp_path):
     assert (out / "d-cadrl-s0" / "model.pt").stat().st_mtime_ns == stamp
     rows = json.loads((out / "results.json").read_text())["rows"]
     assert len(rows) == 2 and all(not math.isnan(x["success"]) for x in rows)
+
+
+def test_a_sweep_trial_is_the_run_socnav_train_makes(tmp_path):
+    """The sweep trains through the library: same arguments, bitwise the same weights."""
+    import torch
+
+    sets = ["--set", "train.val_episodes=2", "--set", "train.checkpoint_interval=2",
+            "--set", "train.il_epochs=1"]  # fmt: skip
+    settings = sweep.Settings(
+        out=str(tmp_path / "sweep"), suites=(), episodes=4, il_episodes=3,
+        overrides=tuple(sets[1::2]),
+    )  # fmt: skip
+    trial = sweep.Trial("cadrl", "curriculum", seed=3)
+    assert sweep.train_trial(trial, settings) == "trained"
+    assert sweep.train_trial(trial, settings) == "done"
+    log = (tmp_path / "sweep" / f"{trial.name}.log").read_text()
+    assert "start" in log and "final validation" in log
+    cli_run = tmp_path / "cli"
+    r = subprocess.run(
+        [sys.executable, "-m", "socnav_mj.cli.train", "--policy", "cadrl", "--regime",
+         "curriculum", "--seed", "3", "--episodes", "4", "--il-episodes", "3", *sets,
+         "--out", str(cli_run), "--no-progress"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    ours = torch.load(sweep.model_dir(trial, settings) / "model.pt", weights_only=False)
+    theirs = torch.load(cli_run / "model.pt", weights_only=False)
+    assert ours["state_dict"].keys() == theirs["state_dict"].keys()
+    for k, v in ours["state_dict"].items():
+        assert torch.equal(v, theirs["state_dict"][k]), k
+
+
+def test_a_failed_sweep_training_is_one_line_with_its_log(tmp_path):
+    settings = sweep.Settings(out=str(tmp_path), suites=(), overrides=("train.rl_lr=-1",))
+    with pytest.raises(SocNavError) as e:
+        sweep.train_trial(sweep.Trial("cadrl", "baseline"), settings)
+    assert "training bl-cadrl-s0 failed (train.rl_lr must be > 0" in str(e.value)
+    assert "rl_lr" in (tmp_path / "bl-cadrl-s0.log").read_text()

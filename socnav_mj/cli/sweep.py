@@ -28,7 +28,6 @@ from socnav_mj import sweep
 from socnav_mj.cli.common import one_line_errors
 from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.files import check_writable_dir
-from socnav_mj.learning.regimes import REGIMES
 from socnav_mj.presets import SUITES
 
 
@@ -36,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="socnav-sweep", description=__doc__.split("\n")[0])
     p.add_argument("--out", default="runs/sweep", help="sweep directory (default runs/sweep)")
     p.add_argument("--policies", nargs="+", choices=sweep.POLICIES, default=list(sweep.POLICIES))
-    p.add_argument("--regimes", nargs="+", choices=list(REGIMES), default=list(REGIMES))
+    p.add_argument("--regimes", nargs="+", choices=list(sweep.REGIMES), default=list(sweep.REGIMES))
     p.add_argument("--seeds", nargs="+", type=int, default=[0], help="training seeds")
     p.add_argument("--workers", type=int, default=2, help="trials at a time (default 2)")
     p.add_argument("--backend", choices=["local", "ray"], default="local")
@@ -234,6 +233,9 @@ def main(argv: list[str] | None = None) -> int:
         later = f", {missing} not trained and evaluated yet" if missing else ""
         print(f"{len(done)} models exported{later}")
         return 0
+    if not args.eval_only:
+        for t in trials:  # every bad hyper-parameter fails here, before any work
+            sweep.run_config(t, settings)
     Path(settings.out).mkdir(parents=True, exist_ok=True)
     from tqdm import tqdm
 

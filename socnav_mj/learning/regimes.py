@@ -1,7 +1,6 @@
-"""The study's four training regimes as data (SPEC section 6).
-
-A regime is a list of stages; each stage trains in one environment with one
-crowd model for a fraction of the RL episodes. The phase switch is at half.
+"""Training stages: a regime of the study (``socnav_mj.study.Regime``) or a custom
+curriculum becomes a list of stages, each training in one environment with one crowd
+model for a number of RL episodes.
 """
 
 from __future__ import annotations
@@ -10,6 +9,8 @@ from dataclasses import dataclass
 
 from socnav_mj.errors import ConfigError, suggest
 from socnav_mj.presets import ENVIRONMENTS
+from socnav_mj.study import PolicyKind, Regime
+from socnav_mj.types import CrowdMix
 
 
 @dataclass(frozen=True)
@@ -19,23 +20,15 @@ class Stage:
     episodes: int
 
 
-# name -> (prefix, [(env, human model, share of the RL episodes)])
-REGIMES: dict[str, tuple[str, list[tuple[str, str, float]]]] = {
-    "baseline": ("BL", [("SimpleCircle", "orca", 1.0)]),
-    "curriculum": ("C", [("SimpleCircle", "orca", 0.5), ("SimpleSquare", "orca", 0.5)]),
-    "diverse": ("D", [("SimpleCircle", "diverse", 1.0)]),
-    "curriculum_diverse": ("CD", [("SimpleCircle", "orca", 0.5), ("SimpleSquare", "diverse", 0.5)]),
-}
-
-
 def regime_stages(name: str, episodes: int) -> list[Stage]:
     """Stages of a named regime for a run of ``episodes`` RL episodes."""
-    if name not in REGIMES:
-        raise ConfigError(f"unknown regime {name!r}{suggest(name, REGIMES)}")
-    parts = REGIMES[name][1]
-    counts = [round(episodes * share) for _, _, share in parts]
+    names = [r.value for r in Regime]
+    if name not in names:
+        raise ConfigError(f"unknown regime {name!r}{suggest(name, names)}")
+    parts = Regime(name).stages
+    counts = [round(episodes * part.share) for part in parts]
     counts[-1] = episodes - sum(counts[:-1])
-    return [Stage(e, m, c) for (e, m, _), c in zip(parts, counts, strict=False)]
+    return [Stage(p.env, p.human_model.value, c) for p, c in zip(parts, counts, strict=True)]
 
 
 def parse_curriculum(text: str) -> list[Stage]:
@@ -50,8 +43,9 @@ def parse_curriculum(text: str) -> list[Stage]:
             raise ConfigError(
                 f"unknown environment {env!r} in curriculum{suggest(env, ENVIRONMENTS)}"
             )
-        if model not in ("orca", "sf", "diverse"):
-            raise ConfigError(f"unknown human model {model!r} in curriculum (orca, sf, diverse)")
+        models = [m.value for m in CrowdMix]
+        if model not in models:
+            raise ConfigError(f"unknown human model {model!r} in curriculum ({', '.join(models)})")
         if not count.isdigit() or int(count) < 1:
             raise ConfigError(f"curriculum stage {item!r}: episodes must be a positive integer")
         stages.append(Stage(env, model, int(count)))
@@ -63,7 +57,7 @@ def stage_env(stage: Stage, policy: str, cadrl_humans: int = 1):
     from socnav_mj.env import SocNavEnv
 
     opts: dict = {"human_model": stage.human_model}
-    if policy == "cadrl":
+    if policy == PolicyKind.CADRL:
         opts["n_humans"] = cadrl_humans
     return SocNavEnv(stage.env, **opts)
 

@@ -6,7 +6,8 @@ definition and ``config.json`` round-trips through ``socnav_mj.config``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
@@ -90,3 +91,74 @@ class RunConfig:
     device: str = "cpu"
     stages: list[dict[str, Any]] = field(default_factory=list)
     train: TrainConfig = field(default_factory=TrainConfig)
+
+
+def make_run_config(
+    policy: str,
+    regime: str = "baseline",
+    *,
+    seed: int = 0,
+    device: str = "cpu",
+    episodes: int | None = None,
+    il_episodes: int | None = None,
+    overrides: Sequence[str] = (),
+    curriculum: str | None = None,
+) -> RunConfig:
+    """A checked RunConfig from what ``socnav-train`` and the sweep are given: every bad
+    value is a one-line ConfigError here, before any work (``overrides`` are
+    ``train.KEY=VALUE`` strings; ``curriculum`` replaces the regime's stages)."""
+    from socnav_mj.config import from_dict, parse_overrides
+    from socnav_mj.errors import ConfigError, suggest
+    from socnav_mj.learning.regimes import parse_curriculum, regime_stages
+    from socnav_mj.study import PolicyKind
+
+    kinds = [k.value for k in PolicyKind]
+    if policy not in kinds:
+        raise ConfigError(f"unknown policy {policy!r}{suggest(policy, kinds)}")
+    parsed = parse_overrides(list(overrides))
+    extra = set(parsed) - {"train"}
+    if extra:
+        raise ConfigError(f"--set keys must start with 'train.' (got {sorted(extra)[0]!r})")
+    train = from_dict(TrainConfig, parsed.get("train", {}), prefix="train.")
+    if episodes is not None:
+        train = replace(train, rl_episodes=episodes)
+    if il_episodes is not None:
+        train = replace(train, il_episodes=il_episodes)
+    if train.rl_episodes < 0 or train.il_episodes < 0:
+        raise ConfigError("episode counts must be >= 0")
+    train.validate()
+    scale = train.il_goal_scale
+    if scale is not None and not (
+        len(scale) == 2
+        and all(isinstance(v, (int, float)) for v in scale)
+        and 0 < scale[0] <= scale[1]
+    ):
+        raise ConfigError(
+            f"train.il_goal_scale must be [low, high] with 0 < low <= high (or null), got {scale}"
+        )
+    if not 0 <= train.il_epsilon <= 1:
+        raise ConfigError(f"train.il_epsilon must be in [0, 1], got {train.il_epsilon}")
+    if train.probe_interval < 0:
+        raise ConfigError(f"train.probe_interval must be >= 0 (0: off), got {train.probe_interval}")
+    if train.init_model:
+        from socnav_mj.policies.checkpoint import load_model
+
+        load_model(train.init_model, expected_kind=policy)  # a bad file fails before work
+    stages = (
+        parse_curriculum(curriculum) if curriculum else regime_stages(regime, train.rl_episodes)
+    )
+    if curriculum:
+        train = replace(train, rl_episodes=sum(s.episodes for s in stages))
+    if device == "cuda":
+        import torch
+
+        if not torch.cuda.is_available():
+            raise ConfigError("--device cuda: no CUDA device is available here (use --device cpu)")
+    return RunConfig(
+        policy,
+        "custom" if curriculum else regime,
+        seed,
+        device,
+        [asdict(s) for s in stages],
+        train,
+    )

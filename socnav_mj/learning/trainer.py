@@ -24,18 +24,19 @@ from socnav_mj.files import write_json_atomic
 from socnav_mj.learning.explorer import Episode, run_episode, validate
 from socnav_mj.learning.memory import ReplayMemory
 from socnav_mj.learning.probe import GoalDistanceProbe
-from socnav_mj.learning.regimes import REGIMES, Stage, stage_at, stage_env
+from socnav_mj.learning.regimes import Stage, stage_at, stage_env
 from socnav_mj.learning.run_config import TRAIN_SEED_BASE, RunConfig
 from socnav_mj.learning.run_log import TIMING_PHASES, Logger, cpu_tick
 from socnav_mj.learning.sampler import Sampler, SamplerSpec
 from socnav_mj.learning.schedule import epsilon
 from socnav_mj.learning.value_learning import ValueLearner, push_imitation, push_td
 from socnav_mj.policies.checkpoint import load_model, save_model, save_torch_atomic
-from socnav_mj.policies.networks import DISPLAY_NAMES, make_network
+from socnav_mj.policies.networks import make_network
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
 from socnav_mj.robot import N_ACTIONS, action_velocities
 from socnav_mj.scenarios import robot_endpoints, sample
+from socnav_mj.study import PolicyKind, Regime, model_label
 
 
 def _weights_copy(module: torch.nn.Module) -> dict[str, torch.Tensor]:
@@ -71,9 +72,12 @@ class Trainer:
         self.learner = ValueLearner(self.net, cfg.il_lr, cfg.momentum)
         self.gen = torch.Generator().manual_seed(run.seed)
         self.rng = np.random.default_rng(run.seed)
-        prefix = REGIMES[run.regime][0] if run.regime in REGIMES else "custom"
         self.meta = {
-            "name": f"{prefix}-{DISPLAY_NAMES[run.policy]}",
+            "name": (
+                model_label(run.regime, run.policy)
+                if run.regime in set(Regime)
+                else f"custom-{PolicyKind(run.policy).label}"
+            ),
             "planner": self.planner_meta,
             "config": to_dict(run),
         }

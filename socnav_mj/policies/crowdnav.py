@@ -28,7 +28,8 @@ from pathlib import Path
 import torch
 
 from socnav_mj.errors import SocNavError
-from socnav_mj.policies.networks import DISPLAY_NAMES, make_network
+from socnav_mj.policies.networks import make_network
+from socnav_mj.study import PolicyKind
 
 LINEAR = ("weight", "bias")
 
@@ -85,7 +86,7 @@ def detect_kind(state_dict: Mapping[str, torch.Tensor]) -> str:
     supported = "; ".join(LAYOUT_NOTES.values())
     raise CrowdNavLayoutError(
         f"a state dict whose keys match no supported CrowdNav layout (closest: "
-        f"{DISPLAY_NAMES[near]}, {detail}); supported: {supported}"
+        f"{PolicyKind(near).label}, {detail}); supported: {supported}"
     )
 
 
@@ -96,7 +97,7 @@ def convert(
     kind = detect_kind(state_dict)
     if expected_kind is not None and expected_kind != kind:
         raise CrowdNavLayoutError(
-            f"a CrowdNav {DISPLAY_NAMES[kind]} state dict, which cannot be loaded as "
+            f"a CrowdNav {PolicyKind(kind).label} state dict, which cannot be loaded as "
             f"{expected_kind}: pass --policy {kind} or leave --policy out"
         )
     net = make_network(kind)
@@ -106,7 +107,7 @@ def convert(
         tensor = state_dict[theirs].detach().to("cpu", torch.float32)
         if tuple(tensor.shape) != tuple(ours[mine].shape):
             raise CrowdNavLayoutError(
-                f"a CrowdNav {DISPLAY_NAMES[kind]} state dict with {theirs} of shape "
+                f"a CrowdNav {PolicyKind(kind).label} state dict with {theirs} of shape "
                 f"{tuple(tensor.shape)} where {tuple(ours[mine].shape)} is expected; "
                 f"supported: {LAYOUT_NOTES[kind]}"
             )

@@ -12,6 +12,7 @@ import torch
 from torch import nn
 
 from socnav_mj.policies.features import N_FEATURES, N_SELF
+from socnav_mj.study import PolicyKind
 
 
 def mlp(sizes: list[int], *, last_relu: bool = False) -> nn.Sequential:
@@ -128,16 +129,20 @@ class SARL(nn.Module):
         return self.value(torch.cat([x[:, 0, :N_SELF], crowd], dim=1)).squeeze(-1)
 
 
-NETWORKS: dict[str, type[nn.Module]] = {"cadrl": CADRL, "lstm_rl": LSTMRL, "sarl": SARL}
-DISPLAY_NAMES = {"cadrl": "CADRL", "lstm_rl": "LSTM-RL", "sarl": "SARL"}
+NETWORKS: dict[PolicyKind, type[nn.Module]] = {
+    PolicyKind.CADRL: CADRL,
+    PolicyKind.LSTM_RL: LSTMRL,
+    PolicyKind.SARL: SARL,
+}
 
 
 def make_network(kind: str) -> nn.Module:
     from socnav_mj.errors import ConfigError, suggest
 
     if kind not in NETWORKS:
-        raise ConfigError(f"unknown policy {kind!r}{suggest(kind, NETWORKS)}")
-    return NETWORKS[kind]()
+        names = [k.value for k in NETWORKS]
+        raise ConfigError(f"unknown policy {kind!r}{suggest(kind, names)}")
+    return NETWORKS[PolicyKind(kind)]()
 
 
 def n_parameters(net: nn.Module) -> int:

@@ -6,11 +6,12 @@
   (16 headings x 5 speeds), side by side for several models at the same state,
   as in the study's BL-SARL vs CD-SARL figure.
 * ``generalization_bars``: success on the training environment vs Diverse-4 per
-  policy and regime (the study's Figure 3), from socnav_mj.sweep result rows.
+  policy and regime (the study's Figure 3), from result rows (socnav_mj.sweep.report).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -168,14 +169,19 @@ def value_heatmap(
     return out, cells
 
 
-def generalization_bars(rows: list[dict], out: str | Path) -> Path:
+def generalization_bars(
+    rows: list[dict],
+    out: str | Path,
+    reference: Mapping[tuple[str, str], float] | None = None,
+    labels: Mapping[str, str] | None = None,
+) -> Path:
     """One panel per regime: for each policy, success on ``original`` and ``diverse-4``
     (mean over seeds, with their std as error bars), then Diverse-4 again with the first
-    goal horizon the rows hold, if any; a black tick marks the study's Diverse-4 success."""
+    goal horizon the rows hold, if any; a black tick marks ``reference`` (the study's
+    Diverse-4 success by (regime, policy)). ``labels`` names the policies on the axis."""
     import io
 
     from socnav_mj.files import write_bytes_atomic
-    from socnav_mj.sweep import POLICY_LABELS, STUDY_TABLE2
 
     plt = _pyplot()
     by = {(r["regime"], r["policy"], r["suite"], r["goal_horizon"]): r for r in rows}
@@ -197,8 +203,8 @@ def generalization_bars(rows: list[dict], out: str | Path) -> Path:
             errs = [c["success_std"] if c and len(c["seeds"]) > 1 else 0.0 for c in cells]
             offset = (k - (len(bars) - 1) / 2) * width
             ax.bar(x + offset, vals, width, yerr=errs, color=colour, label=label)
-        study = [(i, STUDY_TABLE2.get((regime, p))) for i, p in enumerate(policies)]
-        study = [(i, v[0]) for i, v in study if v is not None]
+        study = [(i, (reference or {}).get((regime, p))) for i, p in enumerate(policies)]
+        study = [(i, v) for i, v in study if v is not None]
         if study:
             xs, ys = zip(*study, strict=True)
             at = np.array(xs) + (1 - (len(bars) - 1) / 2) * width  # over our diverse-4 bar
@@ -206,7 +212,7 @@ def generalization_bars(rows: list[dict], out: str | Path) -> Path:
                       label="study, diverse-4", zorder=3)  # fmt: skip
         prefix = next(r["prefix"] for r in rows if r["regime"] == regime)
         ax.set_title(f"{prefix}: {regime.replace('_', ' + ')}", fontsize=10)
-        ax.set_xticks(x, [POLICY_LABELS[p] for p in policies])
+        ax.set_xticks(x, [(labels or {}).get(p, p) for p in policies])
         ax.set_ylim(0, 1.05)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("success rate")

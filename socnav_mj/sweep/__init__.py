@@ -1,0 +1,64 @@
+"""The study's ablation as one resumable job: train every policy x regime x seed, evaluate
+each model on the suites, tabulate the results next to the study's Table 2.
+
+``plan`` (trials, settings, paths) -> ``run`` (train through the library, evaluate) ->
+``report`` (rows, tables, Figure 3) and ``export`` (shipping models, replay checks). A
+finished model (model.pt) is never retrained, a checkpoint is resumed, an evaluation with
+the same settings is never recomputed.
+"""
+
+from socnav_mj.learning.run_log import TIMING_PHASES
+from socnav_mj.study import STUDY_TABLE2
+from socnav_mj.sweep.export import export_models, outcome_string, replay_check
+from socnav_mj.sweep.plan import (
+    POLICIES,
+    REGIMES,
+    SUITES,
+    Settings,
+    Trial,
+    eval_dir,
+    eval_path,
+    model_dir,
+    shipped_trials,
+    suites_for,
+    trials,
+)
+from socnav_mj.sweep.report import (
+    collect,
+    generalization_markdown,
+    table_markdown,
+    timing_markdown,
+    train_seconds,
+    write_results,
+)
+from socnav_mj.sweep.run import evaluate_trial, progress, run_config, run_trial, train_trial
+
+__all__ = [
+    "POLICIES",
+    "REGIMES",
+    "STUDY_TABLE2",
+    "SUITES",
+    "TIMING_PHASES",
+    "Settings",
+    "Trial",
+    "collect",
+    "eval_dir",
+    "eval_path",
+    "evaluate_trial",
+    "export_models",
+    "generalization_markdown",
+    "model_dir",
+    "outcome_string",
+    "progress",
+    "replay_check",
+    "run_config",
+    "run_trial",
+    "shipped_trials",
+    "suites_for",
+    "table_markdown",
+    "timing_markdown",
+    "train_seconds",
+    "train_trial",
+    "trials",
+    "write_results",
+]

@@ -1,0 +1,70 @@
+"""Shipping a sweep's models: copy them with their configs and evaluation summaries
+(outcome letters instead of per-episode lists), and check a re-evaluation replays them."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from typing import Any
+
+from socnav_mj.files import write_json_atomic
+from socnav_mj.sweep.plan import Settings, Trial, eval_dir, eval_path, model_dir
+
+
+def outcome_string(episodes: list[dict[str, Any]]) -> str:
+    """Episode outcomes in seed order as letters (S success, C collision, T timeout): the
+    shipped summaries stay small and a test can replay any episode against them."""
+    return "".join(e["outcome"][0].upper() for e in episodes)
+
+
+def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path) -> list[Path]:
+    """Copy finished models with their config, timing and evaluation summaries (per-episode
+    lists reduced to outcome letters) to ``dest/<cell>`` (seed 0) or ``dest/<cell>-s<seed>``.
+    A model still being evaluated on one of ``settings.suites`` is not finished: skipped."""
+    written = []
+    for t in all_trials:
+        src = model_dir(t, settings)
+        evaluated = all(eval_path(t, settings, s, None).exists() for s in settings.suites)
+        if not (src / "model.pt").exists() or not evaluated:
+            continue
+        dst = Path(dest) / (t.cell if t.seed == 0 else t.name)
+        dst.mkdir(parents=True, exist_ok=True)
+        for name in ("model.pt", "config.json", "timing.json"):
+            if (src / name).exists():
+                shutil.copyfile(src / name, dst / (name + ".tmp"))
+                (dst / (name + ".tmp")).replace(dst / name)
+        for path in sorted(eval_dir(t, settings).glob("eval_*.json")):
+            doc = json.loads(path.read_text())
+            episodes = doc.pop("per_episode", None) or {}
+            doc["outcomes"] = {env: outcome_string(eps) for env, eps in episodes.items()}
+            write_json_atomic(dst / path.name, doc)
+        written.append(dst)
+    return written
+
+
+def replay_check(trial: Trial, settings: Settings) -> tuple[int, list[str]]:
+    """Compare an ``--eval-only`` evaluation with the outcome letters shipped beside the
+    model (same episodes and seed): (suites compared, one line per differing env). Equal
+    letters mean this machine replays the sweep's episodes; a difference is reported, not
+    raised, since another CPU's floating point may legitimately fork a trajectory."""
+    compared, diffs = 0, []
+    for path in sorted(eval_dir(trial, settings).glob("eval_*.json")):
+        shipped = model_dir(trial, settings) / path.name
+        if not shipped.exists() or shipped.resolve() == path.resolve():
+            continue
+        ref = json.loads(shipped.read_text())
+        doc = json.loads(path.read_text())
+        if "outcomes" not in ref or (ref.get("episodes"), ref.get("seed")) != (
+            doc.get("episodes"),
+            doc.get("seed"),
+        ):
+            continue
+        compared += 1
+        for env, eps in doc.get("per_episode", {}).items():
+            ours, theirs = outcome_string(eps), ref["outcomes"].get(env, "")
+            n = sum(a != b for a, b in zip(ours, theirs, strict=False))
+            n += abs(len(ours) - len(theirs))
+            if n:
+                diffs.append(f"{path.name} {env}: {n} of {len(ours)} episodes differ")
+    return compared, diffs

@@ -1,0 +1,215 @@
+"""A sweep's results: one row per (regime, policy, suite, goal horizon) over seeds,
+written as JSON, CSV, the study's Table 2 layout in markdown and its Figure 3."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+from socnav_mj.files import write_json_atomic, write_text_atomic
+from socnav_mj.learning.run_log import TIMING_PHASES
+from socnav_mj.study import STUDY_TABLE2, PolicyKind, Regime, model_label
+from socnav_mj.sweep.plan import (
+    POLICIES,
+    REGIMES,
+    Settings,
+    Trial,
+    eval_path,
+    model_dir,
+    suites_for,
+)
+
+RATE_KEYS = ("success", "collision", "timeout")
+MEAN_KEYS = ("time_to_goal_mean", "discomfort_rate", "danger_distance_mean", "path_length_mean")
+
+
+def _mean_std(vals: list[float]) -> tuple[float | None, float | None]:
+    vals = [v for v in vals if v is not None]
+    if not vals:
+        return None, None
+    m = sum(vals) / len(vals)
+    var = sum((v - m) ** 2 for v in vals) / (len(vals) - 1) if len(vals) > 1 else 0.0
+    return m, math.sqrt(var)
+
+
+def _timing(run: Path) -> dict[str, float]:
+    try:
+        return json.loads((run / "timing.json").read_text())
+    except (OSError, json.JSONDecodeError):
+        return {}
+
+
+def train_seconds(run: Path) -> float | None:
+    """Wall-clock seconds of a training, summed over its phases (and over resumes)."""
+    t = _timing(run)
+    return sum(t[k] for k in TIMING_PHASES if k in t) if t else None
+
+
+def collect(all_trials: list[Trial], settings: Settings) -> list[dict[str, Any]]:
+    """One row per (regime, policy, suite, goal horizon): mean +- std over seeds, Wilson
+    intervals of the pooled episodes, per-seed values and wall-clock times."""
+    from socnav_mj.metrics import wilson_interval
+
+    groups: dict[tuple, list[tuple[Trial, dict]]] = defaultdict(list)
+    for t in all_trials:
+        for horizon in settings.goal_horizons:
+            for suite in suites_for(settings, horizon):
+                path = eval_path(t, settings, suite, horizon)
+                if path.exists():
+                    doc = json.loads(path.read_text())
+                    groups[(t.regime, t.policy, suite, horizon)].append((t, doc))
+    rows = []
+    for (regime, policy, suite, horizon), items in groups.items():
+        aggs = [doc["aggregate"] for _, doc in items]
+        row: dict[str, Any] = {
+            "regime": regime,
+            "prefix": Regime(regime).prefix,
+            "policy": policy,
+            "model": items[0][0].label,
+            "suite": suite,
+            "goal_horizon": horizon,
+            "seeds": [t.seed for t, _ in items],
+            "episodes_per_env": items[0][1]["episodes"],
+        }
+        for k in RATE_KEYS:
+            row[k], row[f"{k}_std"] = _mean_std([a[k] for a in aggs])
+            n = sum(a["episodes"] for a in aggs)
+            hits = round(sum(a[k] * a["episodes"] for a in aggs))
+            row[f"{k}_ci95"] = list(wilson_interval(hits, n))
+        for k in MEAN_KEYS:
+            row[k], row[f"{k}_std"] = _mean_std([a[k] for a in aggs])
+        row["time_to_goal_spread"] = _mean_std([a["time_to_goal_std"] for a in aggs])[0]
+        row["danger_distance_spread"] = _mean_std([a.get("danger_distance_std") for a in aggs])[0]
+        row["per_seed_success"] = [a["success"] for a in aggs]
+        row["per_env_success"] = {
+            env: _mean_std([doc["envs"][env]["success"] for _, doc in items])[0]
+            for env in items[0][1]["envs"]
+        }
+        row["train_s"] = [train_seconds(model_dir(t, settings)) for t, _ in items]
+        row["eval_s"] = [doc.get("wall_s") for _, doc in items]
+        rows.append(row)
+    order = {r: i for i, r in enumerate(REGIMES)}
+    rows.sort(
+        key=lambda r: (
+            r["suite"],
+            r["goal_horizon"] or 0,
+            order[r["regime"]],
+            POLICIES.index(r["policy"]),
+        )
+    )
+    return rows
+
+
+def _f(v: float | None, d: int = 2) -> str:
+    return "—" if v is None else f"{v:.{d}f}"
+
+
+def _rate(row: dict, k: str) -> str:
+    lo, hi = row[f"{k}_ci95"]
+    spread = f" ± {row[f'{k}_std']:.2f}" if len(row["seeds"]) > 1 else ""
+    return f"{row[k]:.2f}{spread} [{lo:.2f}, {hi:.2f}]"
+
+
+def table_markdown(rows: list[dict[str, Any]], suite: str, horizon: float | None = None) -> str:
+    """The study's Table 2 layout for one suite: our row, then the study's (Diverse-4)."""
+    head = (
+        "| regime | policy | source | success | collision | timeout | time (s) | "
+        "discomfort | danger (m) |"
+    )
+    lines = [head, "|" + "---|" * 9]
+    for r in rows:
+        if r["suite"] != suite or r["goal_horizon"] != horizon:
+            continue
+        seeds = len(r["seeds"])
+        src = f"ours ({seeds} seed{'s' if seeds > 1 else ''})"
+        lines.append(
+            f"| {r['prefix']} | {PolicyKind(r['policy']).label} | {src} | {_rate(r, 'success')} | "
+            f"{_rate(r, 'collision')} | {_rate(r, 'timeout')} | "
+            f"{_f(r['time_to_goal_mean'])} ± {_f(r['time_to_goal_spread'], 1)} | "
+            f"{_f(r['discomfort_rate'])} | {_f(r['danger_distance_mean'])} |"
+        )
+        study = STUDY_TABLE2.get((r["regime"], r["policy"]))
+        if suite == "diverse-4" and study is not None:
+            s, c, to, tm, ts, disc, dm, ds = study
+            lines.append(
+                f"| | | study | {s:.2f} | {c:.2f} | {to:.2f} | {tm:.2f} ± {ts:g} | {disc:.2f} "
+                f"| {dm:.2f} ± {ds:.2f} |"
+            )
+    return "\n".join(lines)
+
+
+def generalization_markdown(rows: list[dict[str, Any]], horizon: float | None = None) -> str:
+    """Success on the training environment vs Diverse-4 (the data of the study's Figure 3)."""
+    by = {(r["regime"], r["policy"], r["suite"]): r for r in rows if r["goal_horizon"] == horizon}
+    lines = ["| model | original | simple | diverse-4 | drop |", "|---|---|---|---|---|"]
+    for regime in REGIMES:
+        for policy in POLICIES:
+            cells = [by.get((regime, policy, s)) for s in ("original", "simple", "diverse-4")]
+            if all(c is None for c in cells):
+                continue
+            vals = [None if c is None else c["success"] for c in cells]
+            drop = vals[0] - vals[2] if vals[0] is not None and vals[2] is not None else None
+            label = model_label(regime, policy)
+            lines.append(f"| {label} | " + " | ".join(_f(v) for v in vals) + f" | {_f(drop)} |")
+    return "\n".join(lines)
+
+
+def timing_markdown(rows: list[dict[str, Any]]) -> str:
+    """Per-model wall clock: training (phases summed over resumes) and evaluation. CPU
+    seconds stay in each run's timing.json: runs resumed from before they were recorded
+    hold only part of them, so a table column would mislead."""
+    lines = [
+        "| model | seeds | training wall (min) | evaluation wall (min) |",
+        "|---|---|---|---|",
+    ]
+    seen: set[tuple] = set()
+    evals: dict[tuple, float] = defaultdict(float)
+    for r in rows:
+        evals[(r["regime"], r["policy"])] += sum(x or 0.0 for x in r["eval_s"])
+    for r in rows:
+        key = (r["regime"], r["policy"])
+        if key in seen:
+            continue
+        seen.add(key)
+        vals = [x for x in r["train_s"] if x is not None]
+        train = f"{sum(vals) / len(vals) / 60:.0f} per seed" if vals else "—"
+        lines.append(f"| {r['model']} | {len(r['seeds'])} | {train} | {evals[key] / 60:.0f} |")
+    return "\n".join(lines)
+
+
+def write_results(rows: list[dict[str, Any]], settings: Settings) -> list[Path]:
+    """results.json, results.csv, table.md and figure3.png under OUT."""
+    import csv
+    import io
+
+    out = Path(settings.out)
+    paths = [write_json_atomic(out / "results.json", {"rows": rows})]
+    flat = [
+        {k: (json.dumps(v) if isinstance(v, (list, dict)) else v) for k, v in r.items()}
+        for r in rows
+    ]
+    if flat:
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=list(flat[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(flat)
+        paths.append(write_text_atomic(out / "results.csv", buf.getvalue()))
+    parts = []
+    for horizon in settings.goal_horizons:
+        tag = "" if horizon is None else f" (goal horizon {horizon:g} m)"
+        for suite in suites_for(settings, horizon):
+            parts.append(f"## {suite}{tag}\n\n{table_markdown(rows, suite, horizon)}\n")
+        if horizon is None:
+            parts.append(f"## Generalization\n\n{generalization_markdown(rows)}\n")
+    parts.append(f"## Wall clock\n\n{timing_markdown(rows)}\n")
+    paths.append(write_text_atomic(out / "table.md", "\n".join(parts)))
+    if any(r["suite"] == "diverse-4" for r in rows) and any(r["suite"] == "original" for r in rows):
+        from socnav_mj.recording.figures import generalization_bars
+
+        study = {key: cell.success for key, cell in STUDY_TABLE2.items()}
+        labels = {k.value: k.label for k in PolicyKind}
+        paths.append(generalization_bars(rows, out / "figure3.png", study, labels))
+    return paths

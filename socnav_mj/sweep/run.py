@@ -1,0 +1,149 @@
+"""Running a sweep's trials: train through the library (``learning.training``, the
+same run ``socnav-train`` makes), evaluate every suite, report progress. Backends
+(socnav_mj.cli.sweep) only decide where ``run_trial`` runs."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import functools
+import json
+import time
+import traceback
+from dataclasses import asdict
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from socnav_mj.errors import SocNavError
+from socnav_mj.files import write_json_atomic
+from socnav_mj.sweep.plan import Settings, Trial, eval_path, model_dir, suites_for
+
+if TYPE_CHECKING:
+    from socnav_mj.learning.run_config import RunConfig
+
+
+def run_config(trial: Trial, settings: Settings) -> RunConfig:
+    """The trial's checked training config (a bad ``--set`` is a ConfigError here)."""
+    from socnav_mj.learning.run_config import make_run_config
+
+    return make_run_config(
+        trial.policy,
+        trial.regime,
+        seed=trial.seed,
+        device=settings.device,
+        episodes=settings.episodes,
+        il_episodes=settings.il_episodes,
+        overrides=settings.overrides,
+    )
+
+
+def train_trial(trial: Trial, settings: Settings) -> str:
+    """Train unless a model exists: 'done', 'resumed' or 'trained'. The log is
+    ``OUT/<trial>.log``; a failure raises with its last line."""
+    from socnav_mj.learning.training import prepare_run_dir, train
+
+    run_dir = model_dir(trial, settings)
+    if (run_dir / "model.pt").exists():
+        return "done"
+    resume = (run_dir / "checkpoint.pt").exists()
+    log = Path(settings.out) / f"{trial.name}.log"
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("a") as f, contextlib.redirect_stdout(f), contextlib.redirect_stderr(f):
+        print(f"\n# {time.strftime('%Y-%m-%d %H:%M:%S')} {'resume' if resume else 'start'}")
+        try:
+            run = run_config(trial, settings)
+            prepare_run_dir(run_dir, run, resume=resume, overwrite=not resume)
+            final = train(run, run_dir, resume=resume, progress=False)
+        except Exception as exc:
+            traceback.print_exc(file=f)
+            line = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise SocNavError(f"training {trial.name} failed ({line}); see {log}") from None
+        print(
+            f"wrote {run_dir / 'model.pt'}; final validation: success {final['success']:.2f}, "
+            f"collision {final['collision']:.2f}, timeout {final['timeout']:.2f}"
+        )
+    return "resumed" if resume else "trained"
+
+
+def _eval_is_current(path: Path, settings: Settings) -> bool:
+    if not path.exists():
+        return False
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return False
+    return doc.get("episodes") == settings.eval_episodes and doc.get("seed") == settings.eval_seed
+
+
+def evaluate_trial(
+    trial: Trial, settings: Settings, executor: cf.Executor | None = None, progress: bool = False
+) -> list[Path]:
+    """Evaluate the trial's model on every suite (and goal horizon) not yet evaluated, in
+    this process or, given one, in ``executor``'s workers (the same episodes either way)."""
+    from socnav_mj import evaluation, presets
+    from socnav_mj.policies.value_policy import load_value_policy
+
+    written = []
+    for horizon in settings.goal_horizons:
+        factory = functools.partial(
+            load_value_policy, str(model_dir(trial, settings)), goal_horizon=horizon
+        )
+        for suite in suites_for(settings, horizon):
+            path = eval_path(trial, settings, suite, horizon)
+            if _eval_is_current(path, settings):
+                continue
+            tasks = [evaluation.EvalTask(e, m) for e, m in presets.suite(suite)]
+            t0 = time.perf_counter()
+            res = evaluation.evaluate(
+                tasks,
+                factory,
+                episodes=settings.eval_episodes,
+                seed=settings.eval_seed,
+                workers=1,
+                progress=progress,
+                executor=executor,
+            )
+            doc = {
+                "trial": asdict(trial),
+                "policy": factory().name,
+                "suite": suite,
+                "goal_horizon": horizon,
+                "episodes": settings.eval_episodes,
+                "seed": settings.eval_seed,
+                "wall_s": time.perf_counter() - t0,
+                # the physics the episodes ran with, so a later replay can use the same
+                "physics": asdict(tasks[0].resolved_config().physics),
+                "envs": res["envs"],
+                "aggregate": res["aggregate"],
+                "per_episode": res["episodes"],
+            }
+            written.append(write_json_atomic(path, doc))
+    return written
+
+
+def run_trial(trial: Trial, settings: Settings) -> dict[str, Any]:
+    """Train (or resume, or skip) and evaluate one trial; its one-line summary."""
+    import torch
+
+    torch.set_num_threads(1)
+    state = "evaluated" if settings.models is not None else train_trial(trial, settings)
+    evaluate_trial(trial, settings)
+    return {"trial": trial.name, "state": state}
+
+
+def progress(trial: Trial, settings: Settings) -> int:
+    """RL episodes done so far (the last row of train.csv; a finished model counts all)."""
+    from socnav_mj.learning.run_config import TrainConfig
+
+    run = model_dir(trial, settings)
+    total = settings.episodes if settings.episodes is not None else TrainConfig.rl_episodes
+    if (run / "model.pt").exists():
+        return total
+    path = run / "train.csv"
+    try:
+        with path.open("rb") as f:
+            f.seek(max(0, path.stat().st_size - 512))
+            last = f.read().decode(errors="ignore").strip().splitlines()[-1]
+        return max(0, int(last.split(",", 1)[0]) + 1)
+    except (OSError, IndexError, ValueError):
+        return 0
