@@ -18,7 +18,8 @@ import time
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from socnav_mj.env import SocNavEnv  # noqa: E402
-from socnav_mj.recording import Recorder, render  # noqa: E402
+from socnav_mj.recording import Recorder  # noqa: E402
+from socnav_mj.recording import video as render  # noqa: E402
 
 
 class Wait:

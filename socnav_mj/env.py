@@ -116,6 +116,7 @@ class SocNavEnv(gym.Env):
         self.scenario: Scenario | None = None
         self._renderer = None
         self._done = True
+        self._command = np.zeros(2)
 
     # ------------------------------------------------------------------ episode
 
@@ -144,6 +145,7 @@ class SocNavEnv(gym.Env):
         self.theta = float(np.arctan2(goal_dir[1], goal_dir[0]))
         self.time = 0.0
         self._pending: np.ndarray | None = None
+        self._command = np.zeros(2)
         self._done = False
         return self._observation(), {"time": 0.0, "n_humans": n}
 
@@ -151,6 +153,7 @@ class SocNavEnv(gym.Env):
         if self._done:
             raise SocNavError("the episode has ended (or never started): call env.reset() first")
         v = self._validate_action(action)
+        self._command = v
         human_sp = self._pending if self._pending is not None else self._crowd_setpoints()
         self._pending = None
         n = self.scenario.n_humans
@@ -219,6 +222,18 @@ class SocNavEnv(gym.Env):
         mask[:n] = 1.0
         return {"positions": pos, "velocities": vel, "mask": mask}
 
+    def agent_states(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of (positions, velocities), each (N + 1, 2): the robot in row 0, then
+        this episode's humans (recorders and tools read state here, not in MjData)."""
+        n = self.scenario.n_humans
+        pos, vel = self.world.state.snapshot()
+        return pos[: n + 1], vel[: n + 1]
+
+    @property
+    def robot_command(self) -> np.ndarray:
+        """The robot's velocity setpoint (vx, vy) of the last step, clipped to v_pref."""
+        return self._command.copy()
+
     def standing_humans(self) -> np.ndarray:
         """(N,) bool: humans that reached their goal and now stand still."""
         return self.crowd.standing()
@@ -272,7 +287,7 @@ class SocNavEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        from socnav_mj.recording.render import FrameState, SceneRenderer, scenario_extent
+        from socnav_mj.world.render import FrameState, SceneRenderer, scenario_extent
 
         s, n = self.scenario, self.scenario.n_humans
         if self._renderer is None:

@@ -70,8 +70,8 @@ class VideoPlan:
     def save(self, traj, task: EvalTask, policy_name: str) -> None:
         from pathlib import Path
 
-        from socnav_mj.recording import render
-        from socnav_mj.recording.trajectory import file_stem
+        from socnav_mj.recording import video as render
+        from socnav_mj.trajectory import file_stem
 
         name = file_stem(task.env_name, policy_name, traj.seed, traj.outcome)
         traj.save(Path(self.out) / f"{name}.npz")

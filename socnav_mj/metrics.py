@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:  # metrics read trajectories but sit below the recording layer
-    from socnav_mj.recording.trajectory import Trajectory
+    from socnav_mj.trajectory import Trajectory
 
 RATES = ("success", "collision", "timeout")
 

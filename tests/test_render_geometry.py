@@ -35,7 +35,7 @@ def blob(mask):
 def still():
     if os.environ.get("MUJOCO_GL") not in (None, "egl", "osmesa"):
         pytest.skip(f"MUJOCO_GL={os.environ['MUJOCO_GL']} is not a headless backend")
-    from socnav_mj.recording.render import FrameState, SceneRenderer
+    from socnav_mj.world.render import FrameState, SceneRenderer
 
     world = build_world(1, PhysicsConfig())
     world.state.reset(np.vstack([ROBOT, HUMAN]), np.array([ROBOT_R, HUMAN_R]), np.ones(2, bool))

@@ -3,8 +3,8 @@ import pytest
 
 from socnav_mj.config import RewardConfig
 from socnav_mj.metrics import aggregate, combine, contact_onsets, episode_metrics, wilson_interval
-from socnav_mj.recording.trajectory import Trajectory
 from socnav_mj.reward import TERMS, reward
+from socnav_mj.trajectory import Trajectory
 
 CFG = RewardConfig()
 

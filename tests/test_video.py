@@ -7,10 +7,11 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from socnav_mj import trajectory
 from socnav_mj.env import SocNavEnv
 from socnav_mj.errors import SocNavError
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
-from socnav_mj.recording import Recorder, run_episode, trajectory
+from socnav_mj.recording import Recorder, run_episode
 
 
 @pytest.fixture(scope="module")
@@ -22,7 +23,7 @@ def traj():
 
 @pytest.fixture(scope="module")
 def gl():
-    from socnav_mj.recording import render
+    from socnav_mj.recording import video as render
 
     env = SocNavEnv("SimpleCircle", render_mode="rgb_array")
     env.reset(seed=0)
@@ -43,7 +44,7 @@ def yellow_centroid(frame):
 def test_trajectory_round_trip_without_mujoco(tmp_path, traj):
     path = traj.save(tmp_path / "t.npz")
     code = (
-        "import sys; from socnav_mj.recording.trajectory import load; "
+        "import sys; from socnav_mj.trajectory import load; "
         f"t = load({str(path)!r}); assert 'mujoco' not in sys.modules; print(t.n_steps)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

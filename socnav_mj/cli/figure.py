@@ -91,7 +91,7 @@ def heatmap(args: argparse.Namespace) -> int:
 
 
 def trajectory(args: argparse.Namespace) -> int:
-    from socnav_mj.recording import trajectory as tr
+    from socnav_mj import trajectory as tr
     from socnav_mj.recording.figures import trajectory_figure
 
     if args.replay:

@@ -52,7 +52,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")  # before anything imports mujoco
     args = build_parser().parse_args(argv)
-    from socnav_mj.recording import render, trajectory
+    from socnav_mj import trajectory
+    from socnav_mj.recording import video as render
 
     width, height = render.parse_size(args.size)
     if not 1 <= args.fps <= 60:

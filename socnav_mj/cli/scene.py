@@ -112,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
             )
         return 0
     if args.cmd == "preview":
-        from socnav_mj.recording.render import parse_size, scene_still
+        from socnav_mj.recording.video import parse_size, scene_still
 
         w, h = parse_size(args.size)
         print(f"wrote {scene_still(scene, args.out, width=w, height=h)}")

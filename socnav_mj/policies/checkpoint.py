@@ -9,6 +9,7 @@ from typing import Any
 import torch
 
 from socnav_mj.errors import SocNavError
+from socnav_mj.files import atomic_output
 from socnav_mj.policies import crowdnav
 from socnav_mj.policies.networks import NETWORKS, make_network
 
@@ -18,14 +19,11 @@ class CheckpointError(SocNavError):
 
 
 def save_torch_atomic(obj: Any, path: str | os.PathLike) -> Path:
-    """torch.save to ``<name>.tmp`` beside the target, then os.replace (NOTES: torch needs
-    a real suffix on the temp name)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
-    return path
+    """torch.save through ``files.atomic_output`` (its temp name keeps the real suffix,
+    which torch needs: NOTES)."""
+    with atomic_output(path) as tmp:
+        torch.save(obj, tmp)
+    return Path(path)
 
 
 def save_model(path: str | os.PathLike, net: torch.nn.Module, meta: dict[str, Any]) -> Path:

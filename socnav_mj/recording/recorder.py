@@ -9,7 +9,7 @@ import numpy as np
 
 from socnav_mj.config import to_dict
 from socnav_mj.obstacles import rvo_polygons
-from socnav_mj.recording.trajectory import RECORDED, Trajectory
+from socnav_mj.trajectory import RECORDED, Trajectory
 
 
 class Recorder(gym.Wrapper):
@@ -35,20 +35,19 @@ class Recorder(gym.Wrapper):
 
     def _push_state(self, obs: dict[str, np.ndarray]) -> None:
         base = self.env.unwrapped
-        n = base.scenario.n_humans
-        pos, vel = base.world.state.pos, base.world.state.vel
+        pos, vel = base.agent_states()
         b = self._buf
-        b["robot_pos"].append(pos[0].copy())
-        b["robot_vel"].append(vel[0].copy())
-        b["human_pos"].append(pos[1 : n + 1].copy())
-        b["human_vel"].append(vel[1 : n + 1].copy())
+        b["robot_pos"].append(pos[0])
+        b["robot_vel"].append(vel[0])
+        b["human_pos"].append(pos[1:])
+        b["human_vel"].append(vel[1:])
         b["standing"].append(base.standing_humans())
 
     def step(self, action: Any, extras: dict[str, np.ndarray] | None = None):
         obs, reward, terminated, truncated, info = self.env.step(action)
         b = self._buf
         base = self.env.unwrapped
-        b["actions"].append(base.world.state.ctrl[0].copy())
+        b["actions"].append(base.robot_command)
         b["rewards"].append(reward)
         b["d_min"].append(info["d_min"])
         b["collision"].append(info["collision"])

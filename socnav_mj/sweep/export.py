@@ -4,11 +4,10 @@
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 from typing import Any
 
-from socnav_mj.files import write_json_atomic
+from socnav_mj.files import copy_atomic, write_json_atomic
 from socnav_mj.sweep.plan import Settings, Trial, eval_dir, eval_path, model_dir
 
 
@@ -32,8 +31,7 @@ def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path)
         dst.mkdir(parents=True, exist_ok=True)
         for name in ("model.pt", "config.json", "timing.json"):
             if (src / name).exists():
-                shutil.copyfile(src / name, dst / (name + ".tmp"))
-                (dst / (name + ".tmp")).replace(dst / name)
+                copy_atomic(src / name, dst / name)
         for path in sorted(eval_dir(t, settings).glob("eval_*.json")):
             doc = json.loads(path.read_text())
             episodes = doc.pop("per_episode", None) or {}

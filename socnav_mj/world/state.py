@@ -41,6 +41,12 @@ class AgentState:
         """Velocity setpoints (n_agents, 2) in m/s for the velocity actuators."""
         self.ctrl[:] = setpoints
 
+    def place(self, positions: np.ndarray) -> None:
+        """Put the agents at ``positions`` (n_agents, 2) and update the kinematics only (no
+        dynamics): a replay of recorded states for rendering."""
+        self.pos[:] = positions
+        mujoco.mj_kinematics(self.model, self.data)
+
     def reset(self, positions: np.ndarray, radii: np.ndarray, active: np.ndarray) -> None:
         """Start an episode: agents at ``positions`` (n_agents, 2), at rest.
 

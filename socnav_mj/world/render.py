@@ -1,4 +1,4 @@
-"""Off-screen frames and episode videos with ``mujoco.Renderer`` (imported lazily).
+"""Off-screen frames of a World with ``mujoco.Renderer`` (imported lazily).
 
 Entry points choose the GL backend (``MUJOCO_GL=egl`` headless) before MuJoCo
 is imported; this module never sets it. A frame shows the world's agents
@@ -6,21 +6,20 @@ is imported; this module never sets it. A frame shows the world's agents
 at their goal), the robot's goal, fading trails, and text overlays drawn on
 the pixels: time stamp, human ids and, for SARL, attention weights (also shown
 as an orange halo whose opacity follows the weight). Shadows and reflections
-are off: on software GL they cost ~5x per frame (NOTES).
+are off: on software GL they cost ~5x per frame (NOTES). The renderer reads the
+world and colours its own scene: the world's model and data are left as they were.
 """
 
 from __future__ import annotations
 
-import os
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.types import HumanModel
-from socnav_mj.world import World
+from socnav_mj.world.builder import World
 
 ROBOT_RGBA = (0.95, 0.78, 0.1, 1.0)
 MODEL_RGBA = {
@@ -46,17 +45,6 @@ class FrameState:
     robot_trail: np.ndarray  # (K, 2) past robot positions, oldest first
     human_trails: np.ndarray  # (K, N, 2)
     attention: np.ndarray | None = None
-
-
-def parse_size(text: str) -> tuple[int, int]:
-    """'640x480' -> (640, 480); even sizes only (H.264 needs them)."""
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise ConfigError(f"--size must look like 640x480, got {text!r}") from None
-    if w < 16 or h < 16 or w > 1920 or h > 1080 or w % 2 or h % 2:
-        raise ConfigError(f"--size {text}: width and height must be even, 16..1920 x 16..1080")
-    return w, h
 
 
 class SceneRenderer:
@@ -99,6 +87,8 @@ class SceneRenderer:
             self.camera.elevation, self.camera.azimuth, self.camera.distance = -35.0, 90.0, 9.0
         self.extent = extent  # after the camera: in the top view it sets the zoom
         self._font = None
+        vis = world.handles.visual_geoms
+        self._agent_of_geom = {int(g): i for i, g in enumerate(vis)}
 
     @property
     def extent(self) -> float:
@@ -171,12 +161,17 @@ class SceneRenderer:
     # -- drawing ---------------------------------------------------------------------------
 
     def _colour_agents(self, s: FrameState) -> None:
-        model, vis = self.world.model, self.world.handles.visual_geoms
-        model.geom_rgba[vis[0]] = ROBOT_RGBA
-        for i, m in enumerate(s.models):
-            model.geom_rgba[vis[1 + i]] = (
-                STANDING_RGBA if s.standing[i] else MODEL_RGBA[HumanModel(int(m))]
-            )
+        """Colour the agents in the renderer's scene (the world's model keeps its own)."""
+        colours = [ROBOT_RGBA] + [
+            STANDING_RGBA if s.standing[i] else MODEL_RGBA[HumanModel(int(m))]
+            for i, m in enumerate(s.models)
+        ]
+        scene, geom = self.renderer.scene, self._mj.mjtObj.mjOBJ_GEOM
+        for k in range(scene.ngeom):
+            g = scene.geoms[k]
+            agent = self._agent_of_geom.get(int(g.objid)) if g.objtype == geom else None
+            if agent is not None and agent < len(colours):
+                g.rgba[:] = colours[agent]
 
     def _decorate(self, s: FrameState, goal: np.ndarray, radii: np.ndarray) -> None:
         mjg = self._mj.mjtGeom
@@ -238,13 +233,13 @@ class SceneRenderer:
         self, s: FrameState, *, goal: np.ndarray, radii: np.ndarray, title: str = ""
     ) -> np.ndarray:
         """An RGB frame (H, W, 3) uint8 of ``s``; the world's state must already show it."""
-        mj = self._mj
-        if self.camera_mode == "top":
-            self.world.model.vis.global_.fovy = self._top_fovy
-        else:
-            self.world.model.vis.global_.fovy = 45.0
+        mj, vis = self._mj, self.world.model.vis.global_
+        saved, vis.fovy = vis.fovy, self._top_fovy if self.camera_mode == "top" else 45.0
+        try:  # the view angle is MuJoCo's only way to set the zoom; the model keeps its own
+            self.renderer.update_scene(self.world.data, camera=self.camera)
+        finally:
+            vis.fovy = saved
         self._colour_agents(s)
-        self.renderer.update_scene(self.world.data, camera=self.camera)
         flags = self.renderer.scene.flags
         flags[mj.mjtRndFlag.mjRND_SHADOW] = 0
         flags[mj.mjtRndFlag.mjRND_REFLECTION] = 0
@@ -261,108 +256,3 @@ def scenario_extent(starts: np.ndarray, goals: np.ndarray, robot: Iterable[np.nd
     if len(starts):
         pts += [np.abs(starts).max(), np.abs(goals).max()]
     return 1.1 * max(pts) + 1.0
-
-
-def frame_states(traj, *, attention: bool = True) -> Iterator[FrameState]:
-    """One FrameState per recorded state (T + 1) of a Trajectory."""
-    att = traj.extras.get("attention") if attention else None
-    for t in range(traj.n_steps + 1):
-        lo = max(0, t - TRAIL_STEPS + 1)
-        a = None
-        if att is not None and len(att):
-            a = att[min(t, len(att) - 1)]
-        yield FrameState(
-            traj.robot_pos[t],
-            traj.human_pos[t],
-            traj.human_models,
-            traj.standing[t],
-            t * traj.dt,
-            traj.robot_pos[lo : t + 1],
-            traj.human_pos[lo : t + 1],
-            a,
-        )
-
-
-def replay_frames(
-    traj, *, width: int = 640, height: int = 480, camera: str = "top", title: str = ""
-) -> Iterator[np.ndarray]:
-    """Frames of a recorded trajectory, rebuilt in a fresh world (no policy needed)."""
-    from socnav_mj.config import PhysicsConfig
-    from socnav_mj.world import build_world
-
-    n = traj.n_humans
-    arena = None
-    if traj.meta.get("scene_xml"):
-        from socnav_mj.world.scene import Scene
-
-        arena = Scene.from_string(traj.meta["scene_xml"]).spec
-    world = build_world(n, PhysicsConfig(), arena=arena)
-    radii = np.append(traj.robot_radius, traj.human_radii)
-    pos = np.vstack([traj.robot_pos[0], traj.human_pos[0]])
-    world.state.reset(pos, radii, np.ones(n + 1, dtype=bool))
-    extent = scenario_extent(
-        traj.human_pos[0], traj.human_goals, [traj.robot_start, traj.robot_goal]
-    )
-    renderer = SceneRenderer(world, width=width, height=height, camera=camera, extent=extent)
-    try:
-        for s in frame_states(traj):
-            world.state.pos[0] = s.robot
-            world.state.pos[1 : n + 1] = s.humans
-            renderer._mj.mj_kinematics(world.model, world.data)
-            yield renderer.render(s, goal=traj.robot_goal, radii=traj.human_radii, title=title)
-    finally:
-        renderer.close()
-
-
-def write_video(frames: Iterable[np.ndarray], path: str | os.PathLike, *, fps: int = 8) -> Path:
-    """Encode frames to an H.264 mp4, atomically (a temp file, then os.replace)."""
-    import imageio.v2 as imageio
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.stem + ".partial.mp4")
-    writer = imageio.get_writer(
-        tmp, fps=fps, codec="libx264", quality=7, macro_block_size=1, ffmpeg_log_level="error"
-    )
-    try:
-        for f in frames:
-            writer.append_data(f)
-    finally:
-        writer.close()
-    os.replace(tmp, path)
-    return path
-
-
-def scene_still(scene, out: str | os.PathLike, *, width: int = 640, height: int = 480) -> Path:
-    """A top-down PNG of a scene (obstacles, robot start and goal sites) with no crowd."""
-    import imageio.v3 as iio
-
-    from socnav_mj.config import PhysicsConfig
-    from socnav_mj.world import build_world
-
-    world = build_world(0, PhysicsConfig(), arena=scene.spec)
-    start = scene.site("robot_start")
-    goal = scene.site("robot_goal")
-    start = np.zeros(2) if start is None else start
-    goal = start if goal is None else goal
-    world.state.reset(start[None], np.array([0.3]), np.ones(1, dtype=bool))
-    pts = [start, goal] + [o.polygon() for o in scene.obstacles()]
-    extent = 1.05 * max(float(np.abs(p).max()) for p in pts) + 0.5
-    renderer = SceneRenderer(world, width=width, height=height, extent=extent)
-    try:
-        s = FrameState(
-            start,
-            np.zeros((0, 2)),
-            np.zeros(0, np.int8),
-            np.zeros(0, bool),
-            0.0,
-            start[None],
-            np.zeros((1, 0, 2)),
-        )
-        frame = renderer.render(s, goal=goal, radii=np.zeros(0), title=Path(scene.source).name)
-    finally:
-        renderer.close()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    iio.imwrite(out, frame)
-    return out
