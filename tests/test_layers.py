@@ -26,6 +26,14 @@ LAYERS = [
     "socnav_mj.cli.figure",
     "socnav_mj.world.scene",
     "socnav_mj.recording.figures",
+    "socnav_mj.rollout",
+    "socnav_mj.trajectory",
+    "socnav_mj.world.render",
+    "socnav_mj.recording.video",
+    "socnav_mj.study",
+    "socnav_mj.sweep",
+    "socnav_mj.cli.sweep",
+    "socnav_mj.policies.factory",
 ]
 
 

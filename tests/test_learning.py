@@ -10,7 +10,8 @@ import torch
 
 from socnav_mj.env import SocNavEnv
 from socnav_mj.errors import ConfigError
-from socnav_mj.learning.explorer import run_episode
+from socnav_mj.learning.exploration import EpsilonRandom
+from socnav_mj.learning.explorer import explore_episode
 from socnav_mj.learning.memory import ReplayMemory
 from socnav_mj.learning.regimes import parse_curriculum, regime_stages, stage_at
 from socnav_mj.learning.schedule import epsilon
@@ -24,6 +25,8 @@ from socnav_mj.learning.value_learning import (
 from socnav_mj.policies.networks import make_network
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
+from socnav_mj.policies.value_policy import ValuePolicy
+from socnav_mj.rollout import run_episode
 
 
 def test_targets_by_hand():
@@ -120,13 +123,14 @@ def test_v_learning_solves_one_static_human_in_seconds(staged):
     env = StaticHuman(SocNavEnv("SimpleCircle", n_humans=1), staged)
     net = make_network("sarl")
     planner = Planner(net)
+    greedy = ValuePolicy(net, planner)
     mem = ReplayMemory(10000, 1)
     learner = ValueLearner(net, 0.01, 0.9)
     gen = torch.Generator().manual_seed(0)
     g = 0.9**0.25
     orca = OrcaRobotPolicy()
     for k in range(30):
-        ep = run_episode(env, orca.act, 2000 + k, query=False)
+        ep = explore_episode(env, orca, 2000 + k)
         if ep.outcome != "timeout":
             push_imitation(mem, ep, g)
     learner.epochs(mem, 10, 100, gen)
@@ -135,21 +139,13 @@ def test_v_learning_solves_one_static_human_in_seconds(staged):
     target.load_state_dict(net.state_dict())
     rng = np.random.default_rng(0)
     for k in range(30):
-        ep = run_episode(
-            env,
-            lambda o, p: planner.decide(o, p, epsilon=0.2, rng=rng).action,
-            3000 + k,
-            query=True,
-        )
+        ep = explore_episode(env, EpsilonRandom(greedy, 0.2, rng), 3000 + k)
         if ep.outcome != "timeout":
             push_td(mem, ep, target, g)
         learner.optimize(mem, 20, 100, gen)
         if k % 10 == 0:
             target.load_state_dict(net.state_dict())
-    outcomes = [
-        run_episode(env, lambda o, p: planner.decide(o, p).action, i, query=True).outcome
-        for i in range(20)
-    ]
+    outcomes = [run_episode(env, greedy, i).outcome for i in range(20)]
     assert outcomes.count("success") >= 18
 
 

@@ -7,7 +7,14 @@ import torch
 from socnav_mj.env import SocNavEnv
 from socnav_mj.policies.checkpoint import CheckpointError, load_model, save_model
 from socnav_mj.policies.features import COL, FEATURES, rotate
-from socnav_mj.policies.networks import CADRL, LSTMRL, SARL, make_network, n_parameters
+from socnav_mj.policies.networks import (
+    CADRL,
+    LSTMRL,
+    SARL,
+    ValueNetwork,
+    make_network,
+    n_parameters,
+)
 from socnav_mj.policies.planner import Planner, Prediction
 from socnav_mj.robot import N_ACTIONS, action_table, action_velocities, speed_fractions
 
@@ -84,13 +91,13 @@ def test_sarl_attention_is_a_masked_softmax():
     net = SARL()
     x, m = torch.randn(2, 5, 13), torch.ones(2, 5, dtype=torch.bool)
     m[1, 3:] = False
-    net(x, m)
-    w = net.last_weights
+    v, w = net.evaluate(x, m)
+    torch.testing.assert_close(v, net(x, m))
     torch.testing.assert_close(w.sum(1), torch.ones(2))
     assert torch.all(w[1, 3:] == 0)
 
 
-class GoalDistance(torch.nn.Module):
+class GoalDistance(ValueNetwork):
     """A stand-in value: closer to the goal is better (V = -distance)."""
 
     kind = "cadrl"

@@ -7,7 +7,6 @@ Prints a Table-2-style markdown table and optionally writes the metrics as JSON:
 from __future__ import annotations
 
 import argparse
-import functools
 import os
 import sys
 
@@ -16,7 +15,7 @@ from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_er
 from socnav_mj.config import parse_overrides
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import check_writable_dir, check_writable_file, write_json_atomic
-from socnav_mj.policies.orca_robot import make_policy
+from socnav_mj.policies.factory import policy_factory
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -73,26 +72,6 @@ def build_parser() -> argparse.ArgumentParser:
     add_goal_horizon(p)
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return p
-
-
-def policy_factory(
-    policy: str | None, model: str | None, goal_horizon: float | None = None
-) -> functools.partial:
-    """A picklable factory of the requested policy (for worker processes)."""
-    if model is None:
-        if goal_horizon is not None:
-            raise ConfigError("--goal-horizon applies to trained models (--model)")
-        return functools.partial(make_policy, policy or "orca")
-    from socnav_mj.policies.checkpoint import load_model
-    from socnav_mj.policies.value_policy import load_value_policy
-
-    if policy == "orca":
-        raise ConfigError("--policy orca takes no --model (ORCA is rule-based)")
-    net, meta = load_model(model, expected_kind=policy)
-    label = meta.get("name", net.kind)
-    if goal_horizon is not None and not goal_horizon > 0:
-        raise ConfigError(f"--goal-horizon must be > 0 metres, got {goal_horizon}")
-    return functools.partial(load_value_policy, model, name=label, goal_horizon=goal_horizon)
 
 
 @one_line_errors

@@ -97,8 +97,8 @@ def trajectory(args: argparse.Namespace) -> int:
     if args.replay:
         traj = tr.load(args.replay)
     else:
-        from socnav_mj.cli.eval import policy_factory
         from socnav_mj.evaluation import EvalTask
+        from socnav_mj.policies.factory import policy_factory
         from socnav_mj.recording import run_episode
 
         task = EvalTask(env_name_from_id(args.env), args.human_model)

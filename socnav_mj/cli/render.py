@@ -103,8 +103,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.episodes < 1:
         raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
-    from socnav_mj.cli.eval import policy_factory
     from socnav_mj.evaluation import EvalTask
+    from socnav_mj.policies.factory import policy_factory
     from socnav_mj.recording import run_episode
 
     task = EvalTask(

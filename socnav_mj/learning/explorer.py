@@ -1,5 +1,5 @@
-"""Run one training episode and return what the learner stores: state features and rewards;
-and the greedy validation episodes a run logs.
+"""Training episodes as the learner stores them (state features and rewards), and the
+greedy validation episodes a run logs; both through the one loop, socnav_mj.rollout.
 
 States are the observations the robot decided from (CrowdNav's ``last_state``);
 their features are computed once per episode in one batched call.
@@ -7,15 +7,16 @@ their features are computed once per episode in one batched call.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
 from socnav_mj.policies.features import rotate
-
-Decide = Callable[[dict[str, np.ndarray], dict | None], np.ndarray]
+from socnav_mj.policies.planner import Planner
+from socnav_mj.policies.value_policy import ValuePolicy
+from socnav_mj.rollout import Policy, run_episode
+from socnav_mj.scenarios import Scenario
 
 
 @dataclass(frozen=True)
@@ -43,43 +44,30 @@ def _features(obs_list: list[dict[str, np.ndarray]], holonomic: bool) -> tuple[t
     return rotate(robot, humans, holonomic=holonomic), mask
 
 
-def run_episode(
+def explore_episode(
     env,
-    decide: Decide,
+    policy: Policy,
     seed: int,
     *,
-    query: bool,
     holonomic: bool = True,
-    scenario=None,
+    scenario: Scenario | None = None,
 ) -> Episode:
-    """One episode with ``decide(obs, prediction)``; ``query`` passes env.predict_humans();
-    ``scenario`` replaces the env's own draw."""
-    base = env.unwrapped
-    obs, _ = env.reset(seed=seed, options=None if scenario is None else {"scenario": scenario})
-    states, rewards = [], []
-    while True:
-        states.append(obs)
-        action = decide(obs, base.predict_humans() if query else None)
-        obs, r, terminated, truncated, info = env.step(action)
-        rewards.append(r)
-        if terminated or truncated:
-            break
-    x, m = _features(states + [obs], holonomic)
-    return Episode(
-        x[:-1], m[:-1], x[-1:], m[-1:], np.asarray(rewards), info["outcome"], info["time"]
-    )
+    """One episode of ``policy`` with its decision states as features; ``scenario``
+    replaces the env's own draw."""
+    ro = run_episode(env, policy, seed, scenario=scenario, keep_observations=True)
+    x, m = _features(ro.observations, holonomic)
+    return Episode(x[:-1], m[:-1], x[-1:], m[-1:], ro.rewards, ro.outcome, ro.time)
 
 
 VAL_SEED_BASE = 0  # validation case i uses seed i
 
 
-def validate(env, planner, episodes: int) -> dict[str, float]:
+def validate(env, planner: Planner, episodes: int) -> dict[str, float]:
     """Greedy episodes with seeds 0..episodes-1; rates and mean time to goal."""
     outcomes, times = [], []
+    policy = ValuePolicy(planner.net, planner)
     for i in range(episodes):
-        ep = run_episode(
-            env, lambda o, p: planner.decide(o, p).action, VAL_SEED_BASE + i, query=True
-        )
+        ep = run_episode(env, policy, VAL_SEED_BASE + i)
         outcomes.append(ep.outcome)
         if ep.outcome == "success":
             times.append(ep.time)

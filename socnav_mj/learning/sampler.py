@@ -52,15 +52,18 @@ def _serve(conn, spec: SamplerSpec) -> None:
     import numpy as np
     import torch
 
-    from socnav_mj.learning.explorer import run_episode, validate
+    from socnav_mj.learning.exploration import EpsilonRandom
+    from socnav_mj.learning.explorer import explore_episode, validate
     from socnav_mj.learning.regimes import Stage, stage_env
     from socnav_mj.policies.networks import make_network
     from socnav_mj.policies.planner import Planner
+    from socnav_mj.policies.value_policy import ValuePolicy
 
     torch.set_num_threads(1)
     envs = [stage_env(Stage(**s), spec.policy, spec.cadrl_humans) for s in spec.stages]
     net = make_network(spec.policy).eval()
     planner = Planner(net, **spec.planner)
+    greedy = ValuePolicy(net, planner)
     rng = np.random.default_rng()
     while True:
         try:
@@ -80,11 +83,10 @@ def _serve(conn, spec: SamplerSpec) -> None:
         k, stage, eps, weights, rng_state = args
         net.load_state_dict(weights)
         rng.bit_generator.state = rng_state
-        ep = run_episode(
+        ep = explore_episode(
             envs[stage],
-            lambda o, p, e=eps: planner.decide(o, p, epsilon=e, rng=rng).action,
+            EpsilonRandom(greedy, eps, rng, planner.kinematics),
             spec.seed_base + k,
-            query=True,
             holonomic=spec.holonomic,
         )
         conn.send(Sampled(ep, rng.bit_generator.state, time.process_time() - t0))

@@ -21,7 +21,8 @@ from tqdm import tqdm
 
 from socnav_mj.config import to_dict
 from socnav_mj.files import write_json_atomic
-from socnav_mj.learning.explorer import Episode, run_episode, validate
+from socnav_mj.learning.exploration import EpsilonRandom
+from socnav_mj.learning.explorer import Episode, explore_episode, validate
 from socnav_mj.learning.memory import ReplayMemory
 from socnav_mj.learning.probe import GoalDistanceProbe
 from socnav_mj.learning.regimes import Stage, stage_at, stage_env
@@ -34,7 +35,7 @@ from socnav_mj.policies.checkpoint import load_model, save_model, save_torch_ato
 from socnav_mj.policies.networks import make_network
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
-from socnav_mj.robot import N_ACTIONS, action_velocities
+from socnav_mj.policies.value_policy import ValuePolicy
 from socnav_mj.scenarios import robot_endpoints, sample
 from socnav_mj.study import PolicyKind, Regime, model_label
 
@@ -65,6 +66,7 @@ class Trainer:
             "prediction": cfg.prediction,
         }
         self.planner = Planner(self.net, **self.planner_meta)
+        self.greedy = ValuePolicy(self.net, self.planner)
         self.holonomic = cfg.kinematics == "holonomic"
         self.memory = ReplayMemory(
             cfg.capacity, max(e.n_max for e in self.envs), device=self.device
@@ -116,12 +118,7 @@ class Trainer:
         env = self.envs[0]
         demo_rng = np.random.default_rng(self.run.seed + 1)  # the run's own stream untouched
 
-        def demonstrate(obs, _prediction):
-            if cfg.il_epsilon > 0 and demo_rng.random() < cfg.il_epsilon:
-                robot = obs["robot"]
-                table = action_velocities(float(robot[7]), float(robot[8]), cfg.kinematics)
-                return table[demo_rng.integers(N_ACTIONS)]
-            return orca.act(obs)
+        demonstrate = EpsilonRandom(orca, cfg.il_epsilon, demo_rng, cfg.kinematics)
 
         t0 = time.perf_counter()
         kept = 0
@@ -131,11 +128,10 @@ class Trainer:
             disable=not self.progress,
             dynamic_ncols=True,
         ):
-            ep = run_episode(
+            ep = explore_episode(
                 env,
                 demonstrate,
                 TRAIN_SEED_BASE + k,
-                query=False,
                 holonomic=self.holonomic,
                 scenario=self._demo_scenario(env, TRAIN_SEED_BASE + k),
             )
@@ -230,11 +226,10 @@ class Trainer:
     def _explore(self, k: int, eps: float, sampler: Sampler | None) -> Episode:
         """Episode k: run here, or collected from the sampler (which then gets k + 1)."""
         if sampler is None:
-            return run_episode(
+            return explore_episode(
                 self.envs[self.stage_idx],
-                lambda o, p: self.planner.decide(o, p, epsilon=eps, rng=self.rng).action,
+                EpsilonRandom(self.greedy, eps, self.rng, self.cfg.kinematics),
                 TRAIN_SEED_BASE + self.cfg.il_episodes + k,
-                query=True,
                 holonomic=self.holonomic,
             )
         got = sampler.result()

@@ -15,6 +15,18 @@ from socnav_mj.policies.features import N_FEATURES, N_SELF
 from socnav_mj.study import PolicyKind
 
 
+class ValueNetwork(nn.Module):
+    """A value network: ``forward`` gives values (B,); ``evaluate`` also gives what the
+    network attends to, (B, N) weights for SARL and None for the others."""
+
+    kind: str
+
+    def evaluate(
+        self, x: torch.Tensor, mask: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        return self(x, mask), None
+
+
 def mlp(sizes: list[int], *, last_relu: bool = False) -> nn.Sequential:
     layers: list[nn.Module] = []
     for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:], strict=False)):
@@ -24,7 +36,7 @@ def mlp(sizes: list[int], *, last_relu: bool = False) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
-class CADRL(nn.Module):
+class CADRL(ValueNetwork):
     """Pairwise value MLP 13 -> 150 -> 100 -> 100 -> 1; a crowd's value is the min over humans
     (Chen et al. 2017)."""
 
@@ -62,7 +74,7 @@ class MaskedLSTM(nn.Module):
         return h
 
 
-class LSTMRL(nn.Module):
+class LSTMRL(ValueNetwork):
     """LSTM(13 -> 50) over humans sorted by decreasing distance (closest last), then
     [robot 6, h] (56) -> 150 -> 100 -> 100 -> 1 (Everett et al. 2018, as in CrowdNav)."""
 
@@ -83,7 +95,7 @@ class LSTMRL(nn.Module):
         return self.value(torch.cat([x[:, 0, :N_SELF], h], dim=1)).squeeze(-1)
 
 
-class SARL(nn.Module):
+class SARL(ValueNetwork):
     """Socially attentive RL (Chen et al. 2019).
 
     e_i = MLP 13 -> 150 -> 100 (ReLU after both); h_i = MLP 100 -> 100 -> 50;
@@ -103,7 +115,6 @@ class SARL(nn.Module):
         self.feature = mlp([100, 100, 50])
         self.attention = mlp([200, 100, 100, 1])
         self.value = mlp([N_SELF + 50, 150, 100, 100, 1])
-        self.last_weights: torch.Tensor | None = None
 
     def weights(self, e: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
         full = bool(mask.all())  # no padding (most batches): skip the masking ops, same values
@@ -121,22 +132,26 @@ class SARL(nn.Module):
         scores = scores.masked_fill(~mask, float("-inf"))
         return torch.softmax(scores, dim=1).nan_to_num(0.0)
 
-    def forward(self, x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    def evaluate(
+        self, x: torch.Tensor, mask: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor | None]:
         e = self.embed(x)
         w = self.weights(e, mask)
-        self.last_weights = w.detach()
         crowd = (w[..., None] * self.feature(e)).sum(1)
-        return self.value(torch.cat([x[:, 0, :N_SELF], crowd], dim=1)).squeeze(-1)
+        return self.value(torch.cat([x[:, 0, :N_SELF], crowd], dim=1)).squeeze(-1), w
+
+    def forward(self, x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        return self.evaluate(x, mask)[0]
 
 
-NETWORKS: dict[PolicyKind, type[nn.Module]] = {
+NETWORKS: dict[PolicyKind, type[ValueNetwork]] = {
     PolicyKind.CADRL: CADRL,
     PolicyKind.LSTM_RL: LSTMRL,
     PolicyKind.SARL: SARL,
 }
 
 
-def make_network(kind: str) -> nn.Module:
+def make_network(kind: str) -> ValueNetwork:
     from socnav_mj.errors import ConfigError, suggest
 
     if kind not in NETWORKS:

@@ -43,7 +43,6 @@ class Decision:
     index: int
     values: np.ndarray
     attention: np.ndarray | None
-    explored: bool = False
 
 
 def present(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -85,7 +84,8 @@ class Planner:
         self.goal_horizon = goal_horizon
         self._velocities: dict[tuple[float, float], np.ndarray] = {}
 
-    def _actions(self, v_pref: float, theta: float) -> np.ndarray:
+    def actions(self, v_pref: float, theta: float) -> np.ndarray:
+        """The (81, 2) world-frame velocities the planner chooses among."""
         if self.kinematics == Kinematics.UNICYCLE:
             return action_velocities(v_pref, theta, self.kinematics)
         key = (v_pref, 0.0)
@@ -120,7 +120,7 @@ class Planner:
         """Lookahead values (81,) of every action and SARL attention (81, N) if any."""
         robot, humans = present(obs)
         v_pref, theta = float(robot[7]), float(robot[8])
-        vel = self._actions(v_pref, theta)
+        vel = self.actions(v_pref, theta)
         nxt_pos = robot[0:2] + vel * self.dt
         h_next = self.predict_humans(humans, predicted)
         # immediate reward of each action on straight-line motion
@@ -140,15 +140,15 @@ class Planner:
             nxt_robot[:, 8] = np.where(
                 np.hypot(*vel.T) > 0, np.arctan2(vel[:, 1], vel[:, 0]), theta
             )
-        v = self._values(nxt_robot, h_next)
-        attention = getattr(self.net, "last_weights", None)
-        if attention is not None:
-            attention = attention.cpu()
+        v, attention = self._values(nxt_robot, h_next)
         values = r + self.gamma ** (self.dt * v_pref) * v
-        return values, None if attention is None else attention.numpy()
+        return values, attention
 
-    def _values(self, robots: np.ndarray, humans: np.ndarray) -> np.ndarray:
-        """V of B robot states (B, 9) that share one crowd (N, 5), in one forward pass."""
+    def _values(
+        self, robots: np.ndarray, humans: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """V of B robot states (B, 9) that share one crowd (N, 5), in one forward pass, and
+        the network's attention (B, N) if it has one."""
         rb = torch.as_tensor(robots, dtype=torch.float32)
         hb = torch.as_tensor(humans, dtype=torch.float32)[None].expand(len(rb), -1, -1)
         mask = torch.ones(hb.shape[:2], dtype=torch.bool)
@@ -156,30 +156,19 @@ class Planner:
             x = rotate(rb, hb, holonomic=self.kinematics == Kinematics.HOLONOMIC)
             if self.device.type != "cpu":
                 x, mask = x.to(self.device), mask.to(self.device)
-            return self.net(x, mask).double().cpu().numpy()
+            v, w = self.net.evaluate(x, mask)
+            return v.double().cpu().numpy(), None if w is None else w.cpu().numpy()
 
     def state_value(self, obs: dict[str, np.ndarray]) -> float:
         """V(s) of the observed state itself (no lookahead), as the network rates it."""
         robot, humans = present(obs)
-        return float(self._values(robot[None], humans)[0])
+        return float(self._values(robot[None], humans)[0][0])
 
-    def decide(
-        self,
-        obs: dict[str, np.ndarray],
-        predicted: dict | None = None,
-        *,
-        epsilon: float = 0.0,
-        rng: np.random.Generator | None = None,
-    ) -> Decision:
-        """Greedy (or epsilon-greedy) action of the lookahead."""
+    def decide(self, obs: dict[str, np.ndarray], predicted: dict | None = None) -> Decision:
+        """The greedy action of the lookahead (exploration: socnav_mj.learning.exploration)."""
         robot = obs["robot"]
-        explore = epsilon > 0.0 and rng is not None and rng.random() < epsilon
-        if explore:
-            index = int(rng.integers(N_ACTIONS))
-            values, attention = np.full(N_ACTIONS, np.nan), None
-        else:
-            values, attention = self.evaluate(obs, predicted)
-            index = int(np.argmax(values))
-        vel = self._actions(float(robot[7]), float(robot[8]))[index]
+        values, attention = self.evaluate(obs, predicted)
+        index = int(np.argmax(values))
+        vel = self.actions(float(robot[7]), float(robot[8]))[index]
         att = None if attention is None else attention[index]
-        return Decision(vel.copy(), index, values, att, explore)
+        return Decision(vel.copy(), index, values, att)

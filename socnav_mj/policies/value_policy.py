@@ -24,6 +24,9 @@ class ValuePolicy:
     def reset(self) -> None:
         self.last = None
 
+    def set_obstacles(self, polygons: list[np.ndarray]) -> None:
+        """Nothing to do: obstacles reach the network through the observation."""
+
     def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
         self.last = self.planner.decide(obs, prediction)
         return self.last.action

@@ -7,8 +7,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from socnav_mj import rollout
 from socnav_mj.config import to_dict
-from socnav_mj.obstacles import rvo_polygons
+from socnav_mj.rollout import Policy
 from socnav_mj.trajectory import RECORDED, Trajectory
 
 
@@ -22,11 +23,13 @@ class Recorder(gym.Wrapper):
         super().__init__(env)
         self.trajectory: Trajectory | None = None
         self._buf: dict[str, list] | None = None
+        self._staged: dict[str, np.ndarray] | None = None
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         self._seed = seed
         self.trajectory = None
+        self._staged = None
         self._buf = {k: [] for k in RECORDED}
         self._pairs: list[tuple[int, np.ndarray]] = []
         self._extras: dict[str, list] = {}
@@ -43,7 +46,13 @@ class Recorder(gym.Wrapper):
         b["human_vel"].append(vel[1:])
         b["standing"].append(base.standing_humans())
 
+    def stage_extras(self, extras: dict[str, np.ndarray]) -> None:
+        """Extras for the next ``step`` (the one loop hands them over this way)."""
+        self._staged = extras
+
     def step(self, action: Any, extras: dict[str, np.ndarray] | None = None):
+        if extras is None:
+            extras, self._staged = self._staged, None
         obs, reward, terminated, truncated, info = self.env.step(action)
         b = self._buf
         base = self.env.unwrapped
@@ -103,16 +112,8 @@ class Recorder(gym.Wrapper):
         )
 
 
-def run_episode(env: Recorder, policy: Any, seed: int | None) -> Trajectory:
-    """Run one episode of ``policy`` in a recorded env and return its trajectory."""
-    obs, _ = env.reset(seed=seed)
-    policy.reset()
-    obstacles = env.unwrapped.obstacles
-    if obstacles and hasattr(policy, "set_obstacles"):
-        policy.set_obstacles(rvo_polygons(obstacles))
-    query = getattr(policy, "needs_prediction", False)
-    while True:
-        action = policy.act(obs, env.unwrapped.predict_humans()) if query else policy.act(obs)
-        obs, _, terminated, truncated, _ = env.step(action, extras=policy.last_extras() or None)
-        if terminated or truncated:
-            return env.trajectory
+def run_episode(env: Recorder, policy: Policy, seed: int | None) -> Trajectory:
+    """Run one episode of ``policy`` in a recorded env (socnav_mj.rollout's loop) and
+    return its trajectory, the policy's per-decision extras included."""
+    rollout.run_episode(env, policy, seed, before_step=env.stage_extras)
+    return env.trajectory

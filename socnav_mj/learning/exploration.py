@@ -1,0 +1,48 @@
+"""Exploration for training: a policy that, with probability epsilon, takes a uniformly
+random action of the planner's action set instead of its own (CrowdNav's explorer for RL,
+``train.il_epsilon`` for the ORCA demonstrator). It draws from its own generator exactly as
+CrowdNav does: one uniform number per decision while epsilon > 0, then an index on a hit.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from socnav_mj.robot import N_ACTIONS, Kinematics, action_velocities
+from socnav_mj.rollout import Policy
+
+
+class EpsilonRandom:
+    """``policy`` with epsilon-random actions; a Policy itself."""
+
+    def __init__(
+        self,
+        policy: Policy,
+        epsilon: float,
+        rng: np.random.Generator,
+        kinematics: Kinematics = Kinematics.HOLONOMIC,
+    ) -> None:
+        self.policy, self.epsilon, self.rng = policy, epsilon, rng
+        self.kinematics = Kinematics(kinematics)
+        self.name = f"{policy.name}-eps{epsilon:g}"
+        self.needs_prediction = policy.needs_prediction
+        self._explored = False
+
+    def reset(self) -> None:
+        self.policy.reset()
+
+    def set_obstacles(self, polygons: list[np.ndarray]) -> None:
+        self.policy.set_obstacles(polygons)
+
+    def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
+        self._explored = self.epsilon > 0.0 and self.rng.random() < self.epsilon
+        if self._explored:
+            robot = obs["robot"]
+            table = action_velocities(float(robot[7]), float(robot[8]), self.kinematics)
+            return table[int(self.rng.integers(N_ACTIONS))].copy()
+        return self.policy.act(obs, prediction)
+
+    def last_extras(self) -> dict[str, Any]:
+        return {} if self._explored else self.policy.last_extras()
