@@ -7,35 +7,22 @@ events / reward / observation. See ``socnav_mj.registration`` for the ids.
 from __future__ import annotations
 
 import math
-import os
 from typing import Any
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 
 from socnav_mj import events, observation
-from socnav_mj.config import EnvConfig, deep_merge, merge, nest, to_dict
+from socnav_mj.config import EnvConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
-from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError, suggest
+from socnav_mj.env_setup import SceneLike, resolve_env
+from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError
 from socnav_mj.obstacles import ObstacleSet
-from socnav_mj.presets import env_config
 from socnav_mj.reward import reward
 from socnav_mj.scenarios import Scenario, sample
 from socnav_mj.sim import Simulator
 from socnav_mj.types import Outcome
 from socnav_mj.world import build_world
-from socnav_mj.world.scene import Scene, scene_path
-
-# Keyword shortcuts accepted by the env (and gymnasium.make) -> dotted config keys.
-SHORTCUTS = {
-    "human_model": "scenario.human_model",
-    "robot_visible": "crowd.robot_visible",
-    "randomize_attributes": "scenario.randomize_attributes",
-    "n_humans": "scenario.n_humans",
-    "n_max": "n_max",
-    "time_limit": "time_limit",
-}
 
 
 class SocNavEnv(gym.Env):
@@ -67,39 +54,14 @@ class SocNavEnv(gym.Env):
         *,
         config: EnvConfig | dict[str, Any] | None = None,
         render_mode: str | None = None,
-        scene: Scene | mujoco.MjSpec | str | os.PathLike | None = None,
+        scene: SceneLike = None,
         **options: Any,
     ) -> None:
-        unknown = [k for k in options if k not in SHORTCUTS]
-        if unknown:
-            raise ConfigError(f"unknown env option {unknown[0]!r}{suggest(unknown[0], SHORTCUTS)}")
         if render_mode not in (None, "rgb_array"):
             raise ConfigError(f"render_mode={render_mode!r} is not supported (use 'rgb_array')")
-        if isinstance(config, EnvConfig):
-            base = to_dict(config)
-            env_name = config.name
-        else:
-            base = config or {}
-        updates = deep_merge(base, nest({SHORTCUTS[k]: v for k, v in options.items()}))
-        updates.pop("name", None)
-        if isinstance(scene, (str, os.PathLike)):
-            updates = deep_merge(updates, {"scene": str(scene)})
-            scene = None
-        cfg = env_config(env_name, updates)
-        self.scene = Scene.coerce(scene) or (
-            Scene.load(scene_path(cfg.scene)) if cfg.scene else None
-        )
+        cfg, self.scene = resolve_env(env_name, config, scene, options)
         self.obstacles = self.scene.obstacles() if self.scene else []
         self._obstacle_set = ObstacleSet(self.obstacles)
-        if self.scene is not None:  # the scene's sites place the robot unless the config does
-            ends = {k: self.scene.site(k) for k in ("robot_start", "robot_goal")}
-            upd = {
-                k: v.tolist()
-                for k, v in ends.items()
-                if v is not None and getattr(cfg.scenario, k) is None
-            }
-            if upd:
-                cfg = merge(cfg, {"scenario": upd}).validate()
         self.cfg: EnvConfig = cfg
         self.render_mode = render_mode
         self.dt = self.cfg.physics.control_dt

@@ -18,7 +18,6 @@ from typing import Any
 from socnav_mj import metrics
 from socnav_mj.config import EnvConfig, to_dict
 from socnav_mj.metrics import EpisodeMetrics
-from socnav_mj.presets import env_config
 
 PolicyFactory = Callable[[], Any]
 
@@ -43,11 +42,11 @@ class EvalTask:
         return Recorder(SocNavEnv(self.env_name, config=self.updates, **opts))
 
     def resolved_config(self) -> EnvConfig:
-        """The fully resolved env config (validates the task)."""
-        upd = dict(self.updates)
-        if self.human_model is not None:
-            upd = {**upd, "scenario": {**upd.get("scenario", {}), "human_model": self.human_model}}
-        return env_config(self.env_name, upd)
+        """The env's fully resolved config, as the env itself resolves it (validates the task)."""
+        from socnav_mj.env_setup import resolve_env
+
+        opts = {} if self.human_model is None else {"human_model": self.human_model}
+        return resolve_env(self.env_name, self.updates, options=opts)[0]
 
     def validate(self) -> None:
         self.resolved_config()
