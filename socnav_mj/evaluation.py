@@ -18,6 +18,7 @@ from typing import Any
 from socnav_mj import metrics
 from socnav_mj.config import EnvConfig, to_dict
 from socnav_mj.metrics import EpisodeMetrics
+from socnav_mj.types import Outcome
 
 PolicyFactory = Callable[[], Any]
 
@@ -64,7 +65,7 @@ class VideoPlan:
 
     def wants(self, seed: int, outcome: str) -> bool:
         periodic = self.every > 0 and (seed - self.first_seed) % self.every == 0
-        return periodic or (self.collisions and outcome == "collision")
+        return periodic or (self.collisions and outcome == Outcome.COLLISION)
 
     def save(self, traj, task: EvalTask, policy_name: str) -> None:
         from pathlib import Path

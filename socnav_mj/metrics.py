@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from socnav_mj.types import Outcome
+
 if TYPE_CHECKING:  # metrics read trajectories but sit below the recording layer
     from socnav_mj.trajectory import Trajectory
 
@@ -74,7 +76,7 @@ def episode_metrics(traj: Trajectory, *, discomfort_dist: float = 0.2) -> Episod
         human_contacts=contact_onsets(traj.pair_steps, traj.pair_codes),
         seed=traj.seed,
         obstacle_hit=bool(
-            traj.outcome == "collision"
+            traj.outcome == Outcome.COLLISION
             and len(traj.obstacle_collision)
             and traj.obstacle_collision[-1]
             and not traj.collision[-1]
@@ -114,7 +116,7 @@ def aggregate(episodes: list[EpisodeMetrics]) -> dict[str, Any]:
     out["collision_obstacle"] = hits / n if n else 0.0
     out["collision_human"] = out["collision"] - out["collision_obstacle"]
     out["time_to_goal_mean"], out["time_to_goal_std"] = _mean_std(
-        [e.time for e in episodes if e.outcome == "success"]
+        [e.time for e in episodes if e.outcome == Outcome.SUCCESS]
     )
     total_steps = sum(e.n_steps for e in episodes)
     n_danger = sum(e.discomfort_steps for e in episodes)

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from socnav_mj.types import ObstacleKind
+
 CYLINDER_SIDES = 16
 
 
@@ -21,10 +23,13 @@ class Obstacle:
     ``half`` = (r, r). Lengths in m, world frame."""
 
     name: str
-    kind: str
+    kind: ObstacleKind
     center: tuple[float, float]
     half: tuple[float, float]
     yaw: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", ObstacleKind(self.kind))
 
     def _frame(self) -> tuple[np.ndarray, np.ndarray]:
         c, s = math.cos(self.yaw), math.sin(self.yaw)
@@ -34,7 +39,7 @@ class Obstacle:
         """Counter-clockwise vertices (M, 2): a rectangle, or a polygon circumscribing the
         cylinder (so ORCA never lets an agent cut its corners)."""
         centre, rot = self._frame()
-        if self.kind == "box":
+        if self.kind == ObstacleKind.BOX:
             hx, hy = self.half
             local = np.array([[hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]])
         else:
@@ -47,7 +52,7 @@ class Obstacle:
         """Nearest boundary point (K, 2) of the obstacle to each of ``points`` (K, 2)."""
         centre, rot = self._frame()
         p = (np.asarray(points, float) - centre) @ rot
-        if self.kind == "cylinder":
+        if self.kind == ObstacleKind.CYLINDER:
             r = self.half[0]
             n = np.linalg.norm(p, axis=1, keepdims=True)
             local = np.where(n > 1e-12, p / np.maximum(n, 1e-12), [[1.0, 0.0]]) * r
@@ -68,7 +73,7 @@ class Obstacle:
         """Signed distance (K,) in m from ``points`` to the obstacle (negative inside)."""
         centre, rot = self._frame()
         p = (np.asarray(points, float) - centre) @ rot
-        if self.kind == "cylinder":
+        if self.kind == ObstacleKind.CYLINDER:
             return np.linalg.norm(p, axis=1) - self.half[0]
         q = np.abs(p) - np.asarray(self.half)
         outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
@@ -131,9 +136,9 @@ class ObstacleSet:
 
     def __init__(self, obstacles: Sequence[Obstacle]) -> None:
         self.obstacles = list(obstacles)
-        kinds = np.array([o.kind for o in self.obstacles])
-        self.box = np.flatnonzero(kinds == "box")
-        self.cyl = np.flatnonzero(kinds == "cylinder")
+        kinds = [o.kind for o in self.obstacles]
+        self.box = np.array([i for i, k in enumerate(kinds) if k == ObstacleKind.BOX], int)
+        self.cyl = np.array([i for i, k in enumerate(kinds) if k == ObstacleKind.CYLINDER], int)
         self.centre = np.array([o.center for o in self.obstacles], float).reshape(-1, 2)
         self.half = np.array([o.half for o in self.obstacles], float).reshape(-1, 2)
         yaw = np.array([o.yaw for o in self.obstacles], float)

@@ -1,4 +1,5 @@
-"""Closed sets shared by every layer: human models and episode outcomes."""
+"""Closed sets shared by every layer: human models, layouts, outcomes, obstacle kinds and
+the planner's human prediction."""
 
 from __future__ import annotations
 
@@ -34,3 +35,18 @@ class Outcome(StrEnum):
     SUCCESS = "success"
     COLLISION = "collision"
     TIMEOUT = "timeout"
+
+
+class ObstacleKind(StrEnum):
+    """The shape of a static obstacle (a scene's box or cylinder geom)."""
+
+    BOX = "box"
+    CYLINDER = "cylinder"
+
+
+class Prediction(StrEnum):
+    """How the planner predicts the humans' next states: the crowd models' own setpoints
+    (CrowdNav's "query env") or constant velocity."""
+
+    QUERY = "query"
+    CONSTANT_VELOCITY = "constant_velocity"

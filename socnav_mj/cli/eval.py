@@ -16,6 +16,7 @@ from socnav_mj.config import parse_overrides
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import check_writable_dir, check_writable_file, write_json_atomic
 from socnav_mj.policies.factory import policy_factory
+from socnav_mj.types import CrowdMix
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -33,7 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--env", help="one environment, e.g. socnav_mj/LargeCircle-v0")
     p.add_argument(
         "--human-model",
-        choices=["orca", "sf", "diverse"],
+        choices=[m.value for m in CrowdMix],
         help="crowd model with --env (default: the env's own, orca)",
     )
     p.add_argument(

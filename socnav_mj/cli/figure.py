@@ -21,6 +21,7 @@ import numpy as np
 from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import check_writable_file, write_json_atomic
+from socnav_mj.types import CrowdMix
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,7 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--time", type=float, default=0.0, help="seconds into the episode")
     for q in (t, h):
         q.add_argument("--env", default="SimpleCircle")
-        q.add_argument("--human-model", choices=["orca", "sf", "diverse"])
+        q.add_argument("--human-model", choices=[m.value for m in CrowdMix])
         q.add_argument("--seed", type=int, default=1000)
         q.add_argument("--out", required=True, help="PNG path")
         add_goal_horizon(q)

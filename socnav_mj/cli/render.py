@@ -20,6 +20,7 @@ from pathlib import Path
 from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import check_writable_dir, check_writable_file
+from socnav_mj.types import CrowdMix
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -29,7 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--replay", metavar="NPZ", help="render a saved trajectory instead")
     p.add_argument("--model", metavar="DIR", help="a trained run directory or model .pt")
     p.add_argument("--env", default="SimpleCircle", help="environment id or name")
-    p.add_argument("--human-model", choices=["orca", "sf", "diverse"])
+    p.add_argument("--human-model", choices=[m.value for m in CrowdMix])
     p.add_argument("--seed", type=int, default=1000)
     p.add_argument("--episodes", type=int, default=1, help="seeds SEED .. SEED + K - 1")
     p.add_argument("--out", help="output directory for videos")

@@ -24,6 +24,7 @@ from pathlib import Path
 
 from socnav_mj.cli.common import one_line_errors
 from socnav_mj.errors import ConfigError
+from socnav_mj.types import ObstacleKind
 
 EMPTY = """<mujoco model="scene">
   <visual>
@@ -103,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
         for o in scene.obstacles():
             size = (
                 f"half {o.half[0]:.2f} x {o.half[1]:.2f} m"
-                if o.kind == "box"
+                if o.kind == ObstacleKind.BOX
                 else f"radius {o.half[0]:.2f} m"
             )
             print(

@@ -17,6 +17,7 @@ from socnav_mj.policies.planner import Planner
 from socnav_mj.policies.value_policy import ValuePolicy
 from socnav_mj.rollout import Policy, run_episode
 from socnav_mj.scenarios import Scenario
+from socnav_mj.types import Outcome
 
 
 @dataclass(frozen=True)
@@ -69,12 +70,10 @@ def validate(env, planner: Planner, episodes: int) -> dict[str, float]:
     for i in range(episodes):
         ep = run_episode(env, policy, VAL_SEED_BASE + i)
         outcomes.append(ep.outcome)
-        if ep.outcome == "success":
+        if ep.outcome == Outcome.SUCCESS:
             times.append(ep.time)
     n = max(len(outcomes), 1)
     return {
-        "success": outcomes.count("success") / n,
-        "collision": outcomes.count("collision") / n,
-        "timeout": outcomes.count("timeout") / n,
+        **{o.value: outcomes.count(o) / n for o in Outcome},
         "time_to_goal": float(np.mean(times)) if times else float("nan"),
     }

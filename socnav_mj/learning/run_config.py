@@ -10,6 +10,9 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
+from socnav_mj.robot import Kinematics
+from socnav_mj.types import Prediction
+
 TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
 
 
@@ -35,8 +38,8 @@ class TrainConfig:
     checkpoint_interval: int = 250
     gamma: float = 0.9
     fresh_optimizer_at_switch: bool = True
-    prediction: str = "query"
-    kinematics: str = "holonomic"
+    prediction: Prediction = Prediction.QUERY
+    kinematics: Kinematics = Kinematics.HOLONOMIC
     cadrl_humans: int = 1
     threads: int = 1
     il_goal_scale: tuple[float, float] | None = (1.0, 2.0)

@@ -36,8 +36,12 @@ from socnav_mj.policies.networks import make_network
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
 from socnav_mj.policies.value_policy import ValuePolicy
+from socnav_mj.robot import Kinematics
 from socnav_mj.scenarios import robot_endpoints, sample
 from socnav_mj.study import PolicyKind, Regime, model_label
+from socnav_mj.types import Outcome, Prediction
+
+TERMINAL = (Outcome.SUCCESS, Outcome.COLLISION)  # the episodes CrowdNav stores
 
 
 def _weights_copy(module: torch.nn.Module) -> dict[str, torch.Tensor]:
@@ -59,15 +63,15 @@ class Trainer:
         self.gamma_bar = cfg.gamma ** (dt * self.envs[0].cfg.scenario.robot_v_pref)
         self.device = torch.device(run.device)
         self.net = make_network(run.policy).to(self.device)
-        self.planner_meta = {
+        self.planner_meta = {  # plain values: model files hold no enum objects
             "dt": dt,
             "gamma": cfg.gamma,
-            "kinematics": cfg.kinematics,
-            "prediction": cfg.prediction,
+            "kinematics": Kinematics(cfg.kinematics).value,
+            "prediction": Prediction(cfg.prediction).value,
         }
         self.planner = Planner(self.net, **self.planner_meta)
         self.greedy = ValuePolicy(self.net, self.planner)
-        self.holonomic = cfg.kinematics == "holonomic"
+        self.holonomic = Kinematics(cfg.kinematics) == Kinematics.HOLONOMIC
         self.memory = ReplayMemory(
             cfg.capacity, max(e.n_max for e in self.envs), device=self.device
         )
@@ -135,7 +139,7 @@ class Trainer:
                 holonomic=self.holonomic,
                 scenario=self._demo_scenario(env, TRAIN_SEED_BASE + k),
             )
-            if ep.outcome in ("success", "collision"):
+            if ep.outcome in TERMINAL:
                 push_imitation(self.memory, ep, self.gamma_bar)
                 kept += 1
         timing["il_sampling"] = time.perf_counter() - t0
@@ -317,7 +321,7 @@ class Trainer:
                 eps = self._epsilon(k)
                 t0 = time.perf_counter()
                 ep = self._explore(k, eps, sampler)
-                if ep.outcome in ("success", "collision") or cfg.store_timeouts:
+                if ep.outcome in TERMINAL or cfg.store_timeouts:
                     push_td(self.memory, ep, self.target, self.gamma_bar)
                 timing["rl_sampling"] += time.perf_counter() - t0
                 t0 = time.perf_counter()

@@ -29,7 +29,9 @@ import torch
 
 from socnav_mj.errors import SocNavError
 from socnav_mj.policies.networks import make_network
+from socnav_mj.robot import Kinematics
 from socnav_mj.study import PolicyKind
+from socnav_mj.types import Prediction
 
 LINEAR = ("weight", "bias")
 
@@ -124,7 +126,11 @@ ACTION_SPACE = {"speed_samples": "5", "rotation_samples": "16", "sampling": "exp
 def planner_settings(policy_config: Path) -> dict[str, object]:
     """Planner settings from CrowdNav's ``policy.config`` (gamma, kinematics, query_env);
     CrowdNav's defaults (gamma 0.9, holonomic, query) when the file is absent."""
-    settings: dict[str, object] = {"gamma": 0.9, "kinematics": "holonomic", "prediction": "query"}
+    settings: dict[str, object] = {
+        "gamma": 0.9,
+        "kinematics": Kinematics.HOLONOMIC.value,
+        "prediction": Prediction.QUERY.value,
+    }
     if not policy_config.is_file():
         return settings
     cfg = configparser.ConfigParser()
@@ -132,14 +138,14 @@ def planner_settings(policy_config: Path) -> dict[str, object]:
         cfg.read(policy_config)
         settings["gamma"] = cfg.getfloat("rl", "gamma", fallback=0.9)
         space = cfg["action_space"] if cfg.has_section("action_space") else {}
-        settings["kinematics"] = space.get("kinematics", "holonomic").strip()
+        settings["kinematics"] = space.get("kinematics", Kinematics.HOLONOMIC.value).strip()
         query = cfg.getboolean("action_space", "query_env", fallback=True)
     except (configparser.Error, ValueError) as exc:
         msg = str(exc).splitlines()[0]
         raise CrowdNavLayoutError(
             f"{policy_config} is not a readable CrowdNav config: {msg}"
         ) from None
-    settings["prediction"] = "query" if query else "constant_velocity"
+    settings["prediction"] = (Prediction.QUERY if query else Prediction.CONSTANT_VELOCITY).value
     for key, want in ACTION_SPACE.items():
         got = str(space.get(key, want)).strip()
         if got != want:
@@ -147,7 +153,7 @@ def planner_settings(policy_config: Path) -> dict[str, object]:
                 f"{policy_config}: [action_space] {key} = {got}; the planner implements "
                 f"CrowdNav's default action space ({want})"
             )
-    if settings["kinematics"] not in ("holonomic", "unicycle"):
+    if settings["kinematics"] not in [k.value for k in Kinematics]:
         raise CrowdNavLayoutError(
             f"{policy_config}: [action_space] kinematics = {settings['kinematics']}; "
             "expected holonomic or unicycle"

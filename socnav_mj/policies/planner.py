@@ -17,7 +17,6 @@ the frame's axis still points at the real goal and the reward uses the real goal
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import StrEnum
 
 import numpy as np
 import torch
@@ -27,11 +26,7 @@ from socnav_mj.config import RewardConfig
 from socnav_mj.policies.features import rotate
 from socnav_mj.reward import reward
 from socnav_mj.robot import N_ACTIONS, Kinematics, action_velocities
-
-
-class Prediction(StrEnum):
-    QUERY = "query"
-    CONSTANT_VELOCITY = "constant_velocity"
+from socnav_mj.types import Prediction
 
 
 @dataclass(frozen=True)

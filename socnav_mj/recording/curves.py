@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from socnav_mj.types import Outcome
+
 
 def read_csv(path: Path) -> list[dict[str, str]]:
     return list(csv.DictReader(path.open())) if path.exists() else []
@@ -31,7 +33,7 @@ def plot_runs(runs: list[Path], out: Path, *, window: int = 200) -> Path:
             )
         train = [r for r in read_csv(run / "train.csv") if int(r["episode"]) >= 0]
         if train:
-            ok = np.array([r["outcome"] == "success" for r in train], dtype=float)
+            ok = np.array([r["outcome"] == Outcome.SUCCESS for r in train], dtype=float)
             k = min(window, len(ok))
             rolling = np.convolve(ok, np.ones(k) / k, mode="valid")
             axes[1].plot(np.arange(k - 1, len(ok)), rolling, label=label)

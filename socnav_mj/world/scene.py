@@ -18,11 +18,12 @@ import numpy as np
 
 from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.obstacles import Obstacle
+from socnav_mj.types import ObstacleKind
 
 SUPPORTED = ("box", "cylinder")
 _TYPE_NAMES = {
-    mujoco.mjtGeom.mjGEOM_BOX: "box",
-    mujoco.mjtGeom.mjGEOM_CYLINDER: "cylinder",
+    mujoco.mjtGeom.mjGEOM_BOX: ObstacleKind.BOX.value,
+    mujoco.mjtGeom.mjGEOM_CYLINDER: ObstacleKind.CYLINDER.value,
     mujoco.mjtGeom.mjGEOM_PLANE: "plane",
 }
 OBSTACLE_CONTYPE = 2
@@ -134,7 +135,11 @@ class Scene:
                     "vertical axis are supported"
                 )
             size = model.geom_size[gid]
-            half = (float(size[0]), float(size[1])) if kind == "box" else (float(size[0]),) * 2
+            half = (
+                (float(size[0]), float(size[1]))
+                if kind == ObstacleKind.BOX
+                else (float(size[0]),) * 2
+            )
             out.append(
                 Obstacle(
                     name,
