@@ -77,9 +77,9 @@ def test_memory_mixes_crowd_sizes_and_wraps():
 
 
 def test_learner_steps_equal_a_plain_per_parameter_sgd_loop():
-    """The lean foreach update is a speed-up only: bitwise the same weights as the
-    reference SGD + momentum loop over 20 minibatches, across a checkpoint round trip
-    of the optimizer state (in torch.optim.SGD's format) after 10 of them."""
+    """The learner's foreach SGD is a speed choice only: bitwise the same weights as the
+    per-parameter SGD + momentum loop over 20 minibatches, across a checkpoint round trip
+    of the optimizer state after 10 of them."""
     torch.manual_seed(0)
     fast, slow = make_network("sarl"), make_network("sarl")
     slow.load_state_dict(fast.state_dict())

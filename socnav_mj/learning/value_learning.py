@@ -56,14 +56,9 @@ def push_td(memory: ReplayMemory, ep: Episode, target: nn.Module, gamma_bar: flo
 
 
 class ValueLearner:
-    """MSE regression of V on memory targets with SGD + momentum.
-
-    The update is torch.optim.SGD's (momentum, no dampening, no weight decay) done in
-    three foreach calls: bitwise the same weights (tests/test_learning.py) without the
-    optimizer's per-step Python bookkeeping (~0.17 ms of a ~3.5 ms SARL minibatch,
-    bench/bench_sgd_update.py). The
-    momentum buffers live in a real ``torch.optim.SGD`` so checkpoints keep its format.
-    """
+    """MSE regression of V on memory targets with SGD + momentum (``torch.optim.SGD``,
+    ``foreach=True``: bitwise the weights of its per-parameter loop, tests/test_learning.py;
+    checkpoints keep the optimizer's own state format)."""
 
     def __init__(self, net: nn.Module, lr: float, momentum: float) -> None:
         self.net = net
@@ -76,8 +71,9 @@ class ValueLearner:
         """A fresh optimizer (no momentum yet), optionally with a new learning rate."""
         if lr is not None:
             self.lr = lr
-        self.optimizer = torch.optim.SGD(self.params, lr=self.lr, momentum=self.momentum)
-        self._bufs: list[torch.Tensor] | None = None
+        self.optimizer = torch.optim.SGD(
+            self.params, lr=self.lr, momentum=self.momentum, foreach=True
+        )
 
     def optimizer_state(self) -> dict:
         return self.optimizer.state_dict()
@@ -86,36 +82,13 @@ class ValueLearner:
         self.optimizer.load_state_dict(state)
         group = self.optimizer.param_groups[0]
         self.lr, self.momentum = group["lr"], group["momentum"]
-        self._bufs = None  # load_state_dict made new buffer tensors
-
-    @torch.no_grad()
-    def _update(self) -> None:
-        grads = [p.grad for p in self.params]
-        if any(g is None for g in grads):  # a parameter outside the graph: torch's own step
-            self.optimizer.step()
-            self._bufs = None
-            return
-        state = self.optimizer.state
-        if self._bufs is None:
-            bufs = [state[p].get("momentum_buffer") for p in self.params]
-            if any(b is None for b in bufs):  # first step: the buffer is the gradient
-                for p, g in zip(self.params, grads, strict=True):
-                    state[p]["momentum_buffer"] = torch.clone(g).detach()
-                torch._foreach_add_(
-                    self.params, [state[p]["momentum_buffer"] for p in self.params], alpha=-self.lr
-                )
-                return
-            self._bufs = bufs
-        torch._foreach_mul_(self._bufs, self.momentum)
-        torch._foreach_add_(self._bufs, grads)
-        torch._foreach_add_(self.params, self._bufs, alpha=-self.lr)
 
     def step(self, x: torch.Tensor, mask: torch.Tensor, y: torch.Tensor) -> float:
         for p in self.params:
             p.grad = None
         loss = self.loss_fn(self.net(x, mask), y)
         loss.backward()
-        self._update()
+        self.optimizer.step()
         return float(loss.detach())
 
     def optimize(
