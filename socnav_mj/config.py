@@ -22,6 +22,11 @@ from socnav_mj.types import Crossing, CrowdMix
 T = TypeVar("T")
 
 
+AGENT_RADIUS = 0.3
+"""m: CrowdNav's agent radius, the default for the robot, fixed-size humans and the
+placeholder size of agents that take no part in an episode."""
+
+
 @dataclass(frozen=True)
 class ScenarioConfig:
     """Where agents start and go (SPEC sections 1-2). Lengths in m, speeds in m/s."""
@@ -36,11 +41,11 @@ class ScenarioConfig:
     sf_probability: float = 0.5
     """Per-human probability of Social Force in a diverse crowd."""
     randomize_attributes: bool = True
-    human_radius_range: tuple[float, float] = (0.3, 0.5)
+    human_radius_range: tuple[float, float] = (AGENT_RADIUS, 0.5)
     human_v_pref_range: tuple[float, float] = (0.5, 1.5)
-    human_radius: float = 0.3
+    human_radius: float = AGENT_RADIUS
     human_v_pref: float = 1.0
-    robot_radius: float = 0.3
+    robot_radius: float = AGENT_RADIUS
     robot_v_pref: float = 1.0
     clearance: float = 0.2
     """Extra spacing between sampled starts (and goals) beyond the radii sum."""

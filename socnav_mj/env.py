@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 from socnav_mj import events, observation
-from socnav_mj.config import EnvConfig
+from socnav_mj.config import AGENT_RADIUS, EnvConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.env_setup import SceneLike, resolve_env
 from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError
@@ -95,7 +95,7 @@ class SocNavEnv(gym.Env):
         h = self.world.handles
         self._active = np.zeros(h.n_agents, dtype=bool)
         self._active[: n + 1] = True
-        self._radii = np.full(h.n_agents, 0.3)
+        self._radii = np.full(h.n_agents, AGENT_RADIUS)  # those not taking part: parked
         self._radii[0] = scenario.robot_radius
         self._radii[1 : n + 1] = scenario.human_radii
         positions = np.zeros((h.n_agents, 2))

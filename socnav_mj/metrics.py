@@ -97,11 +97,15 @@ def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tup
     return lo, hi
 
 
-def _mean_std(values: list[float]) -> tuple[float | None, float | None]:
-    if not values:
+def mean_std(values: list[float | None], *, ddof: int = 0) -> tuple[float | None, float | None]:
+    """(mean, std) of the values that are not None; (None, None) if none are. ``ddof`` 0
+    for a spread over episodes (the study's time +- std), 1 for a sample of seeds (0 when
+    there is only one)."""
+    kept = [v for v in values if v is not None]
+    if not kept:
         return None, None
-    a = np.asarray(values, dtype=float)
-    return float(a.mean()), float(a.std())
+    a = np.asarray(kept, dtype=float)
+    return float(a.mean()), float(a.std(ddof=ddof)) if len(a) > ddof else 0.0
 
 
 def aggregate(episodes: list[EpisodeMetrics]) -> dict[str, Any]:
@@ -115,19 +119,19 @@ def aggregate(episodes: list[EpisodeMetrics]) -> dict[str, Any]:
     hits = sum(e.obstacle_hit for e in episodes)
     out["collision_obstacle"] = hits / n if n else 0.0
     out["collision_human"] = out["collision"] - out["collision_obstacle"]
-    out["time_to_goal_mean"], out["time_to_goal_std"] = _mean_std(
+    out["time_to_goal_mean"], out["time_to_goal_std"] = mean_std(
         [e.time for e in episodes if e.outcome == Outcome.SUCCESS]
     )
     total_steps = sum(e.n_steps for e in episodes)
     n_danger = sum(e.discomfort_steps for e in episodes)
     out["discomfort_rate"] = n_danger / total_steps if total_steps else 0.0
     closest = [e.closest_distance for e in episodes if math.isfinite(e.closest_distance)]
-    out["closest_distance_mean"], out["closest_distance_std"] = _mean_std(closest)
+    out["closest_distance_mean"], out["closest_distance_std"] = mean_std(closest)
     out["danger_distance_mean"] = (
         sum(e.danger_sum for e in episodes) / n_danger if n_danger else None
     )
-    out["path_length_mean"], _ = _mean_std([e.path_length for e in episodes])
-    out["human_contacts_mean"], _ = _mean_std([float(e.human_contacts) for e in episodes])
+    out["path_length_mean"], _ = mean_std([e.path_length for e in episodes])
+    out["human_contacts_mean"], _ = mean_std([float(e.human_contacts) for e in episodes])
     return out
 
 

@@ -1,9 +1,10 @@
 """``socnav-train``: imitation learning, then deep V-learning, for one policy and regime.
 
 Arguments -> resolved RunConfig -> run directory -> ``socnav_mj.learning.trainer``
-(imitation, RL loop, final model). Everything is written to --out atomically:
-config.json, train.csv / val.csv logs, il_model.pt, checkpoint.pt (resumable:
-model, target, optimizer, replay memory, RNG states) and model.pt.
+(imitation, RL loop, final model). In --out: config.json, il_model.pt, checkpoint.pt
+(resumable: model, target, optimizer, replay memory, RNG states) and model.pt, each
+written atomically, and the append-only logs train.csv / val.csv / probe.csv, whose rows
+after the checkpoint are dropped on resume.
 
     socnav-train --policy sarl --regime curriculum_diverse --out runs/cd-sarl
 """

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from socnav_mj.config import CrowdConfig
+from socnav_mj.config import AGENT_RADIUS, CrowdConfig
 from socnav_mj.crowd.orca import OrcaSolver, preferred_velocities
 from socnav_mj.crowd.social_force import social_force_setpoints
 from socnav_mj.obstacles import Obstacle, ObstacleSet, rvo_polygons
@@ -48,7 +48,7 @@ class Crowd:
             self.goals = np.zeros((0, 2))
             self.radii = self.v_pref = np.zeros(0)
             self.models = np.zeros(0, dtype=np.int8)
-            self.robot_goal, self.robot_radius, self.robot_v_pref = np.zeros(2), 0.3, 1.0
+            self.robot_goal, self.robot_radius, self.robot_v_pref = np.zeros(2), AGENT_RADIUS, 1.0
         else:
             self.n = scenario.n_humans
             self.goals = scenario.human_goals.copy()

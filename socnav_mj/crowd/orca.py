@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import rvo2
 
-from socnav_mj.config import OrcaConfig
+from socnav_mj.config import AGENT_RADIUS, OrcaConfig
 
 
 def preferred_velocities(
@@ -40,7 +40,7 @@ class OrcaSolver:
             cfg.max_neighbors,
             cfg.time_horizon,
             cfg.time_horizon_obst,
-            0.3,
+            AGENT_RADIUS,  # defaults only: every agent gets its own radius and speed
             1.0,
         )
         self._radii = np.zeros(0)

@@ -94,7 +94,7 @@ def scene_still(scene, out: str | os.PathLike, *, width: int = 640, height: int 
     """A top-down PNG of a scene (obstacles, robot start and goal sites) with no crowd."""
     import imageio.v3 as iio
 
-    from socnav_mj.config import PhysicsConfig
+    from socnav_mj.config import AGENT_RADIUS, PhysicsConfig
     from socnav_mj.world import build_world
 
     world = build_world(0, PhysicsConfig(), arena=scene.spec)
@@ -102,7 +102,7 @@ def scene_still(scene, out: str | os.PathLike, *, width: int = 640, height: int 
     goal = scene.site("robot_goal")
     start = np.zeros(2) if start is None else start
     goal = start if goal is None else goal
-    world.state.reset(start[None], np.array([0.3]), np.ones(1, dtype=bool))
+    world.state.reset(start[None], np.array([AGENT_RADIUS]), np.ones(1, dtype=bool))
     pts = [start, goal] + [o.polygon() for o in scene.obstacles()]
     extent = 1.05 * max(float(np.abs(p).max()) for p in pts) + 0.5
     renderer = SceneRenderer(world, width=width, height=height, extent=extent)

@@ -4,13 +4,13 @@ written as JSON, CSV, the study's Table 2 layout in markdown and its Figure 3.""
 from __future__ import annotations
 
 import json
-import math
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
 from socnav_mj.files import write_json_atomic, write_text_atomic
 from socnav_mj.learning.run_log import TIMING_PHASES
+from socnav_mj.metrics import mean_std
 from socnav_mj.study import STUDY_TABLE2, PolicyKind, Regime, model_label
 from socnav_mj.sweep.plan import (
     POLICIES,
@@ -26,13 +26,8 @@ RATE_KEYS = ("success", "collision", "timeout")
 MEAN_KEYS = ("time_to_goal_mean", "discomfort_rate", "danger_distance_mean", "path_length_mean")
 
 
-def _mean_std(vals: list[float]) -> tuple[float | None, float | None]:
-    vals = [v for v in vals if v is not None]
-    if not vals:
-        return None, None
-    m = sum(vals) / len(vals)
-    var = sum((v - m) ** 2 for v in vals) / (len(vals) - 1) if len(vals) > 1 else 0.0
-    return m, math.sqrt(var)
+def _seeds_mean_std(vals: list[float | None]) -> tuple[float | None, float | None]:
+    return mean_std(vals, ddof=1)
 
 
 def _timing(run: Path) -> dict[str, float]:
@@ -75,17 +70,19 @@ def collect(all_trials: list[Trial], settings: Settings) -> list[dict[str, Any]]
             "episodes_per_env": items[0][1]["episodes"],
         }
         for k in RATE_KEYS:
-            row[k], row[f"{k}_std"] = _mean_std([a[k] for a in aggs])
+            row[k], row[f"{k}_std"] = _seeds_mean_std([a[k] for a in aggs])
             n = sum(a["episodes"] for a in aggs)
             hits = round(sum(a[k] * a["episodes"] for a in aggs))
             row[f"{k}_ci95"] = list(wilson_interval(hits, n))
         for k in MEAN_KEYS:
-            row[k], row[f"{k}_std"] = _mean_std([a[k] for a in aggs])
-        row["time_to_goal_spread"] = _mean_std([a["time_to_goal_std"] for a in aggs])[0]
-        row["danger_distance_spread"] = _mean_std([a.get("danger_distance_std") for a in aggs])[0]
+            row[k], row[f"{k}_std"] = _seeds_mean_std([a[k] for a in aggs])
+        row["time_to_goal_spread"] = _seeds_mean_std([a["time_to_goal_std"] for a in aggs])[0]
+        row["danger_distance_spread"] = _seeds_mean_std(
+            [a.get("danger_distance_std") for a in aggs]
+        )[0]
         row["per_seed_success"] = [a["success"] for a in aggs]
         row["per_env_success"] = {
-            env: _mean_std([doc["envs"][env]["success"] for _, doc in items])[0]
+            env: _seeds_mean_std([doc["envs"][env]["success"] for _, doc in items])[0]
             for env in items[0][1]["envs"]
         }
         row["train_s"] = [train_seconds(model_dir(t, settings)) for t, _ in items]

@@ -41,7 +41,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from socnav_mj.config import PhysicsConfig
+from socnav_mj.config import AGENT_RADIUS, PhysicsConfig
 from socnav_mj.errors import ConfigError
 from socnav_mj.world.handles import COLLIDER, HUMAN, ROBOT, VISUAL, Handles
 from socnav_mj.world.scene import OBSTACLE_CONAFFINITY, OBSTACLE_CONTYPE
@@ -178,7 +178,7 @@ def build_world(n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None =
     state = AgentState(model, data, handles)
     state.reset(
         np.zeros((handles.n_agents, 2)),
-        np.full(handles.n_agents, 0.3),
+        np.full(handles.n_agents, AGENT_RADIUS),
         np.zeros(handles.n_agents, dtype=bool),
     )
     ts = model.opt.timestep
