@@ -383,3 +383,54 @@ def test_keep_run_evidence_summarizes_outcomes_by_window(tmp_path):
     assert [float(rows[0][o]) for o in ("success", "collision", "timeout")] == [0.5, 0.5, 0.0]
     assert [float(rows[1][o]) for o in ("success", "collision", "timeout")] == [0.5, 0.0, 0.5]
     assert (kept / "config.json").exists() and not (kept / "probe.csv").exists()
+
+
+class _Killed(Exception):
+    pass
+
+
+def _train_in_process(out, run, *, kill_at: int | None = None):
+    """A run through the library; with ``kill_at`` it dies right after writing the
+    checkpoint of that episode, as a kill -9 there would leave it."""
+    from socnav_mj.learning.trainer import Trainer
+    from socnav_mj.learning.training import prepare_run_dir, train
+
+    resume = prepare_run_dir(out, run, resume=kill_at is None and out.exists(), overwrite=False)
+    if kill_at is None:
+        return train(run, out, resume=resume, progress=False)
+    trainer = Trainer(run, out, progress=False)
+    save = trainer._checkpoint
+
+    def checkpoint_then_die(episode):
+        save(episode)
+        if episode == kill_at:
+            raise _Killed
+
+    trainer._checkpoint = checkpoint_then_die
+    trainer.imitate()
+    with pytest.raises(_Killed):
+        trainer.reinforce()
+    assert not (out / "model.pt").exists()
+
+
+@pytest.mark.parametrize("kill_at", [2, 4, 6])  # before, exactly at and after the switch
+def test_a_resume_at_any_checkpoint_ends_bitwise_equal_to_an_uninterrupted_run(tmp_path, kill_at):
+    """CD's stage switch (episode 4 of 8) falls on a checkpoint: a run resumed from exactly
+    there must still start the new stage with a fresh optimizer, as the uninterrupted run
+    does."""
+    from socnav_mj.learning.run_config import make_run_config
+
+    sets = ["train.val_episodes=2", "train.checkpoint_interval=2", "train.il_epochs=1",
+            "train.train_batches=3", "train.probe_interval=0"]  # fmt: skip
+    run = make_run_config("sarl", "curriculum_diverse", episodes=8, il_episodes=4, overrides=sets)
+    assert [s["episodes"] for s in run.stages] == [4, 4]
+    whole, cut = tmp_path / "whole", tmp_path / "cut"
+    _train_in_process(whole, run)
+    _train_in_process(cut, run, kill_at=kill_at)
+    _train_in_process(cut, run)
+    a = torch.load(whole / "model.pt", weights_only=False)["state_dict"]
+    b = torch.load(cut / "model.pt", weights_only=False)["state_dict"]
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    rows = [(d / "train.csv").read_text().splitlines() for d in (whole, cut)]
+    strip = [[",".join(r.split(",")[:-1]) for r in rs] for rs in rows]  # all but the speed
+    assert strip[0] == strip[1] and len(strip[0]) == 1 + 1 + 8

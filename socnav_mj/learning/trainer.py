@@ -295,7 +295,10 @@ class Trainer:
     def reinforce(self) -> None:
         """RL episodes from ``start_episode`` to the end, checkpointing as it goes."""
         cfg, timing = self.cfg, self.timing
-        self.stage_idx = stage_at(self.stages, self.start_episode) if self.stages else 0
+        # the stage of the last episode done: a run resumed exactly at a stage switch still
+        # switches (fresh optimizer) in its first episode, as the uninterrupted run did
+        last_done = max(self.start_episode - 1, 0)
+        self.stage_idx = stage_at(self.stages, last_done) if self.stages else 0
         bar = tqdm(
             total=cfg.rl_episodes,
             initial=self.start_episode,
