@@ -1,5 +1,6 @@
 import csv
 import json
+import shutil
 import subprocess
 import sys
 
@@ -9,7 +10,7 @@ import pytest
 import torch
 
 from socnav_mj.env import SocNavEnv
-from socnav_mj.errors import ConfigError
+from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.learning.exploration import EpsilonRandom
 from socnav_mj.learning.explorer import explore_episode
 from socnav_mj.learning.memory import ReplayMemory
@@ -434,3 +435,42 @@ def test_a_resume_at_any_checkpoint_ends_bitwise_equal_to_an_uninterrupted_run(t
     rows = [(d / "train.csv").read_text().splitlines() for d in (whole, cut)]
     strip = [[",".join(r.split(",")[:-1]) for r in rs] for rs in rows]  # all but the speed
     assert strip[0] == strip[1] and len(strip[0]) == 1 + 1 + 8
+
+
+def test_a_run_forked_where_two_regimes_agree_is_bitwise_the_run_itself(tmp_path):
+    """BL and CD share their first stage: CD started from BL's checkpoint there ends with
+    the weights and logs of CD trained alone, although BL's replay memory is narrower
+    (SimpleCircle holds 5 humans, CD's SimpleSquare 10)."""
+    from socnav_mj.learning.run_config import make_run_config
+    from socnav_mj.learning.training import fork_run, shared_prefix
+
+    sets = ["train.val_episodes=2", "train.checkpoint_interval=2", "train.il_epochs=1",
+            "train.train_batches=3", "train.probe_interval=2"]  # fmt: skip
+    bl, cd, d = (
+        make_run_config("sarl", r, episodes=8, il_episodes=4, overrides=sets)
+        for r in ("baseline", "curriculum_diverse", "diverse")
+    )
+    assert (shared_prefix(bl, cd), shared_prefix(bl, d), shared_prefix(cd, cd)) == (4, 0, 8)
+    other_seed = make_run_config("sarl", "baseline", seed=1, episodes=8, il_episodes=4,
+                                 overrides=sets)  # fmt: skip
+    assert shared_prefix(bl, other_seed) == 0
+    alone, donor, forked = tmp_path / "cd", tmp_path / "bl", tmp_path / "cd-forked"
+    _train_in_process(alone, cd)
+    _train_in_process(donor, bl, kill_at=6)  # past the shared episodes: refused
+    with pytest.raises(SocNavError, match="checkpoint is at episode 6, the runs share 4"):
+        fork_run(donor, forked, cd)
+    shutil.rmtree(donor)
+    _train_in_process(donor, bl, kill_at=4)
+    assert fork_run(donor, forked, cd) == 4
+    assert json.loads((forked / "fork.json").read_text())["episode"] == 4
+    _train_in_process(forked, cd)
+    a = torch.load(alone / "model.pt", weights_only=False)
+    b = torch.load(forked / "model.pt", weights_only=False)
+    assert all(torch.equal(a["state_dict"][k], b["state_dict"][k]) for k in a["state_dict"])
+    assert b["meta"]["name"] == "CD-SARL"
+    assert torch.load(forked / "il_model.pt", weights_only=False)["meta"]["name"] == "CD-SARL"
+    for name in ("train.csv", "val.csv", "probe.csv"):
+        rows = [(d / name).read_text().splitlines() for d in (alone, forked)]
+        if name == "train.csv":  # all but the speed column
+            rows = [[",".join(r.split(",")[:-1]) for r in rs] for rs in rows]
+        assert rows[0] == rows[1], name

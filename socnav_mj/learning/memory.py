@@ -71,8 +71,17 @@ class ReplayMemory:
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        s = state["size"]
-        self.x[:s] = state["x"].to(self.device)
-        self.mask[:s] = state["mask"].to(self.device)
+        """Restore a memory of the same capacity; one of narrower crowds (a run forked from
+        a run whose stages hold fewer humans) is padded, as push pads its states."""
+        s, w = state["size"], state["x"].shape[1]
+        if state["capacity"] != self.capacity or w > self.n_max:
+            raise ValueError(
+                f"a memory of {state['capacity']} x {w} humans does not fit one of "
+                f"{self.capacity} x {self.n_max}"
+            )
+        self.x[:s] = 0.0
+        self.mask[:s] = False
+        self.x[:s, :w] = state["x"].to(self.device)
+        self.mask[:s, :w] = state["mask"].to(self.device)
         self.y[:s] = state["y"].to(self.device)
         self.size, self.head = s, state["head"]

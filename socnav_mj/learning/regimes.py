@@ -52,14 +52,43 @@ def parse_curriculum(text: str) -> list[Stage]:
     return stages
 
 
-def stage_env(stage: Stage, policy: str, cadrl_humans: int = 1):
-    """The env a stage trains in. CADRL (pairwise) trains with ``cadrl_humans`` humans."""
-    from socnav_mj.env import SocNavEnv
-
+def stage_options(stage: Stage, policy: str, cadrl_humans: int = 1) -> dict:
+    """The env options of a stage. CADRL (pairwise) trains with ``cadrl_humans`` humans."""
     opts: dict = {"human_model": stage.human_model}
     if policy == PolicyKind.CADRL:
         opts["n_humans"] = cadrl_humans
-    return SocNavEnv(stage.env, **opts)
+    return opts
+
+
+def stage_env(stage: Stage, policy: str, cadrl_humans: int = 1):
+    """The env a stage trains in."""
+    from socnav_mj.env import SocNavEnv
+
+    return SocNavEnv(stage.env, **stage_options(stage, policy, cadrl_humans))
+
+
+def stage_capacity(stages: list[Stage], policy: str, cadrl_humans: int = 1) -> int:
+    """The largest crowd any stage holds: the width of the run's replay memory."""
+    from socnav_mj.env_setup import resolve_env
+
+    return max(
+        resolve_env(s.env, options=stage_options(s, policy, cadrl_humans))[0].capacity
+        for s in stages
+    )
+
+
+def shared_episodes(a: list[Stage], b: list[Stage]) -> int:
+    """How many leading RL episodes two stage lists train in the same env and crowd."""
+    done, i, j, left_a, left_b = 0, 0, 0, 0, 0
+    while i < len(a) and j < len(b):
+        left_a = left_a or a[i].episodes
+        left_b = left_b or b[j].episodes
+        if (a[i].env, a[i].human_model) != (b[j].env, b[j].human_model):
+            break
+        step = min(left_a, left_b)
+        done, left_a, left_b = done + step, left_a - step, left_b - step
+        i, j = i + (left_a == 0), j + (left_b == 0)
+    return done
 
 
 def stage_at(stages: list[Stage], episode: int) -> int:

@@ -95,6 +95,15 @@ class RunConfig:
     stages: list[dict[str, Any]] = field(default_factory=list)
     train: TrainConfig = field(default_factory=TrainConfig)
 
+    @property
+    def label(self) -> str:
+        """``CD-SARL``; ``custom-SARL`` for a custom curriculum."""
+        from socnav_mj.study import PolicyKind, Regime, model_label
+
+        if self.regime in {r.value for r in Regime}:
+            return model_label(self.regime, self.policy)
+        return f"custom-{PolicyKind(self.policy).label}"
+
 
 def make_run_config(
     policy: str,

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -38,7 +39,6 @@ from socnav_mj.policies.planner import Planner
 from socnav_mj.policies.value_policy import ValuePolicy
 from socnav_mj.robot import Kinematics
 from socnav_mj.scenarios import robot_endpoints, sample
-from socnav_mj.study import PolicyKind, Regime, model_label
 from socnav_mj.types import Outcome, Prediction
 
 TERMINAL = (Outcome.SUCCESS, Outcome.COLLISION)  # the episodes CrowdNav stores
@@ -52,9 +52,17 @@ class Trainer:
     """Set up from a RunConfig, then ``resume()`` or ``imitate()``, ``reinforce()``,
     ``finish()``."""
 
-    def __init__(self, run: RunConfig, out: Path, *, progress: bool = True) -> None:
+    def __init__(
+        self,
+        run: RunConfig,
+        out: Path,
+        *,
+        progress: bool = True,
+        on_checkpoint: Callable[[int], None] | None = None,
+    ) -> None:
         cfg = self.cfg = run.train
         self.run, self.out, self.progress = run, out, progress
+        self.on_checkpoint = on_checkpoint  # called with the episode after each checkpoint
         torch.set_num_threads(cfg.threads)
         torch.manual_seed(run.seed)  # before the network: its initial weights
         self.stages = [Stage(**s) for s in run.stages]
@@ -79,11 +87,7 @@ class Trainer:
         self.gen = torch.Generator().manual_seed(run.seed)
         self.rng = np.random.default_rng(run.seed)
         self.meta = {
-            "name": (
-                model_label(run.regime, run.policy)
-                if run.regime in set(Regime)
-                else f"custom-{PolicyKind(run.policy).label}"
-            ),
+            "name": run.label,
             "planner": self.planner_meta,
             "config": to_dict(run),
         }
@@ -291,6 +295,8 @@ class Trainer:
             },
             self.ckpt_path,
         )
+        if self.on_checkpoint is not None:
+            self.on_checkpoint(episode)
 
     def reinforce(self) -> None:
         """RL episodes from ``start_episode`` to the end, checkpointing as it goes."""

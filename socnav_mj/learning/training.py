@@ -1,4 +1,5 @@
-"""One training run from the library: check or prepare its directory, then train.
+"""One training run from the library: check or prepare its directory, then train; or
+start a run from another run's checkpoint where the two are the same run so far.
 
 ``socnav-train`` and the sweep both start runs here, so a sweep's trial is the same
 run as the command line's with the same arguments.
@@ -8,6 +9,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
@@ -43,15 +45,77 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
     return resume
 
 
-def train(run: RunConfig, out: Path, *, resume: bool, progress: bool = True) -> dict[str, float]:
+def train(
+    run: RunConfig,
+    out: Path,
+    *,
+    resume: bool,
+    progress: bool = True,
+    on_checkpoint: Callable[[int], None] | None = None,
+) -> dict[str, float]:
     """Imitation (or the checkpoint), RL, model.pt in a prepared ``out``; the final
-    validation's rates."""
+    validation's rates. ``on_checkpoint(episode)`` runs after each checkpoint is written
+    (the sweep forks runs that share this one's first episodes there)."""
     from socnav_mj.learning.trainer import Trainer
 
-    trainer = Trainer(run, out, progress=progress)
+    trainer = Trainer(run, out, progress=progress, on_checkpoint=on_checkpoint)
     if resume:
         trainer.resume()
     else:
         trainer.imitate()
     trainer.reinforce()
     return trainer.finish()
+
+
+def shared_prefix(donor: RunConfig, run: RunConfig) -> int:
+    """RL episodes two runs have in common: everything but the stages equal, then the
+    stages' leading episodes in the same env and crowd (0 if anything else differs).
+    BL, C and CD of one policy and seed share the first stage: 5,000 of 10,000."""
+    from socnav_mj.learning.regimes import Stage, shared_episodes
+
+    same = (donor.policy, donor.seed, donor.device, donor.train) == (
+        run.policy,
+        run.seed,
+        run.device,
+        run.train,
+    )
+    if not same:
+        return 0
+    a, b = ([Stage(**s) for s in r.stages] for r in (donor, run))
+    return shared_episodes(a, b)
+
+
+def fork_run(donor_dir: Path, out: Path, run: RunConfig) -> int:
+    """Start ``run`` in ``out`` from the donor run's current checkpoint, which must lie
+    within the episodes they share (``shared_prefix``): what the donor computed until
+    there is, bitwise, what ``run`` would compute (tests/test_learning.py). Copies the
+    imitation model (relabelled), the logs and, last, the checkpoint; writes fork.json
+    (donor, episode, inherited seconds). Returns the episode; ``train(resume=True)`` goes on."""
+    import torch
+
+    from socnav_mj.config import from_dict
+    from socnav_mj.files import copy_atomic
+    from socnav_mj.learning.run_log import TIMING_PHASES
+    from socnav_mj.policies.checkpoint import load_model, save_model, save_torch_atomic
+
+    donor = from_dict(RunConfig, json.loads((donor_dir / "config.json").read_text()))
+    ck = torch.load(donor_dir / "checkpoint.pt", weights_only=False)
+    episode, shared = int(ck["episode"]), shared_prefix(donor, run)
+    if not 0 < episode <= shared:
+        raise SocNavError(
+            f"cannot fork {out} from {donor_dir}: its checkpoint is at episode {episode}, "
+            f"the runs share {shared}"
+        )
+    prepare_run_dir(out, run, resume=False, overwrite=True)
+    net, meta = load_model(donor_dir / "il_model.pt")
+    save_model(out / "il_model.pt", net, {**meta, "name": run.label, "config": to_dict(run)})
+    for name in ("train.csv", "val.csv", "probe.csv"):
+        if (donor_dir / name).exists():
+            copy_atomic(donor_dir / name, out / name)
+    inherited = sum(ck["timing"].get(k, 0.0) for k in TIMING_PHASES)
+    write_json_atomic(
+        out / "fork.json",
+        {"donor": donor_dir.name, "episode": episode, "inherited_s": inherited},
+    )
+    save_torch_atomic(ck, out / "checkpoint.pt")
+    return episode
