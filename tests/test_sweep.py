@@ -255,3 +255,27 @@ def test_a_failed_sweep_training_is_one_line_with_its_log(tmp_path):
         sweep.train_trial(sweep.Trial("cadrl", "baseline"), settings)
     assert "training bl-cadrl-s0 failed (train.rl_lr must be > 0" in str(e.value)
     assert "rl_lr" in (tmp_path / "bl-cadrl-s0.log").read_text()
+
+
+def test_the_sweep_trains_the_shared_first_half_once_and_ships_the_same_models(tmp_path):
+    args = ["--policies", "cadrl", "--regimes", "baseline", "curriculum_diverse", "diverse",
+            "--workers", "2", *TINY]  # fmt: skip
+    r = cli("--out", str(tmp_path / "fork"), *args)
+    assert r.returncode == 0, r.stderr
+    said = r.stdout + r.stderr
+    assert "cd-cadrl-s0: forked" in said and "d-cadrl-s0: trained" in said
+    assert "bl-cadrl-s0: trained" in said
+    fork = json.loads((tmp_path / "fork" / "cd-cadrl-s0" / "fork.json").read_text())
+    assert fork["donor"] == "bl-cadrl-s0" and fork["episode"] == 2 and fork["inherited_s"] > 0
+    assert (tmp_path / "fork" / "bl-cadrl-s0" / "checkpoint_2.pt").exists()
+    assert "(+0 shared, forked)" in (tmp_path / "fork" / "table.md").read_text()
+    sittings = (tmp_path / "fork" / "sittings.csv").read_text().splitlines()
+    assert len(sittings) == 2 and sittings[1].endswith("bl-cadrl-s0 cd-cadrl-s0 d-cadrl-s0")
+    r = cli("--out", str(tmp_path / "alone"), *args, "--no-fork")
+    assert r.returncode == 0 and "forked" not in r.stdout + r.stderr, r.stderr
+    import torch
+
+    for name in ("bl-cadrl-s0", "cd-cadrl-s0", "d-cadrl-s0"):
+        a, b = (torch.load(tmp_path / d / name / "model.pt", weights_only=False)["state_dict"]
+                for d in ("fork", "alone"))  # fmt: skip
+        assert all(torch.equal(a[k], b[k]) for k in a), name

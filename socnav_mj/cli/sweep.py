@@ -21,6 +21,7 @@ import json
 import multiprocessing as mp
 import os
 import sys
+import time
 from dataclasses import asdict
 from pathlib import Path
 
@@ -80,6 +81,12 @@ def build_parser() -> argparse.ArgumentParser:
         "evaluation summaries, to DIR (e.g. models/)",
     )
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
+    p.add_argument(
+        "--no-fork",
+        action="store_true",
+        help="train every trial from scratch (default: BL, C and CD of one policy and seed "
+        "train their shared first half once; bitwise the same models)",
+    )
     p.add_argument("--no-progress", action="store_true")
     return p
 
@@ -126,17 +133,35 @@ def _worker_init() -> None:
     torch.set_num_threads(1)
 
 
-def run_local(trials: list[sweep.Trial], settings: sweep.Settings, workers: int, bar) -> list:
-    """A process pool; the bar counts RL episodes of all trials (polled from their logs)."""
+def run_local(
+    trials: list[sweep.Trial], settings: sweep.Settings, workers: int, bar, *, fork: bool = True
+) -> list:
+    """A process pool; the bar counts RL episodes of all trials (polled from their logs).
+    With ``fork``, a trial sharing its first episodes with an earlier one (sweep.fork_plan)
+    waits until that one kept its checkpoint there, and starts from it."""
+    plan = sweep.fork_plan(trials, settings) if fork else {}
+    keep: dict[sweep.Trial, set[int]] = {}
+    for donor, at in plan.values():
+        keep.setdefault(donor, set()).add(at)
     failures = []
+    waiting = list(trials)
+    settled: set[sweep.Trial] = set()  # finished or failed: their recipients stop waiting
     ctx = mp.get_context("spawn")
     with cf.ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init) as pool:
-        futs = {pool.submit(sweep.run_trial, t, settings): t for t in trials}
-        pending = set(futs)
-        while pending:
-            done, pending = cf.wait(pending, timeout=5.0, return_when=cf.FIRST_COMPLETED)
+        futs: dict[cf.Future, sweep.Trial] = {}
+        while waiting or futs:
+            for t in list(waiting):
+                if len(futs) >= workers:
+                    break
+                donor = plan.get(t, (None,))[0]
+                if donor in settled or sweep.fork_ready(t, settings, plan):
+                    waiting.remove(t)
+                    args = (plan.get(t), tuple(sorted(keep.get(t, ()))))
+                    futs[pool.submit(sweep.run_trial, t, settings, *args)] = t
+            done, _ = cf.wait(list(futs), timeout=5.0, return_when=cf.FIRST_COMPLETED)
             for fut in done:
-                t = futs[fut]
+                t = futs.pop(fut)
+                settled.add(t)
                 try:
                     res = fut.result()
                     bar.write(f"{t.name}: {res['state']}, evaluated")
@@ -145,7 +170,7 @@ def run_local(trials: list[sweep.Trial], settings: sweep.Settings, workers: int,
                     failures.append(f"{t.name}: {msg}")
                     bar.write(f"{t.name}: FAILED ({msg})")
             bar.n = sum(sweep.progress(t, settings) for t in trials)
-            bar.set_postfix_str(f"{len(futs) - len(pending)}/{len(futs)} trials")
+            bar.set_postfix_str(f"{len(settled)}/{len(trials)} trials")
             bar.refresh()
     return failures
 
@@ -240,6 +265,7 @@ def main(argv: list[str] | None = None) -> int:
     from tqdm import tqdm
 
     print(f"{len(trials)} trials -> {settings.out}", flush=True)
+    started, t0 = time.time(), time.perf_counter()
     if args.backend == "ray":
         failures = run_ray(trials, settings, args.workers, args.address)
     elif args.eval_only:
@@ -249,7 +275,14 @@ def main(argv: list[str] | None = None) -> int:
         with tqdm(
             total=total, desc="RL episodes", disable=args.no_progress, dynamic_ncols=True
         ) as bar:
-            failures = run_local(trials, settings, min(args.workers, len(trials)), bar)
+            failures = run_local(
+                trials, settings, min(args.workers, len(trials)), bar, fork=not args.no_fork
+            )
+    if not args.eval_only:
+        names = [t.name for t in trials]
+        sweep.record_sitting(
+            Path(settings.out), started, time.perf_counter() - t0, args.workers, names
+        )
     rows = sweep.collect(trials, settings)
     paths = sweep.write_results(rows, settings)
     for p in paths:

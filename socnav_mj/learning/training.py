@@ -85,12 +85,14 @@ def shared_prefix(donor: RunConfig, run: RunConfig) -> int:
     return shared_episodes(a, b)
 
 
-def fork_run(donor_dir: Path, out: Path, run: RunConfig) -> int:
+def fork_run(donor_dir: Path, out: Path, run: RunConfig, checkpoint: Path | None = None) -> int:
     """Start ``run`` in ``out`` from the donor run's current checkpoint, which must lie
     within the episodes they share (``shared_prefix``): what the donor computed until
     there is, bitwise, what ``run`` would compute (tests/test_learning.py). Copies the
     imitation model (relabelled), the logs and, last, the checkpoint; writes fork.json
-    (donor, episode, inherited seconds). Returns the episode; ``train(resume=True)`` goes on."""
+    (donor, episode, inherited seconds). ``checkpoint`` is a snapshot the donor kept
+    (``keep_checkpoint``) instead of its current one. Returns the episode;
+    ``train(resume=True)`` goes on."""
     import torch
 
     from socnav_mj.config import from_dict
@@ -99,7 +101,7 @@ def fork_run(donor_dir: Path, out: Path, run: RunConfig) -> int:
     from socnav_mj.policies.checkpoint import load_model, save_model, save_torch_atomic
 
     donor = from_dict(RunConfig, json.loads((donor_dir / "config.json").read_text()))
-    ck = torch.load(donor_dir / "checkpoint.pt", weights_only=False)
+    ck = torch.load(checkpoint or donor_dir / "checkpoint.pt", weights_only=False)
     episode, shared = int(ck["episode"]), shared_prefix(donor, run)
     if not 0 < episode <= shared:
         raise SocNavError(
@@ -119,3 +121,15 @@ def fork_run(donor_dir: Path, out: Path, run: RunConfig) -> int:
     )
     save_torch_atomic(ck, out / "checkpoint.pt")
     return episode
+
+
+def snapshot_path(run_dir: Path, episode: int) -> Path:
+    return run_dir / f"checkpoint_{episode}.pt"
+
+
+def keep_checkpoint(run_dir: Path, episode: int) -> Path:
+    """Copy the run's current checkpoint (just written at ``episode``) beside it, so runs
+    sharing its first ``episode`` episodes can fork from it later."""
+    from socnav_mj.files import copy_atomic
+
+    return copy_atomic(run_dir / "checkpoint.pt", snapshot_path(run_dir, episode))

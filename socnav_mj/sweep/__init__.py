@@ -26,12 +26,22 @@ from socnav_mj.sweep.plan import (
 from socnav_mj.sweep.report import (
     collect,
     generalization_markdown,
+    record_sitting,
+    sittings_wall_s,
     table_markdown,
     timing_markdown,
     train_seconds,
     write_results,
 )
-from socnav_mj.sweep.run import evaluate_trial, progress, run_config, run_trial, train_trial
+from socnav_mj.sweep.run import (
+    evaluate_trial,
+    fork_plan,
+    fork_ready,
+    progress,
+    run_config,
+    run_trial,
+    train_trial,
+)
 
 __all__ = [
     "POLICIES",
@@ -46,14 +56,18 @@ __all__ = [
     "eval_path",
     "evaluate_trial",
     "export_models",
+    "fork_plan",
+    "fork_ready",
     "generalization_markdown",
     "model_dir",
     "outcome_string",
     "progress",
+    "record_sitting",
     "replay_check",
     "run_config",
     "run_trial",
     "shipped_trials",
+    "sittings_wall_s",
     "suites_for",
     "table_markdown",
     "timing_markdown",

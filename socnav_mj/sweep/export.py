@@ -29,7 +29,7 @@ def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path)
             continue
         dst = Path(dest) / (t.cell if t.seed == 0 else t.name)
         dst.mkdir(parents=True, exist_ok=True)
-        for name in ("model.pt", "config.json", "timing.json"):
+        for name in ("model.pt", "config.json", "timing.json", "fork.json"):
             if (src / name).exists():
                 copy_atomic(src / name, dst / name)
         for path in sorted(eval_dir(t, settings).glob("eval_*.json")):

@@ -4,6 +4,7 @@ written as JSON, CSV, the study's Table 2 layout in markdown and its Figure 3.""
 from __future__ import annotations
 
 import json
+import time
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -35,6 +36,14 @@ def _timing(run: Path) -> dict[str, float]:
         return json.loads((run / "timing.json").read_text())
     except (OSError, json.JSONDecodeError):
         return {}
+
+
+def inherited_seconds(run: Path) -> float:
+    """Training seconds a forked run took over from its donor (0 for a run of its own)."""
+    try:
+        return float(json.loads((run / "fork.json").read_text())["inherited_s"])
+    except (OSError, json.JSONDecodeError, KeyError):
+        return 0.0
 
 
 def train_seconds(run: Path) -> float | None:
@@ -86,6 +95,7 @@ def collect(all_trials: list[Trial], settings: Settings) -> list[dict[str, Any]]
             for env in items[0][1]["envs"]
         }
         row["train_s"] = [train_seconds(model_dir(t, settings)) for t, _ in items]
+        row["inherited_s"] = [inherited_seconds(model_dir(t, settings)) for t, _ in items]
         row["eval_s"] = [doc.get("wall_s") for _, doc in items]
         rows.append(row)
     order = {r: i for i, r in enumerate(REGIMES)}
@@ -155,7 +165,8 @@ def generalization_markdown(rows: list[dict[str, Any]], horizon: float | None = 
 
 
 def timing_markdown(rows: list[dict[str, Any]]) -> str:
-    """Per-model wall clock: training (phases summed over resumes) and evaluation. CPU
+    """Per-model wall clock: training (phases summed over resumes; a forked run counts
+    what it trained itself and names the first episodes it shared) and evaluation. CPU
     seconds stay in each run's timing.json: runs resumed from before they were recorded
     hold only part of them, so a table column would mislead."""
     lines = [
@@ -171,10 +182,44 @@ def timing_markdown(rows: list[dict[str, Any]]) -> str:
         if key in seen:
             continue
         seen.add(key)
-        vals = [x for x in r["train_s"] if x is not None]
-        train = f"{sum(vals) / len(vals) / 60:.0f} per seed" if vals else "—"
+        inherited = r.get("inherited_s") or [0.0] * len(r["train_s"])
+        own = [x - i for x, i in zip(r["train_s"], inherited, strict=True) if x is not None]
+        train = f"{sum(own) / len(own) / 60:.0f} per seed" if own else "—"
+        if any(inherited):
+            train += f" (+{sum(inherited) / len(inherited) / 60:.0f} shared, forked)"
         lines.append(f"| {r['model']} | {len(r['seeds'])} | {train} | {evals[key] / 60:.0f} |")
     return "\n".join(lines)
+
+
+SITTINGS = "sittings.csv"
+
+
+def record_sitting(
+    out: Path, started: float, wall_s: float, workers: int, names: list[str]
+) -> Path:
+    """Append one row per sweep invocation (start, wall seconds, workers, trials) to
+    ``OUT/sittings.csv``: the sweep's total is the sum of its sittings, measured."""
+    import csv
+
+    path = Path(out) / SITTINGS
+    new = not path.exists()
+    with path.open("a", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        if new:
+            w.writerow(["started", "wall_s", "workers", "trials"])
+        stamp = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(started))
+        w.writerow([stamp, f"{wall_s:.1f}", workers, " ".join(names)])
+    return path
+
+
+def sittings_wall_s(out: Path) -> float:
+    """The sweep's measured wall clock so far: its sittings summed."""
+    import csv
+
+    path = Path(out) / SITTINGS
+    if not path.exists():
+        return 0.0
+    return sum(float(r["wall_s"]) for r in csv.DictReader(path.open()))
 
 
 def write_results(rows: list[dict[str, Any]], settings: Settings) -> list[Path]:
@@ -201,7 +246,9 @@ def write_results(rows: list[dict[str, Any]], settings: Settings) -> list[Path]:
             parts.append(f"## {suite}{tag}\n\n{table_markdown(rows, suite, horizon)}\n")
         if horizon is None:
             parts.append(f"## Generalization\n\n{generalization_markdown(rows)}\n")
-    parts.append(f"## Wall clock\n\n{timing_markdown(rows)}\n")
+    total = sittings_wall_s(out)
+    sittings = f"\nThe sweep's sittings ({SITTINGS}) took {total / 3600:.2f} h.\n" if total else ""
+    parts.append(f"## Wall clock\n\n{timing_markdown(rows)}\n{sittings}")
     paths.append(write_text_atomic(out / "table.md", "\n".join(parts)))
     if any(r["suite"] == "diverse-4" for r in rows) and any(r["suite"] == "original" for r in rows):
         from socnav_mj.recording.figures import generalization_bars

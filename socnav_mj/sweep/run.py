@@ -37,23 +37,86 @@ def run_config(trial: Trial, settings: Settings) -> RunConfig:
     )
 
 
-def train_trial(trial: Trial, settings: Settings) -> str:
-    """Train unless a model exists: 'done', 'resumed' or 'trained'. The log is
+def fork_plan(all_trials: list[Trial], settings: Settings) -> dict[Trial, tuple[Trial, int]]:
+    """Which trial starts from which earlier one's checkpoint, at which episode: a trial
+    forks from the first trial before it (same policy and seed) that trains from scratch
+    and shares its first episodes (BL, C and CD share 5,000 of 10,000), at the last
+    checkpoint inside them. Trials that already have a checkpoint or model keep theirs."""
+    from socnav_mj.learning.training import shared_prefix
+
+    configs = {t: run_config(t, settings) for t in all_trials}
+    plan: dict[Trial, tuple[Trial, int]] = {}
+    for i, t in enumerate(all_trials):
+        own = model_dir(t, settings)
+        if (own / "model.pt").exists() or (own / "checkpoint.pt").exists():
+            continue
+        every = configs[t].train.checkpoint_interval
+        for donor in all_trials[:i]:
+            if donor in plan:
+                continue
+            at = shared_prefix(configs[donor], configs[t]) // every * every
+            if at > 0:
+                plan[t] = (donor, at)
+                break
+    return plan
+
+
+def fork_ready(trial: Trial, settings: Settings, plan: dict[Trial, tuple[Trial, int]]) -> bool:
+    """A planned fork can start once its donor kept the checkpoint (or can never keep it:
+    the donor finished or died without one; the trial then trains from scratch)."""
+    from socnav_mj.learning.training import snapshot_path
+
+    if trial not in plan:
+        return True
+    donor, at = plan[trial]
+    return snapshot_path(model_dir(donor, settings), at).exists()
+
+
+def train_trial(
+    trial: Trial,
+    settings: Settings,
+    fork: tuple[Trial, int] | None = None,
+    keep: tuple[int, ...] = (),
+) -> str:
+    """Train unless a model exists: 'done', 'resumed', 'forked' or 'trained'. ``fork``
+    (donor, episode) starts from the donor's kept checkpoint when it has one; ``keep``
+    lists the episodes whose checkpoints this run keeps for its recipients. The log is
     ``OUT/<trial>.log``; a failure raises with its last line."""
-    from socnav_mj.learning.training import prepare_run_dir, train
+    from socnav_mj.learning.training import (
+        fork_run,
+        keep_checkpoint,
+        prepare_run_dir,
+        snapshot_path,
+        train,
+    )
 
     run_dir = model_dir(trial, settings)
     if (run_dir / "model.pt").exists():
         return "done"
     resume = (run_dir / "checkpoint.pt").exists()
+    snapshot = None
+    if fork is not None and not resume:
+        snapshot = snapshot_path(model_dir(fork[0], settings), fork[1])
+        snapshot = snapshot if snapshot.exists() else None
+    state = "resumed" if resume else "forked" if snapshot else "trained"
     log = Path(settings.out) / f"{trial.name}.log"
     log.parent.mkdir(parents=True, exist_ok=True)
     with log.open("a") as f, contextlib.redirect_stdout(f), contextlib.redirect_stderr(f):
-        print(f"\n# {time.strftime('%Y-%m-%d %H:%M:%S')} {'resume' if resume else 'start'}")
+        stamp = time.strftime("%Y-%m-%d %H:%M:%S")
+        print(f"\n# {stamp} {state if state != 'trained' else 'start'}", flush=True)
         try:
             run = run_config(trial, settings)
+            if snapshot is not None:
+                at = fork_run(model_dir(fork[0], settings), run_dir, run, checkpoint=snapshot)
+                print(f"forked from {fork[0].name} at episode {at}", flush=True)
+                resume = True
             prepare_run_dir(run_dir, run, resume=resume, overwrite=not resume)
-            final = train(run, run_dir, resume=resume, progress=False)
+
+            def on_checkpoint(episode: int) -> None:
+                if episode in keep:
+                    keep_checkpoint(run_dir, episode)
+
+            final = train(run, run_dir, resume=resume, progress=False, on_checkpoint=on_checkpoint)
         except Exception as exc:
             traceback.print_exc(file=f)
             line = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
@@ -62,7 +125,7 @@ def train_trial(trial: Trial, settings: Settings) -> str:
             f"wrote {run_dir / 'model.pt'}; final validation: success {final['success']:.2f}, "
             f"collision {final['collision']:.2f}, timeout {final['timeout']:.2f}"
         )
-    return "resumed" if resume else "trained"
+    return state
 
 
 def _eval_is_current(path: Path, settings: Settings) -> bool:
@@ -121,12 +184,20 @@ def evaluate_trial(
     return written
 
 
-def run_trial(trial: Trial, settings: Settings) -> dict[str, Any]:
-    """Train (or resume, or skip) and evaluate one trial; its one-line summary."""
+def run_trial(
+    trial: Trial,
+    settings: Settings,
+    fork: tuple[Trial, int] | None = None,
+    keep: tuple[int, ...] = (),
+) -> dict[str, Any]:
+    """Train (or resume, fork, or skip) and evaluate one trial; its one-line summary."""
     import torch
 
     torch.set_num_threads(1)
-    state = "evaluated" if settings.models is not None else train_trial(trial, settings)
+    if settings.models is not None:
+        state = "evaluated"
+    else:
+        state = train_trial(trial, settings, fork, keep)
     evaluate_trial(trial, settings)
     return {"trial": trial.name, "state": state}
 
