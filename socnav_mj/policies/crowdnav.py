@@ -42,12 +42,12 @@ def _linears(theirs: str, ours: str, indices: tuple[int, ...]) -> dict[str, str]
 
 # CrowdNav key -> our key, per network kind
 KEY_MAPS: dict[str, dict[str, str]] = {
-    "cadrl": _linears("value_network", "value", (0, 2, 4, 6)),
-    "lstm_rl": {
+    PolicyKind.CADRL: _linears("value_network", "value", (0, 2, 4, 6)),
+    PolicyKind.LSTM_RL: {
         **{f"lstm.{p}_{g}_l0": f"lstm.cell.{p}_{g}" for p in LINEAR for g in ("ih", "hh")},
         **_linears("mlp", "value", (0, 2, 4, 6)),
     },
-    "sarl": {
+    PolicyKind.SARL: {
         **_linears("mlp1", "embed", (0, 2)),
         **_linears("mlp2", "feature", (0, 2)),
         **_linears("attention", "attention", (0, 2, 4)),
@@ -55,9 +55,11 @@ KEY_MAPS: dict[str, dict[str, str]] = {
     },
 }
 LAYOUT_NOTES = {
-    "cadrl": "CADRL (value_network 13 -> 150 -> 100 -> 100 -> 1)",
-    "lstm_rl": "LSTM-RL without the interaction module (LSTM 13 -> 50, mlp 56 -> ... -> 1)",
-    "sarl": "SARL with global state, no occupancy map (attention input 200)",
+    PolicyKind.CADRL: "CADRL (value_network 13 -> 150 -> 100 -> 100 -> 1)",
+    PolicyKind.LSTM_RL: (
+        "LSTM-RL without the interaction module (LSTM 13 -> 50, mlp 56 -> ... -> 1)"
+    ),
+    PolicyKind.SARL: "SARL with global state, no occupancy map (attention input 200)",
 }
 
 

@@ -40,7 +40,7 @@ class CADRL(ValueNetwork):
     """Pairwise value MLP 13 -> 150 -> 100 -> 100 -> 1; a crowd's value is the min over humans
     (Chen et al. 2017)."""
 
-    kind = "cadrl"
+    kind = PolicyKind.CADRL.value
 
     def __init__(self) -> None:
         super().__init__()
@@ -78,7 +78,7 @@ class LSTMRL(ValueNetwork):
     """LSTM(13 -> 50) over humans sorted by decreasing distance (closest last), then
     [robot 6, h] (56) -> 150 -> 100 -> 100 -> 1 (Everett et al. 2018, as in CrowdNav)."""
 
-    kind = "lstm_rl"
+    kind = PolicyKind.LSTM_RL.value
 
     def __init__(self) -> None:
         super().__init__()
@@ -107,7 +107,7 @@ class SARL(ValueNetwork):
     parameters and the same function, fewer FLOPs.
     """
 
-    kind = "sarl"
+    kind = PolicyKind.SARL.value
 
     def __init__(self) -> None:
         super().__init__()
