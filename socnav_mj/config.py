@@ -209,6 +209,52 @@ class RewardConfig:
 
 
 @dataclass(frozen=True)
+class LidarConfig:
+    """A planar range scan from the robot's centre by MuJoCo ray casting (observation key
+    ``lidar``; socnav_mj.world.rays). Rays hit agents' bodies and obstacles, never the
+    robot itself or agents that take no part in the episode."""
+
+    enabled: bool = False
+    beams: int = 360
+    fov_deg: float = 360.0
+    """Spread of the beams about the reference direction (world +x: the robot is
+    holonomic). A full circle has no duplicate beam at +-180 degrees."""
+    range: float = 10.0
+    """m; a beam that hits nothing reads this."""
+    height: float = 0.5
+    """m above the floor: crosses every agent's capsule and the scene walls (1 m high);
+    lower obstacles are not seen."""
+    noise_std: float = 0.0
+    """Gaussian range noise in m (clipped to [0, range]), drawn per beam and step."""
+    dropout: float = 0.0
+    """Chance that a beam returns nothing (reads ``range``)."""
+
+    def validate(self) -> None:
+        if not 1 <= self.beams <= 4096:
+            raise ConfigError(f"sensors.lidar.beams must be in [1, 4096], got {self.beams}")
+        if not 0 < self.fov_deg <= 360:
+            raise ConfigError(f"sensors.lidar.fov_deg must be in (0, 360], got {self.fov_deg}")
+        if not 0 < self.range <= 100:
+            raise ConfigError(f"sensors.lidar.range must be in (0, 100] m, got {self.range}")
+        if not self.height > 0:
+            raise ConfigError(f"sensors.lidar.height must be > 0 m, got {self.height}")
+        if not self.noise_std >= 0:
+            raise ConfigError(f"sensors.lidar.noise_std must be >= 0 m, got {self.noise_std}")
+        if not 0 <= self.dropout < 1:
+            raise ConfigError(f"sensors.lidar.dropout must be in [0, 1), got {self.dropout}")
+
+
+@dataclass(frozen=True)
+class SensorsConfig:
+    """What the robot senses beyond CrowdNav's full state of every human."""
+
+    lidar: LidarConfig = field(default_factory=LidarConfig)
+
+    def validate(self) -> None:
+        self.lidar.validate()
+
+
+@dataclass(frozen=True)
 class EnvConfig:
     """Everything that defines an environment; one of these per registered id."""
 
@@ -223,6 +269,7 @@ class EnvConfig:
     crowd: CrowdConfig = field(default_factory=CrowdConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)
 
     @property
     def capacity(self) -> int:
@@ -231,6 +278,7 @@ class EnvConfig:
     def validate(self) -> EnvConfig:
         self.scenario.validate()
         self.physics.validate()
+        self.sensors.validate()
         if not self.time_limit > 0:
             raise ConfigError(f"time_limit must be > 0, got {self.time_limit}")
         if self.n_max is not None and self.n_max < self.scenario.n_humans:

@@ -23,6 +23,7 @@ from socnav_mj.scenarios import Scenario, sample
 from socnav_mj.sim import Simulator
 from socnav_mj.types import Outcome
 from socnav_mj.world import build_world
+from socnav_mj.world.rays import RayCaster, beam_angles
 
 
 class SocNavEnv(gym.Env):
@@ -70,7 +71,13 @@ class SocNavEnv(gym.Env):
         self.world = build_world(self.n_max, self.cfg.physics, arena=arena)
         self.sim = Simulator(self.world)
         self.crowd = Crowd(self.cfg.crowd, self.dt, self.obstacles)
-        self.observation_space = observation.observation_space(self.n_max, len(self.obstacles))
+        lidar = self.cfg.sensors.lidar
+        self.observation_space = observation.observation_space(
+            self.n_max, len(self.obstacles), lidar
+        )
+        self._rays = RayCaster(self.world) if lidar.enabled else None
+        self._beams = beam_angles(lidar.beams, lidar.fov_deg)
+        self._sensor_rng: np.random.Generator | None = None
         # Components are bounded by v_pref; the env also accepts larger vectors and
         # scales their norm down to v_pref (the robot's speed limit).
         v = np.float32(self.cfg.scenario.robot_v_pref)
@@ -103,6 +110,10 @@ class SocNavEnv(gym.Env):
         positions[1 : n + 1] = scenario.human_starts
         self.world.state.reset(positions, self._radii, self._active)
         self.crowd.start(scenario)
+        lidar = self.cfg.sensors.lidar
+        if self._rays is not None and (lidar.noise_std > 0 or lidar.dropout > 0):
+            # the sensor's own stream, drawn from the episode's generator after the scenario
+            self._sensor_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
         goal_dir = scenario.robot_goal - scenario.robot_start
         self.theta = float(np.arctan2(goal_dir[1], goal_dir[0]))
         self.time = 0.0
@@ -238,7 +249,16 @@ class SocNavEnv(gym.Env):
             self.n_max,
             obstacle_points=self._obstacle_points(pos[0]),
             obstacle_radius=self.cfg.physics.wall_margin,
+            lidar=self._scan(),
         )
+
+    def _scan(self) -> np.ndarray | None:
+        """The lidar's reading now (None without a lidar); angles from world +x."""
+        if self._rays is None:
+            return None
+        lidar = self.cfg.sensors.lidar
+        dist, _ = self._rays.cast(0, self._beams, lidar.height, lidar.range)
+        return observation.lidar_reading(dist, lidar, self._sensor_rng)
 
     def _obstacle_points(self, robot_pos: np.ndarray) -> np.ndarray | None:
         """Nearest point (W, 2) of each obstacle to the robot, or None in an open scene."""

@@ -3,6 +3,7 @@
 ``robot`` (9): px, py, vx, vy, radius, gx, gy, v_pref, theta.
 ``humans`` (n_max, 5): px, py, vx, vy, radius; zeros for absent humans.
 ``humans_mask`` (n_max,): 1 for present humans.
+``lidar`` (beams,), with ``sensors.lidar.enabled``: ranges in m, ``range`` where nothing is hit.
 World frame, m, m/s, rad; float32.
 """
 
@@ -11,12 +12,17 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
+from socnav_mj.config import LidarConfig
+
 ROBOT_FIELDS = ("px", "py", "vx", "vy", "radius", "gx", "gy", "v_pref", "theta")
 HUMAN_FIELDS = ("px", "py", "vx", "vy", "radius")
 
 
-def observation_space(n_max: int, n_obstacles: int = 0) -> spaces.Dict:
-    """The padded Dict space; scenes with obstacles add ``obstacles`` and its mask."""
+def observation_space(
+    n_max: int, n_obstacles: int = 0, lidar: LidarConfig | None = None
+) -> spaces.Dict:
+    """The padded Dict space; scenes with obstacles add ``obstacles`` and its mask, an
+    enabled lidar its scan."""
     inf = np.float32(np.inf)
     fields = len(HUMAN_FIELDS)
     parts = {
@@ -27,7 +33,24 @@ def observation_space(n_max: int, n_obstacles: int = 0) -> spaces.Dict:
     if n_obstacles:
         parts["obstacles"] = spaces.Box(-inf, inf, shape=(n_obstacles, fields), dtype=np.float32)
         parts["obstacles_mask"] = spaces.Box(0.0, 1.0, shape=(n_obstacles,), dtype=np.float32)
+    if lidar is not None and lidar.enabled:
+        top = np.float32(lidar.range)
+        parts["lidar"] = spaces.Box(0.0, top, shape=(lidar.beams,), dtype=np.float32)
     return spaces.Dict(parts)
+
+
+def lidar_reading(
+    distances: np.ndarray, cfg: LidarConfig, rng: np.random.Generator | None
+) -> np.ndarray:
+    """The scan the robot reads from true distances (inf: no hit): clipped to the range,
+    with ``noise_std`` Gaussian noise and ``dropout`` lost returns drawn from ``rng``."""
+    d = np.minimum(distances, cfg.range)
+    if rng is not None and cfg.noise_std > 0:
+        hit = d < cfg.range
+        d = np.where(hit, np.clip(d + rng.normal(0.0, cfg.noise_std, d.shape), 0.0, cfg.range), d)
+    if rng is not None and cfg.dropout > 0:
+        d = np.where(rng.random(d.shape) < cfg.dropout, cfg.range, d)
+    return d.astype(np.float32)
 
 
 def make_observation(
@@ -44,6 +67,7 @@ def make_observation(
     *,
     obstacle_points: np.ndarray | None = None,
     obstacle_radius: float = 0.0,
+    lidar: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """Fresh arrays every call. Humans (N, 2) / (N,) for the N present humans, N <= n_max;
     ``obstacle_points`` (W, 2) become static entries (px, py, 0, 0, obstacle_radius): the
@@ -76,4 +100,6 @@ def make_observation(
         obstacles[:, 4] = obstacle_radius
         out["obstacles"] = obstacles
         out["obstacles_mask"] = np.ones(len(obstacle_points), dtype=np.float32)
+    if lidar is not None:
+        out["lidar"] = lidar
     return out

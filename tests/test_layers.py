@@ -33,6 +33,7 @@ LAYERS = [
     "socnav_mj.rollout",
     "socnav_mj.trajectory",
     "socnav_mj.world.render",
+    "socnav_mj.world.rays",
     "socnav_mj.recording.video",
     "socnav_mj.study",
     "socnav_mj.sweep",

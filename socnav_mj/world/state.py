@@ -32,6 +32,7 @@ class AgentState:
         # each agent's compiled contact bits, restored when it takes part again
         self._contype = model.geom_contype[handles.collider_geoms].copy()
         self._conaffinity = model.geom_conaffinity[handles.collider_geoms].copy()
+        self._collider_alpha = model.geom_rgba[handles.collider_geoms, 3].copy()
 
     def snapshot(self) -> tuple[np.ndarray, np.ndarray]:
         """Copies of (positions, velocities), each (n_agents, 2)."""
@@ -50,8 +51,8 @@ class AgentState:
     def reset(self, positions: np.ndarray, radii: np.ndarray, active: np.ndarray) -> None:
         """Start an episode: agents at ``positions`` (n_agents, 2), at rest.
 
-        Inactive agents (``active`` False) are parked far outside the arena with
-        contacts disabled (and ``PARK_SPACING`` apart, beyond any human-pair margin), so
+        Inactive agents (``active`` False) are parked far outside the arena, invisible,
+        with contacts disabled (and ``PARK_SPACING`` apart, beyond any human-pair margin), so
         they never interact; the model keeps its structure.
         """
         mujoco.mj_resetData(self.model, self.data)
@@ -62,7 +63,9 @@ class AgentState:
         self.model.geom_contype[geoms] = np.where(active, self._contype, 0)
         self.model.geom_conaffinity[geoms] = np.where(active, self._conaffinity, 0)
         set_radii(self.model, self.handles, radii)
+        # alpha 0 also makes ray casting (socnav_mj.world.rays) skip agents not taking part
         self.model.geom_rgba[self.handles.visual_geoms, 3] = np.where(active, 1.0, 0.0)
+        self.model.geom_rgba[geoms, 3] = np.where(active, self._collider_alpha, 0.0)
         mujoco.mj_forward(self.model, self.data)
 
 

@@ -1,0 +1,157 @@
+"""The lidar: MuJoCo ray casting against hand-computed ray-circle and ray-box hits."""
+
+import math
+
+import numpy as np
+import pytest
+from conftest import make_scenario
+from gymnasium.utils.env_checker import check_env
+
+from socnav_mj.env import SocNavEnv
+from socnav_mj.errors import ConfigError
+from socnav_mj.world.rays import RayCaster, beam_angles
+from socnav_mj.world.scene import Scene
+
+FLOOR = '<geom name="floor" type="plane" size="20 20 0.1"/>'
+LIDAR = {"sensors": {"lidar": {"enabled": True, "beams": 720, "range": 12.0}}}
+
+
+def ray_circle(origin, angle, centre, r):
+    """Distance along the ray to a circle (inf if missed), by the quadratic formula."""
+    d = np.array([math.cos(angle), math.sin(angle)])
+    f = np.asarray(origin) - np.asarray(centre)
+    b, c = f @ d, f @ f - r * r
+    disc = b * b - c
+    if disc < 0:
+        return math.inf
+    t = -b - math.sqrt(disc)
+    return t if t >= 0 else math.inf
+
+
+def ray_box(origin, angle, centre, half, yaw):
+    """Distance along the ray to a rotated rectangle (slab method in its frame)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    rot = np.array([[c, s], [-s, c]])  # world -> box frame
+    o = rot @ (np.asarray(origin) - np.asarray(centre))
+    d = rot @ np.array([math.cos(angle), math.sin(angle)])
+    lo, hi = -math.inf, math.inf
+    for k in range(2):
+        if abs(d[k]) < 1e-12:
+            if abs(o[k]) > half[k]:
+                return math.inf
+            continue
+        t1, t2 = (-half[k] - o[k]) / d[k], (half[k] - o[k]) / d[k]
+        lo, hi = max(lo, min(t1, t2)), min(hi, max(t1, t2))
+    return lo if lo <= hi and lo >= 0 else math.inf
+
+
+@pytest.fixture
+def staged_env():
+    scene = Scene.from_string(f"<mujoco><worldbody>{FLOOR}</worldbody></mujoco>")
+    scene.add_box("crate", (2.5, 1.0), (0.6, 0.3), yaw=0.4)
+    scene.add_cylinder("pillar", (-2.0, -1.5), 0.45)
+    scene.add_wall("wall", (-6.0, 4.0), (6.0, 4.0))
+    env = SocNavEnv("SimpleCircle", scene=scene, config={**LIDAR, "n_max": 6})
+    humans = [(0.0, 2.0), (-2.5, 1.0), (1.0, -2.5)]
+    radii = [0.3, 0.45, 0.38]
+    scenario = make_scenario(
+        humans, humans, radii=radii, robot_start=(0.2, -0.1), robot_goal=(0.2, 3.0)
+    )
+    obs, _ = env.reset(seed=0, options={"scenario": scenario})
+    return env, obs, humans, radii
+
+
+def test_scan_distances_equal_ray_circle_and_ray_box_intersections(staged_env):
+    env, obs, humans, radii = staged_env
+    origin = np.array([0.2, -0.1])
+    angles = beam_angles(720, 360.0)
+    expected = []
+    for a in angles:
+        hits = [ray_circle(origin, a, h, r) for h, r in zip(humans, radii, strict=True)]
+        hits.append(ray_circle(origin, a, (-2.0, -1.5), 0.45))
+        hits.append(ray_box(origin, a, (2.5, 1.0), (0.6, 0.3), 0.4))
+        hits.append(ray_box(origin, a, (0.0, 4.0), (6.0, 0.1), 0.0))
+        expected.append(min(min(hits), 12.0))
+    expected = np.array(expected)
+    scan = obs["lidar"]
+    assert scan.shape == (720,) and scan.dtype == np.float32
+    assert (expected < 12.0).sum() > 300 and (expected == 12.0).sum() > 100  # both kinds
+    np.testing.assert_allclose(scan, expected, atol=1e-3)
+    assert env.observation_space.contains(obs)
+
+
+def test_the_scan_follows_the_bodies_after_physics_steps():
+    """Geom poses lag qpos by one physics step after mj_step: the scan must not."""
+    env = SocNavEnv("SimpleCircle", config=LIDAR)
+    humans = [(0.0, 2.0), (-2.5, 1.0), (1.0, -2.5)]
+    scenario = make_scenario(humans, [(0.0, -3.0), (3.0, 1.0), (1.0, 3.0)])
+    env.reset(seed=0, options={"scenario": scenario})
+    for _ in range(3):
+        obs, *_ = env.step([0.4, 0.0])
+    pos, vel = env.agent_states()
+    assert np.linalg.norm(vel[1:], axis=1).min() > 0.5  # the humans walk
+    angles = beam_angles(720, 360.0)
+    near = np.array([min(ray_circle(pos[0], a, pos[i], 0.3) for i in (1, 2, 3)) for a in angles])
+    seen = near < 12.0
+    assert seen.sum() > 20
+    np.testing.assert_allclose(obs["lidar"][seen], near[seen], atol=1e-3)
+
+
+def test_agents_not_taking_part_and_the_robot_itself_are_never_hit(staged_env):
+    env, *_ = staged_env
+    dist, who = RayCaster(env.world).cast(1, np.array([-math.pi / 2]), 0.5, 10.0)
+    expected = ray_circle((0.0, 2.0), -math.pi / 2, env.world.state.pos[0], 0.3)  # the robot
+    assert who[0] == 0 and abs(dist[0] - expected) < 1e-3 and expected < 2.0
+    open_env = SocNavEnv("SimpleCircle", config={"n_max": 8, **LIDAR})
+    open_env.reset(seed=1)
+    caster = RayCaster(open_env.world)
+    pos = open_env.world.state.pos
+    for parked in range(6, 9):  # agents 6..8 take no part (5 humans)
+        gap = pos[parked] - pos[0]
+        dist, who = caster.cast(0, np.array([math.atan2(gap[1], gap[0])]), 0.5, 2000.0)
+        assert np.linalg.norm(gap) > 400 and not np.isfinite(dist[0]) and who[0] == -1
+    # the robot's own body: a ray from its centre starts inside it and must not stop there
+    dist, _ = caster.cast(0, beam_angles(360, 360.0), 0.5, 20.0)
+    assert dist.min() > open_env.scenario.robot_radius
+
+
+def test_noise_and_dropout_are_reproducible_per_seed():
+    cfg = {"sensors": {"lidar": {"enabled": True, "noise_std": 0.05, "dropout": 0.1}}}
+    clean, noisy, again, other = (
+        SocNavEnv("SimpleCircle", config=c) for c in (LIDAR, cfg, cfg, cfg)
+    )
+    a = clean.reset(seed=3)[0]["lidar"][::2]  # 720 beams there, 360 here
+    b, c = noisy.reset(seed=3)[0]["lidar"], again.reset(seed=3)[0]["lidar"]
+    d = other.reset(seed=4)[0]["lidar"]
+    np.testing.assert_array_equal(b, c)
+    assert not np.array_equal(b, d)
+    hit = (a < 10.0) & (b < 10.0)
+    assert hit.sum() > 20 and 0.02 < np.std(b[hit] - a[hit]) < 0.08
+    lost = (a < 10.0) & (b == 10.0)
+    assert 0 < lost.sum() < 0.3 * (a < 10.0).sum()
+    # the scenario is the same with and without the sensor's noise
+    np.testing.assert_array_equal(noisy.scenario.human_starts, clean.scenario.human_starts)
+
+
+def test_fans_of_beams_and_the_gymnasium_checker():
+    np.testing.assert_allclose(beam_angles(4, 360.0), [-math.pi, -math.pi / 2, 0, math.pi / 2])
+    np.testing.assert_allclose(beam_angles(3, 90.0), [-math.pi / 4, 0, math.pi / 4])
+    env = SocNavEnv("SimpleSquare", config={"sensors": {"lidar": {"enabled": True}}})
+    check_env(env, skip_render_check=True)
+    assert "lidar" not in SocNavEnv("SimpleCircle").observation_space.spaces
+
+
+@pytest.mark.parametrize(
+    "key,value,message",
+    [
+        ("beams", 0, "sensors.lidar.beams must be in [1, 4096]"),
+        ("fov_deg", 400, "sensors.lidar.fov_deg must be in (0, 360]"),
+        ("range", -1, "sensors.lidar.range must be in (0, 100] m"),
+        ("dropout", 1.0, "sensors.lidar.dropout must be in [0, 1)"),
+        ("beems", 3, "sensors.lidar.beems"),
+    ],
+)
+def test_bad_lidar_settings_are_one_line_errors(key, value, message):
+    with pytest.raises(ConfigError) as e:
+        SocNavEnv("SimpleCircle", config={"sensors": {"lidar": {key: value}}})
+    assert message in str(e.value) and "\n" not in str(e.value)
