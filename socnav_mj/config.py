@@ -246,12 +246,29 @@ class LidarConfig:
 
 @dataclass(frozen=True)
 class SensorsConfig:
-    """What the robot senses beyond CrowdNav's full state of every human."""
+    """What the robot senses. By default CrowdNav's full observability: every human's
+    state; ``fov_deg``, ``range`` and ``occlusion`` hide some (mask 0, zeros)."""
 
     lidar: LidarConfig = field(default_factory=LidarConfig)
+    fov_deg: float = 360.0
+    """Humans whose centre lies outside this cone about the robot's heading are hidden."""
+    range: float | None = None
+    """m between centres beyond which humans are hidden; None: no limit."""
+    occlusion: bool = False
+    """Hide humans whose centre is behind an obstacle or another human, seen along a ray
+    from the robot's centre at the lidar's height."""
 
     def validate(self) -> None:
         self.lidar.validate()
+        if not 0 < self.fov_deg <= 360:
+            raise ConfigError(f"sensors.fov_deg must be in (0, 360], got {self.fov_deg}")
+        if self.range is not None and not self.range > 0:
+            raise ConfigError(f"sensors.range must be > 0 m (or null), got {self.range}")
+
+    @property
+    def partial(self) -> bool:
+        """True if some humans may be hidden."""
+        return self.fov_deg < 360 or self.range is not None or self.occlusion
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from socnav_mj import events, observation
+from socnav_mj import events, observation, sensing
 from socnav_mj.config import AGENT_RADIUS, EnvConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.env_setup import SceneLike, resolve_env
@@ -75,9 +75,11 @@ class SocNavEnv(gym.Env):
         self.observation_space = observation.observation_space(
             self.n_max, len(self.obstacles), lidar
         )
-        self._rays = RayCaster(self.world) if lidar.enabled else None
+        sensors = self.cfg.sensors
+        self._rays = RayCaster(self.world) if lidar.enabled or sensors.occlusion else None
         self._beams = beam_angles(lidar.beams, lidar.fov_deg)
         self._sensor_rng: np.random.Generator | None = None
+        self._visible: np.ndarray | None = None
         # Components are bounded by v_pref; the env also accepts larger vectors and
         # scales their norm down to v_pref (the robot's speed limit).
         v = np.float32(self.cfg.scenario.robot_v_pref)
@@ -180,7 +182,8 @@ class SocNavEnv(gym.Env):
         Side-effect free for the episode: the same setpoints drive the next
         ``step`` (they are computed once and reused), so a planner that queries
         the env sees exactly what will be commanded. Returns padded
-        ``positions`` and ``velocities`` (n_max, 2) and ``mask`` (n_max,).
+        ``positions`` and ``velocities`` (n_max, 2) and ``mask`` (n_max,), which, like
+        the observation's, covers only the humans the robot perceives.
         """
         if self._done:
             raise SocNavError("predict_humans() needs a running episode: call env.reset() first")
@@ -193,6 +196,9 @@ class SocNavEnv(gym.Env):
         pos[:n] = self.world.state.pos[1 : n + 1] + self._pending * self.dt
         mask = np.zeros(self.n_max)
         mask[:n] = 1.0
+        if self._visible is not None:  # what the robot does not perceive, it cannot query
+            mask[:n] = self._visible
+            pos[:n][~self._visible] = vel[:n][~self._visible] = 0.0
         return {"positions": pos, "velocities": vel, "mask": mask}
 
     def agent_states(self) -> tuple[np.ndarray, np.ndarray]:
@@ -233,9 +239,25 @@ class SocNavEnv(gym.Env):
         scale = v_pref / speed if speed > v_pref else 1.0
         return np.array([vx * scale, vy * scale])
 
+    def _visible_humans(self) -> np.ndarray | None:
+        """(N,) bool of the humans the robot perceives now; None: all (the default)."""
+        sensors, n = self.cfg.sensors, self.scenario.n_humans
+        if not sensors.partial:
+            return None
+        pos = self.world.state.pos
+        seen = sensing.in_view(pos[0], self.theta, pos[1 : n + 1], sensors)
+        if sensors.occlusion and n:
+            rel = pos[1 : n + 1] - pos[0]
+            angles = np.arctan2(rel[:, 1], rel[:, 0])
+            reach = float(np.hypot(rel[:, 0], rel[:, 1]).max()) + 1.0
+            _, who = self._rays.cast(0, angles, sensors.lidar.height, reach)
+            seen &= sensing.unoccluded(who, np.arange(1, n + 1))
+        return seen
+
     def _observation(self) -> dict[str, np.ndarray]:
         s, n = self.scenario, self.scenario.n_humans
         pos, vel = self.world.state.pos, self.world.state.vel
+        self._visible = self._visible_humans()
         return observation.make_observation(
             pos[0],
             vel[0],
@@ -250,13 +272,14 @@ class SocNavEnv(gym.Env):
             obstacle_points=self._obstacle_points(pos[0]),
             obstacle_radius=self.cfg.physics.wall_margin,
             lidar=self._scan(),
+            visible=self._visible,
         )
 
     def _scan(self) -> np.ndarray | None:
         """The lidar's reading now (None without a lidar); angles from world +x."""
-        if self._rays is None:
-            return None
         lidar = self.cfg.sensors.lidar
+        if self._rays is None or not lidar.enabled:
+            return None
         dist, _ = self._rays.cast(0, self._beams, lidar.height, lidar.range)
         return observation.lidar_reading(dist, lidar, self._sensor_rng)
 

@@ -68,8 +68,10 @@ def make_observation(
     obstacle_points: np.ndarray | None = None,
     obstacle_radius: float = 0.0,
     lidar: np.ndarray | None = None,
+    visible: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """Fresh arrays every call. Humans (N, 2) / (N,) for the N present humans, N <= n_max;
+    ``visible`` (N,) bool hides some of them (mask 0, zeros; socnav_mj.sensing);
     ``obstacle_points`` (W, 2) become static entries (px, py, 0, 0, obstacle_radius): the
     wall's contact margin, within which a robot collides."""
     n = len(human_radii)
@@ -93,6 +95,9 @@ def make_observation(
     humans[:n, 4] = human_radii
     mask = np.zeros(n_max, dtype=np.float32)
     mask[:n] = 1.0
+    if visible is not None:
+        mask[:n] = visible
+        humans[:n][~visible] = 0.0
     out = {"robot": robot, "humans": humans, "humans_mask": mask}
     if obstacle_points is not None:
         obstacles = np.zeros((len(obstacle_points), len(HUMAN_FIELDS)), dtype=np.float32)

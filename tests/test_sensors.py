@@ -155,3 +155,56 @@ def test_bad_lidar_settings_are_one_line_errors(key, value, message):
     with pytest.raises(ConfigError) as e:
         SocNavEnv("SimpleCircle", config={"sensors": {"lidar": {key: value}}})
     assert message in str(e.value) and "\n" not in str(e.value)
+
+
+def _perceived(config, humans, *, robot=(0.0, 0.0), goal=(0.0, 4.0), scene=None, radii=None):
+    env = SocNavEnv("SimpleCircle", config={"n_max": 6, **config}, scene=scene)
+    scenario = make_scenario(humans, humans, radii=radii, robot_start=robot, robot_goal=goal)
+    obs, _ = env.reset(seed=0, options={"scenario": scenario})
+    return env, obs
+
+
+def test_field_of_view_and_range_hide_humans_by_hand():
+    humans = [(0.0, 3.0), (2.0, 0.5), (0.0, -2.0), (-1.0, -0.2), (0.5, 7.5)]
+    env, obs = _perceived({"sensors": {"fov_deg": 180.0}}, humans)  # heading: +y, the goal
+    mask = obs["humans_mask"][:5]
+    np.testing.assert_array_equal(mask, [1, 1, 0, 0, 1])
+    assert np.all(obs["humans"][2:4] == 0) and obs["humans"][4, 1] == np.float32(7.5)
+    env, obs = _perceived({"sensors": {"range": 3.0}}, humans)
+    np.testing.assert_array_equal(obs["humans_mask"][:5], [1, 1, 1, 1, 0])
+    # the heading follows the robot's motion: moving in -y, the humans behind come into view
+    env, obs = _perceived({"sensors": {"fov_deg": 90.0}}, humans)
+    np.testing.assert_array_equal(obs["humans_mask"][:5], [1, 0, 0, 0, 1])
+    obs, *_ = env.step([0.0, -0.5])
+    assert obs["humans_mask"][2] == 1 and obs["humans_mask"][0] == 0
+    pred = env.predict_humans()
+    np.testing.assert_array_equal(pred["mask"][:5], obs["humans_mask"][:5])
+    assert np.all(pred["positions"][0] == 0)  # not perceived: not queried either
+
+
+def test_occlusion_by_walls_and_by_other_humans():
+    scene = Scene.from_string(f"<mujoco><worldbody>{FLOOR}</worldbody></mujoco>")
+    scene.add_wall("wall", (1.0, -1.0), (1.0, 1.0))
+    humans = [(2.5, 0.0), (0.0, 1.5), (0.0, 3.0), (-2.0, 0.0), (1.0, 3.2), (0.6, 3.2)]
+    # 0: behind the wall; 1: in the open; 2: right behind 1; 3: open; 4: its ray passes
+    # 0.45 m from 1 (radius 0.3); 5: its ray grazes 1 (0.28 m from its centre)
+    env, obs = _perceived({"sensors": {"occlusion": True}}, humans, scene=scene)
+    np.testing.assert_array_equal(obs["humans_mask"], [0, 1, 0, 1, 1, 0])
+    env, obs = _perceived({}, humans, scene=scene)
+    np.testing.assert_array_equal(obs["humans_mask"], [1, 1, 1, 1, 1, 1])  # the default
+
+
+def test_a_value_policy_plans_with_the_humans_it_perceives():
+    from socnav_mj.policies.networks import make_network
+    from socnav_mj.policies.planner import Planner, present
+
+    humans = [(0.0, 3.0), (0.0, -2.0), (1.5, 1.0)]
+    env, obs = _perceived({"sensors": {"fov_deg": 180.0}}, humans)
+    robot, seen = present(obs)
+    assert len(seen) == 2
+    pred = env.predict_humans()
+    nxt = Planner(make_network("sarl")).predict_humans(seen, pred)
+    pos, _ = env.agent_states()
+    np.testing.assert_allclose(seen[:, 0:2], pos[[1, 3]], atol=1e-6)  # humans 0 and 2
+    np.testing.assert_allclose(nxt[:, 0:2], pred["positions"][[0, 2]])
+    np.testing.assert_allclose(nxt[:, 2:4], pred["velocities"][[0, 2]])

@@ -92,9 +92,10 @@ class Planner:
         """Next human states (N, 5): the crowd's own prediction, or constant velocity."""
         nxt = humans.copy()
         if self.prediction == Prediction.QUERY and predicted is not None:
-            n = int(predicted["mask"].sum())  # humans first; obstacle entries stay put
-            nxt[:n, 0:2] = predicted["positions"][:n]
-            nxt[:n, 2:4] = predicted["velocities"][:n]
+            sel = predicted["mask"] > 0.5  # the observed humans, in order; obstacles stay put
+            n = int(sel.sum())
+            nxt[:n, 0:2] = predicted["positions"][sel]
+            nxt[:n, 2:4] = predicted["velocities"][sel]
         else:
             nxt[:, 0:2] = humans[:, 0:2] + humans[:, 2:4] * self.dt
         return nxt

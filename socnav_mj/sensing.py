@@ -1,0 +1,31 @@
+"""Which humans the robot perceives: a field of view about its heading, a range, and
+occlusion by obstacles and other humans (numpy; the rays come from socnav_mj.world.rays).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from socnav_mj.config import SensorsConfig
+
+
+def in_view(
+    robot: np.ndarray, heading: float, humans: np.ndarray, cfg: SensorsConfig
+) -> np.ndarray:
+    """(N,) bool: humans (N, 2) whose centre lies within the field of view about
+    ``heading`` (rad) and within the range of the robot's centre (2,)."""
+    rel = humans - robot
+    ok = np.ones(len(humans), dtype=bool)
+    if cfg.fov_deg < 360:
+        off = np.angle(np.exp(1j * (np.arctan2(rel[:, 1], rel[:, 0]) - heading)))
+        ok &= np.abs(off) <= np.radians(cfg.fov_deg) / 2 + 1e-12
+    if cfg.range is not None:
+        ok &= np.hypot(rel[:, 0], rel[:, 1]) <= cfg.range
+    return ok
+
+
+def unoccluded(first_hit: np.ndarray, agents: np.ndarray) -> np.ndarray:
+    """(N,) bool: the ray towards each human's centre first hit that human (``first_hit``:
+    the agent index each ray hit, -1 for an obstacle or nothing; ``agents``: the humans'
+    agent indices)."""
+    return first_hit == agents
