@@ -81,7 +81,7 @@ LAYER_ORDER = [
     ["socnav_mj.env_setup", "socnav_mj.env"],
     ["socnav_mj.rollout"],
     ["socnav_mj.recording", "socnav_mj.evaluation"],
-    ["socnav_mj.policies"],
+    ["socnav_mj.policies", "socnav_mj.wrappers"],
     ["socnav_mj.learning"],
     ["socnav_mj.sweep"],
     ["socnav_mj.cli"],

@@ -1,0 +1,81 @@
+"""Robot-frame observations and actions, Stable-Baselines3, and gymnasium's vector envs."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from conftest import make_scenario
+
+import socnav_mj
+from socnav_mj.env import SocNavEnv
+from socnav_mj.wrappers import RobotFrame
+
+
+def staged(env, humans, **kw):
+    scenario = make_scenario(humans, humans, **kw)
+    return env.reset(seed=0, options={"scenario": scenario})
+
+
+def test_features_are_crowdnavs_joint_state_in_the_goal_frame_by_hand():
+    env = RobotFrame(SocNavEnv("SimpleCircle", n_humans=3))
+    # robot (0, -4) -> goal (0, 4): the frame's x-axis is world +y, its y-axis world -x
+    obs, _ = staged(env, [(1.0, -4.0), (0.0, 0.0)], radii=[0.4, 0.3])
+    humans = obs["humans"].reshape(3, 7)
+    np.testing.assert_allclose(obs["robot"], [8.0, 1.0, 0.0, 0.3, 0.0, 0.0], atol=1e-6)
+    # human 0 at world (1, -4): 1 m to the robot's right -> (0, -1) in the robot frame
+    np.testing.assert_allclose(humans[0], [0, -1, 0, 0, 0.4, 1.0, 0.7], atol=1e-6)
+    np.testing.assert_allclose(humans[1], [4, 0, 0, 0, 0.3, 4.0, 0.6], atol=1e-6)
+    assert np.all(humans[2] == 0) and list(obs["humans_mask"]) == [1, 1, 0]
+    assert env.observation_space.contains(obs)
+
+
+def test_actions_are_robot_frame_velocities_in_units_of_v_pref():
+    env = RobotFrame(SocNavEnv("SimpleCircle", n_humans=1))
+    staged(env, [(5.0, 0.0)])  # out of the way
+    for _ in range(4):
+        obs, *_ = env.step(np.array([1.0, 0.0], dtype=np.float32))  # straight at the goal
+    vel = env.unwrapped.agent_states()[1][0]
+    np.testing.assert_allclose(vel, [0.0, 1.0], atol=0.02)
+    assert obs["robot"][4] == pytest.approx(1.0, abs=0.02)  # forward speed, robot frame
+    env.step(np.array([0.0, 0.5], dtype=np.float32))  # +y of the frame: world -x
+    for _ in range(3):
+        env.step(np.array([0.0, 0.5], dtype=np.float32))
+    vel = env.unwrapped.agent_states()[1][0]
+    assert vel[0] == pytest.approx(-0.5, abs=0.02) and abs(vel[1]) < 0.05
+
+
+def test_flat_observations_include_the_scan_and_obstacles():
+    lidar = {"sensors": {"lidar": {"enabled": True, "beams": 16}}}
+    env = RobotFrame(SocNavEnv("Corridor", config=lidar), flatten=True)
+    obs, _ = env.reset(seed=2)
+    inner = env.unwrapped.observation_space
+    slots = inner["humans"].shape[0] + inner["obstacles"].shape[0]
+    assert obs.shape == (6 + slots * 7 + slots + 16,) and env.observation_space.contains(obs)
+    parts = gym.spaces.unflatten(env.dict_space, obs)
+    np.testing.assert_array_equal(parts["lidar"], env.unwrapped._scan())
+    assert parts["humans_mask"][-inner["obstacles"].shape[0] :].all()  # obstacles: present
+
+
+def test_stable_baselines3_checks_and_learns_a_rollout(tmp_path):
+    sb3 = pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.env_checker import check_env
+
+    for flatten, policy in ((True, "MlpPolicy"), (False, "MultiInputPolicy")):
+        env = RobotFrame(SocNavEnv("SimpleCircle"), flatten=flatten)
+        check_env(env)
+        model = sb3.PPO(policy, env, n_steps=64, batch_size=32, n_epochs=1, seed=0, device="cpu")
+        model.learn(64)
+        action, _ = model.predict(env.reset(seed=1)[0], deterministic=True)
+        assert action.shape == (2,) and np.all(np.abs(action) <= 1.0)
+
+
+@pytest.mark.parametrize("mode", ["sync", "async"])
+def test_gymnasium_vector_envs(mode):
+    envs = gym.make_vec(socnav_mj.env_id("SimpleCircle"), num_envs=2, vectorization_mode=mode)
+    obs, _ = envs.reset(seed=[0, 1])
+    assert obs["robot"].shape == (2, 9) and not np.array_equal(obs["humans"][0], obs["humans"][1])
+    obs, reward, terminated, truncated, _ = envs.step(np.zeros((2, 2), dtype=np.float32))
+    assert reward.shape == (2,) and obs["humans"].shape[0] == 2
+    assert math.isfinite(float(reward.sum()))
+    envs.close()
