@@ -19,7 +19,7 @@ features are not).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -30,51 +30,98 @@ from socnav_mj.policies.features import N_FEATURES, N_SELF, rotate
 N_OTHER = N_FEATURES - N_SELF
 
 
+def env_slots(inner: gym.spaces.Dict) -> int:
+    """Human (plus obstacle) rows of an env's observation space."""
+    return inner["humans"].shape[0] + (
+        inner["obstacles"].shape[0] if "obstacles" in inner.spaces else 0
+    )
+
+
+def robot_frame_space(inner: gym.spaces.Dict, slots: int | None = None) -> gym.spaces.Dict:
+    """The robot-frame Dict space of an env's observation space, with ``slots`` rows
+    (default: the env's own)."""
+    slots = env_slots(inner) if slots is None else slots
+    inf = np.float32(np.inf)
+    parts = {
+        "robot": gym.spaces.Box(-inf, inf, (N_SELF,), np.float32),
+        "humans": gym.spaces.Box(-inf, inf, (slots * N_OTHER,), np.float32),
+        "humans_mask": gym.spaces.Box(0.0, 1.0, (slots,), np.float32),
+    }
+    if "lidar" in inner.spaces:
+        parts["lidar"] = inner["lidar"]
+    return gym.spaces.Dict(parts)
+
+
+def to_robot_frame(
+    obs: dict[str, np.ndarray], slots: int | None = None
+) -> tuple[dict[str, np.ndarray], Frame]:
+    """A world-frame observation in the robot frame, and the frame (for actions). Rows are
+    the perceived humans and obstacle points nearest first, then zero padding, cut or
+    padded to ``slots`` rows (default: all of the env's), so a model sees one order
+    whatever the env's slot order and crowd size."""
+    robot = obs["robot"].astype(np.float64)
+    humans, mask = obs["humans"], obs["humans_mask"]
+    if "obstacles" in obs:
+        humans = np.concatenate([humans, obs["obstacles"]])
+        mask = np.concatenate([mask, obs["obstacles_mask"]])
+    rows = np.vstack([np.zeros((1, 5)), humans])  # row 0 carries the robot's own part
+    with torch.no_grad():
+        x = rotate(torch.as_tensor(robot[None]), torch.as_tensor(rows[None]))[0].numpy()
+    rot = np.arctan2(robot[6] - robot[1], robot[5] - robot[0])
+    present = mask > 0.5
+    other = x[1:, N_SELF:]
+    order = np.argsort(np.where(present, other[:, 5], np.inf), kind="stable")
+    slots = len(mask) if slots is None else slots
+    keep = order[:slots]
+    rows_out = np.zeros((slots, N_OTHER), dtype=np.float32)
+    seen = np.zeros(slots, dtype=np.float32)
+    k = min(slots, int(present.sum()))
+    rows_out[:k] = other[keep[:k]]
+    seen[:k] = 1.0
+    out = {
+        "robot": x[0, :N_SELF].astype(np.float32),
+        "humans": rows_out.ravel(),
+        "humans_mask": seen,
+    }
+    if "lidar" in obs:
+        out["lidar"] = obs["lidar"]
+    return out, Frame(float(np.cos(rot)), float(np.sin(rot)), float(robot[7]))
+
+
+class Frame(NamedTuple):
+    """The goal-aligned frame of one observation: its x-axis (cos, sin) and v_pref."""
+
+    cos: float
+    sin: float
+    v_pref: float
+
+    def to_world(self, action: np.ndarray) -> np.ndarray:
+        """A robot-frame action in [-1, 1]^2 as a world-frame velocity in m/s."""
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (2,):
+            raise gym.error.InvalidAction(f"action must have shape (2,), got {a.shape}")
+        return self.v_pref * np.array(
+            [a[0] * self.cos - a[1] * self.sin, a[0] * self.sin + a[1] * self.cos]
+        )
+
+
 class RobotFrame(gym.Wrapper):
     """A SocNavEnv seen and driven from the robot's goal-aligned frame."""
 
-    def __init__(self, env: gym.Env, *, flatten: bool = False) -> None:
+    def __init__(self, env: gym.Env, *, flatten: bool = False, slots: int | None = None) -> None:
         super().__init__(env)
-        inner = env.observation_space
-        slots = inner["humans"].shape[0] + (
-            inner["obstacles"].shape[0] if "obstacles" in inner.spaces else 0
-        )
-        inf = np.float32(np.inf)
-        parts = {
-            "robot": gym.spaces.Box(-inf, inf, (N_SELF,), np.float32),
-            "humans": gym.spaces.Box(-inf, inf, (slots * N_OTHER,), np.float32),
-            "humans_mask": gym.spaces.Box(0.0, 1.0, (slots,), np.float32),
-        }
-        if "lidar" in inner.spaces:
-            parts["lidar"] = inner["lidar"]
         self.flatten = flatten
-        self.dict_space = gym.spaces.Dict(parts)
+        self.slots = env_slots(env.observation_space) if slots is None else slots
+        self.dict_space = robot_frame_space(env.observation_space, self.slots)
         """The Dict before flattening (``gym.spaces.unflatten(dict_space, obs)``)."""
         self.observation_space = (
             gym.spaces.flatten_space(self.dict_space) if flatten else self.dict_space
         )
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self._frame = (1.0, 0.0, 1.0)  # cos, sin of the goal direction, v_pref
+        self._frame = Frame(1.0, 0.0, 1.0)
 
     def _convert(self, obs: dict[str, np.ndarray]) -> Any:
-        robot = obs["robot"].astype(np.float64)
-        humans, mask = obs["humans"], obs["humans_mask"]
-        if "obstacles" in obs:
-            humans = np.concatenate([humans, obs["obstacles"]])
-            mask = np.concatenate([mask, obs["obstacles_mask"]])
-        rows = np.vstack([np.zeros((1, 5)), humans])  # row 0 carries the robot's own part
-        with torch.no_grad():
-            x = rotate(torch.as_tensor(robot[None]), torch.as_tensor(rows[None]))[0].numpy()
-        rot = np.arctan2(robot[6] - robot[1], robot[5] - robot[0])
-        self._frame = (np.cos(rot), np.sin(rot), float(robot[7]))
-        present = mask > 0.5
-        out = {
-            "robot": x[0, :N_SELF].astype(np.float32),
-            "humans": np.where(present[:, None], x[1:, N_SELF:], 0.0).astype(np.float32).ravel(),
-            "humans_mask": mask.astype(np.float32),
-        }
-        if "lidar" in obs:
-            out["lidar"] = obs["lidar"]
+        out, self._frame = to_robot_frame(obs, self.slots)
         return gym.spaces.flatten(self.dict_space, out) if self.flatten else out
 
     def reset(self, **kwargs: Any):
@@ -82,10 +129,61 @@ class RobotFrame(gym.Wrapper):
         return self._convert(obs), info
 
     def step(self, action: Any):
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != (2,):
-            raise gym.error.InvalidAction(f"action must have shape (2,), got {a.shape}")
-        c, s, v_pref = self._frame
-        world = v_pref * np.array([a[0] * c - a[1] * s, a[0] * s + a[1] * c])
-        obs, reward, terminated, truncated, info = self.env.step(world)
+        obs, reward, terminated, truncated, info = self.env.step(self._frame.to_world(action))
         return self._convert(obs), reward, terminated, truncated, info
+
+
+class SB3Policy:
+    """A Stable-Baselines3 model trained on ``RobotFrame`` as a socnav_mj Policy, so
+    socnav_mj.evaluation, recording and videos run it like any other (deterministic)."""
+
+    needs_prediction = False
+
+    def __init__(self, model: Any, dict_space: gym.spaces.Dict, *, flatten: bool, name: str):
+        self.model, self.dict_space, self.flatten, self.name = model, dict_space, flatten, name
+        self.slots = dict_space["humans_mask"].shape[0]
+
+    @classmethod
+    def load(cls, path: str, *, slots: int, name: str | None = None) -> SB3Policy:
+        """A PPO model zip trained on ``RobotFrame(..., slots=slots)`` without a lidar
+        (train/sb3_ppo.py); it then runs in any env, seeing its ``slots`` nearest humans."""
+        from stable_baselines3 import PPO
+
+        torch.set_num_threads(1)
+        model = PPO.load(path, device="cpu")
+        inf = np.float32(np.inf)
+        space = gym.spaces.Dict(
+            {
+                "robot": gym.spaces.Box(-inf, inf, (N_SELF,), np.float32),
+                "humans": gym.spaces.Box(-inf, inf, (slots * N_OTHER,), np.float32),
+                "humans_mask": gym.spaces.Box(0.0, 1.0, (slots,), np.float32),
+            }
+        )
+        flatten = isinstance(model.observation_space, gym.spaces.Box)
+        want = gym.spaces.flatten_space(space) if flatten else space
+        if model.observation_space.shape != want.shape and flatten:
+            from socnav_mj.policies.checkpoint import CheckpointError
+
+            n = int(np.prod(model.observation_space.shape))
+            raise CheckpointError(
+                f"{path}: the model was trained with {(n - N_SELF) // (N_OTHER + 1)} slots "
+                f"({n} inputs), not {slots}"
+            )
+        return cls(model, space, flatten=flatten, name=name or "ppo")
+
+    def reset(self) -> None:
+        pass
+
+    def set_obstacles(self, polygons: list[np.ndarray]) -> None:
+        """Nothing to do: obstacles reach the model through the observation."""
+
+    def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
+        x, frame = to_robot_frame(obs, self.slots)
+        x.pop("lidar", None)
+        if self.flatten:
+            x = gym.spaces.flatten(self.dict_space, x)
+        action, _ = self.model.predict(x, deterministic=True)
+        return frame.to_world(np.clip(action, -1.0, 1.0))
+
+    def last_extras(self) -> dict[str, Any]:
+        return {}

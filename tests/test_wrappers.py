@@ -1,5 +1,6 @@
 """Robot-frame observations and actions, Stable-Baselines3, and gymnasium's vector envs."""
 
+import functools
 import math
 
 import gymnasium as gym
@@ -9,6 +10,7 @@ from conftest import make_scenario
 
 import socnav_mj
 from socnav_mj.env import SocNavEnv
+from socnav_mj.policies.checkpoint import CheckpointError
 from socnav_mj.wrappers import RobotFrame
 
 
@@ -28,6 +30,17 @@ def test_features_are_crowdnavs_joint_state_in_the_goal_frame_by_hand():
     np.testing.assert_allclose(humans[1], [4, 0, 0, 0, 0.3, 4.0, 0.6], atol=1e-6)
     assert np.all(humans[2] == 0) and list(obs["humans_mask"]) == [1, 1, 0]
     assert env.observation_space.contains(obs)
+
+
+def test_rows_are_nearest_first_and_cut_or_padded_to_the_slots():
+    env = RobotFrame(SocNavEnv("SimpleCircle", n_humans=3), slots=2)
+    obs, _ = staged(env, [(0.0, 0.0), (1.0, -4.0), (0.0, -1.0)])  # 4 m, 1 m, 3 m away
+    humans = obs["humans"].reshape(2, 7)
+    np.testing.assert_allclose(humans[:, 5], [1.0, 3.0], atol=1e-6)  # the 2 nearest
+    env = RobotFrame(SocNavEnv("SimpleCircle", n_humans=3), slots=5)
+    obs, _ = staged(env, [(0.0, 0.0), (1.0, -4.0), (0.0, -1.0)])
+    np.testing.assert_allclose(obs["humans"].reshape(5, 7)[:, 5], [1, 3, 4, 0, 0], atol=1e-6)
+    assert list(obs["humans_mask"]) == [1, 1, 1, 0, 0] and env.observation_space.contains(obs)
 
 
 def test_actions_are_robot_frame_velocities_in_units_of_v_pref():
@@ -68,6 +81,19 @@ def test_stable_baselines3_checks_and_learns_a_rollout(tmp_path):
         model.learn(64)
         action, _ = model.predict(env.reset(seed=1)[0], deterministic=True)
         assert action.shape == (2,) and np.all(np.abs(action) <= 1.0)
+    # trained with 20 slots on SimpleCircle, evaluated like any policy on Diverse-4 envs
+    from socnav_mj.evaluation import EvalTask, evaluate
+    from socnav_mj.wrappers import SB3Policy
+
+    env = RobotFrame(SocNavEnv("SimpleCircle"), flatten=True, slots=20)
+    model = sb3.PPO("MlpPolicy", env, n_steps=64, batch_size=32, n_epochs=1, seed=0)
+    model.learn(64)
+    model.save(tmp_path / "ppo.zip")
+    factory = functools.partial(SB3Policy.load, str(tmp_path / "ppo.zip"), slots=20)
+    res = evaluate([EvalTask("DenseSquare", "diverse")], factory, episodes=2, workers=1)
+    assert res["envs"]["DenseSquare/diverse"]["episodes"] == 2
+    with pytest.raises(CheckpointError, match="trained with 20 slots .166 inputs., not 12"):
+        SB3Policy.load(str(tmp_path / "ppo.zip"), slots=12)
 
 
 @pytest.mark.parametrize("mode", ["sync", "async"])
