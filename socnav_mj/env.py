@@ -121,6 +121,7 @@ class SocNavEnv(gym.Env):
         self.time = 0.0
         self._pending: np.ndarray | None = None
         self._command = np.zeros(2)
+        self._robot_trace = scenario.robot_start[None].astype(float)
         self._done = False
         return self._observation(), {"time": 0.0, "n_humans": n}
 
@@ -136,6 +137,7 @@ class SocNavEnv(gym.Env):
         setpoints[0] = v
         setpoints[1 : n + 1] = human_sp
         ev = self.sim.step(setpoints)
+        self._robot_trace = ev.trace[:, 0].copy()
         self.time += self.dt
         if v[0] != 0.0 or v[1] != 0.0:
             self.theta = float(np.arctan2(v[1], v[0]))
@@ -207,6 +209,16 @@ class SocNavEnv(gym.Env):
         n = self.scenario.n_humans
         pos, vel = self.world.state.snapshot()
         return pos[: n + 1], vel[: n + 1]
+
+    def robot_trace(self) -> np.ndarray:
+        """The robot's positions (S + 1, 2) at every physics sample of the last step, its
+        start included (sampled every ``trace_dt`` s)."""
+        return self._robot_trace.copy()
+
+    @property
+    def trace_dt(self) -> float:
+        """Seconds between the samples of ``robot_trace``."""
+        return self.dt / self.sim.n_samples
 
     @property
     def robot_command(self) -> np.ndarray:

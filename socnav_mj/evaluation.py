@@ -233,3 +233,40 @@ def markdown_table(result: dict[str, Any], *, policy: str) -> str:
             f"{_fmt(m['path_length_mean'])} | {_fmt(m['human_contacts_mean'])} |"
         )
     return "\n".join(lines)
+
+
+SOCIAL_COLUMNS = (
+    ("path efficiency", "path_efficiency_mean", 2),
+    ("irregularity (rad/m)", "path_irregularity_mean", 2),
+    ("speed (m/s)", "speed_mean_mean", 2),
+    ("RMS acc (m/s²)", "rms_acceleration_mean", 2),
+    ("RMS jerk (m/s³)", "rms_jerk_mean", 1),
+    ("intimate", "intimate_share_mean", 3),
+    ("personal", "personal_share_mean", 3),
+    ("min TTC (s)", "min_ttc_mean", 2),
+    ("Δspeed near / far (m/s²)", ("disturbance_speed_near_mean", "disturbance_speed_far_mean"), 2),
+    (
+        "turn near / far (rad/s)",
+        ("disturbance_heading_near_mean", "disturbance_heading_far_mean"),
+        2,
+    ),
+)
+
+
+def social_table(result: dict[str, Any], *, policy: str) -> str:
+    """The field's social metrics (socnav_mj.social_metrics), one row per environment plus
+    the aggregate; path efficiency over successful episodes, the others over all."""
+    head = "| env | policy | " + " | ".join(c[0] for c in SOCIAL_COLUMNS) + " |"
+    lines = [head, "|" + "---|" * (len(SOCIAL_COLUMNS) + 2)]
+    rows = list(result["envs"].items())
+    if len(rows) > 1:
+        rows.append(("**aggregate**", result["aggregate"]))
+    for label, m in rows:
+        cells = []
+        for _, key, digits in SOCIAL_COLUMNS:
+            if isinstance(key, tuple):
+                cells.append(" / ".join(_fmt(m.get(k), digits) for k in key))
+            else:
+                cells.append(_fmt(m.get(key), digits))
+        lines.append(f"| {label} | {policy} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)

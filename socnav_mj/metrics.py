@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from socnav_mj import social_metrics as sm
 from socnav_mj.types import Outcome
 
 if TYPE_CHECKING:  # metrics read trajectories but sit below the recording layer
@@ -45,6 +46,19 @@ class EpisodeMetrics:
     seed: int | None = None
     obstacle_hit: bool = False
     """The episode ended by touching an obstacle (not a human)."""
+    # the field's social metrics (socnav_mj.social_metrics has each definition)
+    path_efficiency: float = float("nan")
+    path_irregularity: float = 0.0
+    speed_mean: float = 0.0
+    rms_acceleration: float = float("nan")
+    rms_jerk: float = float("nan")
+    intimate_share: float = 0.0
+    personal_share: float = 0.0
+    min_ttc: float = float("inf")
+    disturbance_speed_near: float = float("nan")
+    disturbance_speed_far: float = float("nan")
+    disturbance_heading_near: float = float("nan")
+    disturbance_heading_far: float = float("nan")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -65,6 +79,14 @@ def episode_metrics(traj: Trajectory, *, discomfort_dist: float = 0.2) -> Episod
     danger = quiet & (d < discomfort_dist)
     steps = np.diff(traj.robot_pos, axis=0)
     finite = d[np.isfinite(d)]
+    intimate, personal = sm.space_shares(d)
+    if len(traj.robot_trace) > 1:
+        rms_a, rms_j = sm.rms_acceleration_jerk(traj.robot_trace, traj.trace_dt)
+    else:  # trajectories recorded before the physics-rate trace
+        rms_a = rms_j = float("nan")
+    near_v, far_v, near_h, far_h = sm.human_disturbance(
+        traj.robot_pos, traj.human_pos, traj.human_vel, traj.dt
+    )
     return EpisodeMetrics(
         outcome=traj.outcome,
         time=traj.duration,
@@ -81,6 +103,25 @@ def episode_metrics(traj: Trajectory, *, discomfort_dist: float = 0.2) -> Episod
             and traj.obstacle_collision[-1]
             and not traj.collision[-1]
         ),
+        path_efficiency=sm.path_efficiency(traj.robot_pos),
+        path_irregularity=sm.path_irregularity(traj.robot_pos),
+        speed_mean=sm.mean_speed(traj.robot_vel),
+        rms_acceleration=rms_a,
+        rms_jerk=rms_j,
+        intimate_share=intimate,
+        personal_share=personal,
+        min_ttc=sm.min_time_to_collision(
+            traj.robot_pos,
+            traj.robot_vel,
+            traj.robot_radius,
+            traj.human_pos,
+            traj.human_vel,
+            traj.human_radii,
+        ),
+        disturbance_speed_near=near_v,
+        disturbance_speed_far=far_v,
+        disturbance_heading_near=near_h,
+        disturbance_heading_far=far_h,
     )
 
 
@@ -132,7 +173,33 @@ def aggregate(episodes: list[EpisodeMetrics]) -> dict[str, Any]:
     )
     out["path_length_mean"], _ = mean_std([e.path_length for e in episodes])
     out["human_contacts_mean"], _ = mean_std([float(e.human_contacts) for e in episodes])
+    ok = [e for e in episodes if e.outcome == Outcome.SUCCESS]
+    out["path_efficiency_mean"] = _finite_mean([e.path_efficiency for e in ok])
+    for key in SOCIAL_MEANS:
+        out[f"{key}_mean"] = _finite_mean([getattr(e, key) for e in episodes])
     return out
+
+
+SOCIAL_MEANS = (
+    "path_irregularity",
+    "speed_mean",
+    "rms_acceleration",
+    "rms_jerk",
+    "intimate_share",
+    "personal_share",
+    "min_ttc",
+    "disturbance_speed_near",
+    "disturbance_speed_far",
+    "disturbance_heading_near",
+    "disturbance_heading_far",
+)
+"""Episode fields averaged over every episode (their finite values) by ``aggregate``;
+path efficiency is averaged over successful episodes only."""
+
+
+def _finite_mean(values: list[float]) -> float | None:
+    kept = [v for v in values if v is not None and math.isfinite(v)]
+    return float(np.mean(kept)) if kept else None
 
 
 def combine(per_env: dict[str, dict[str, Any]]) -> dict[str, Any]:

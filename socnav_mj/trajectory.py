@@ -64,6 +64,10 @@ class Trajectory:
     outcome: str
     obstacle_collision: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     """(T,) robot-obstacle contact in the step (empty in open scenes' old files)."""
+    robot_trace: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    """(T * S + 1, 2) robot positions at every physics sample (empty in old files)."""
+    trace_dt: float = 0.0
+    """Seconds between the samples of ``robot_trace``."""
     extras: dict[str, np.ndarray] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
 
@@ -114,8 +118,18 @@ _ARRAYS = (
     *RECORDED,
     "pair_steps",
     "pair_codes",
+    "robot_trace",
 )
-_SCALARS = ("env_name", "seed", "dt", "time_limit", "robot_radius", "robot_v_pref", "outcome")
+_SCALARS = (
+    "env_name",
+    "seed",
+    "dt",
+    "time_limit",
+    "robot_radius",
+    "robot_v_pref",
+    "outcome",
+    "trace_dt",
+)
 
 
 def save(traj: Trajectory, path: str | os.PathLike) -> Path:
@@ -134,7 +148,7 @@ def load(path: str | os.PathLike) -> Trajectory:
     """Read a trajectory written by ``save`` (numpy only: no MuJoCo needed)."""
     try:
         with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(str(z["__meta__"]))
+            meta = json.loads(str(z["__meta__"]))  # files before robot_trace lack it: default
             arrays = {k: z[k] for k in _ARRAYS if k in z.files}
             extras = {k[len("extra.") :]: z[k] for k in z.files if k.startswith("extra.")}
     except (OSError, KeyError, ValueError) as exc:

@@ -141,3 +141,15 @@ def test_orca_is_fragile_among_social_force_humans_on_diverse_4():
     res = evaluate(tasks, OrcaRobotPolicy, episodes=50, seed=1000, workers=2, progress=False)
     agg = res["aggregate"]
     assert agg["success"] < 0.8 and agg["collision"] > 0.2
+
+
+def test_socnav_eval_prints_the_social_metrics_table(tmp_path):
+    out = tmp_path / "m.json"
+    r = cli("--env", "SimpleCircle", "--episodes", "3", "--workers", "1", "--metrics", "social",
+            "--json", str(out))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "| env | policy | path efficiency | irregularity (rad/m) |" in r.stdout
+    agg = json.loads(out.read_text())["aggregate"]
+    assert 0.5 < agg["path_efficiency_mean"] <= 1.0 and agg["personal_share_mean"] >= 0
+    episode = json.loads(out.read_text())["per_episode"]["SimpleCircle"][0]
+    assert {"min_ttc", "rms_jerk", "disturbance_speed_near"} <= set(episode)

@@ -77,6 +77,7 @@ LAYER_ORDER = [
     ["socnav_mj.world"],
     ["socnav_mj.crowd"],
     ["socnav_mj.sim", "socnav_mj.events", "socnav_mj.reward", "socnav_mj.observation",
+     "socnav_mj.social_metrics",
      "socnav_mj.sensing", "socnav_mj.trajectory", "socnav_mj.metrics"],
     ["socnav_mj.env_setup", "socnav_mj.env"],
     ["socnav_mj.rollout"],

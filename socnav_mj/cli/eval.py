@@ -52,6 +52,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", metavar="PATH", help="write the metrics as JSON (atomically)")
     p.add_argument(
+        "--metrics",
+        choices=["study", "social"],
+        default="study",
+        help="the table printed: the study's Table 2 columns, or the field's social "
+        "metrics (path efficiency, irregularity, speed, acceleration, jerk, proxemic "
+        "shares, time to collision, human disturbance); the JSON always has both",
+    )
+    p.add_argument(
         "--set",
         metavar="KEY=VALUE",
         action="append",
@@ -125,7 +133,8 @@ def main(argv: list[str] | None = None) -> int:
         f"\n{args.policy} on {title}: {args.episodes} episodes per env, seeds "
         f"{args.seed}..{args.seed + args.episodes - 1}\n"
     )
-    print(evaluation.markdown_table(result, policy=args.policy))
+    table = evaluation.social_table if args.metrics == "social" else evaluation.markdown_table
+    print(table(result, policy=args.policy))
     if args.json:
         doc = {
             "policy": args.policy,

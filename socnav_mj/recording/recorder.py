@@ -34,6 +34,7 @@ class Recorder(gym.Wrapper):
         self._pairs: list[tuple[int, np.ndarray]] = []
         self._extras: dict[str, list] = {}
         self._push_state(obs)
+        self._trace = [self.env.unwrapped.robot_trace()]
         return obs, info
 
     def _push_state(self, obs: dict[str, np.ndarray]) -> None:
@@ -57,6 +58,7 @@ class Recorder(gym.Wrapper):
         b = self._buf
         base = self.env.unwrapped
         b["actions"].append(base.robot_command)
+        self._trace.append(base.robot_trace()[1:])
         b["rewards"].append(reward)
         b["d_min"].append(info["d_min"])
         b["collision"].append(info["collision"])
@@ -104,6 +106,8 @@ class Recorder(gym.Wrapper):
                 else np.zeros(0, dtype=np.int64)
             ),
             outcome=outcome,
+            robot_trace=np.concatenate(self._trace),
+            trace_dt=base.trace_dt,
             extras={k: np.stack(v) for k, v in self._extras.items()},
             meta={
                 "config": to_dict(base.cfg),
