@@ -175,3 +175,17 @@ def test_eval_saves_videos_of_collisions_and_every_nth(gl, tmp_path):
         if (e["seed"] - 1000) % 2 == 0 or e["outcome"] == "collision"
     }
     assert {p.name for p in tmp_path.glob("*.mp4")} == expected
+
+
+def test_lidar_beams_are_drawn_from_the_recorded_scan(gl, traj):
+    lidar = {"sensors": {"lidar": {"enabled": True, "beams": 90}}}
+    scanned = run_episode(Recorder(SocNavEnv("SimpleCircle", config=lidar)), OrcaRobotPolicy(), 7)
+    assert scanned.extras["lidar"].shape == (scanned.n_steps + 1, 90)
+    plain = next(gl.replay_frames(scanned, width=320, height=240))
+    drawn = next(gl.replay_frames(scanned, width=320, height=240, draw_lidar=True))
+    changed = np.any(plain != drawn, axis=-1)
+    assert changed.sum() > 500  # beams and hit dots
+    reddish = (drawn[..., 0].astype(int) - drawn[..., 2]) > 60
+    assert (changed & reddish).sum() > 20  # the hit dots
+    with pytest.raises(SocNavError, match="holds no lidar scan"):
+        next(gl.replay_frames(traj, draw_lidar=True))

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
 from socnav_mj.errors import ConfigError
-from socnav_mj.files import check_writable_dir, check_writable_file
+from socnav_mj.files import atomic_output, check_writable_dir, check_writable_file
 from socnav_mj.types import CrowdMix
 
 
@@ -43,6 +43,11 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="PNG",
         help="write one PNG instead of a video: the --scene preview, or the frame "
         "of --replay at --time",
+    )
+    p.add_argument(
+        "--draw-lidar",
+        action="store_true",
+        help="draw the robot's lidar beams (new episodes record the scan)",
     )
     p.add_argument("--time", type=float, help="with --replay --still: seconds into the episode")
     add_goal_horizon(p)
@@ -71,12 +76,17 @@ def main(argv: list[str] | None = None) -> int:
         if not 0 <= t <= traj.n_steps:
             raise ConfigError(f"--time must be within 0..{traj.duration:.2f} s")
         frames = render.replay_frames(
-            traj, width=width, height=height, camera=args.camera, title=Path(args.replay).stem
+            traj,
+            width=width,
+            height=height,
+            camera=args.camera,
+            title=Path(args.replay).stem,
+            draw_lidar=args.draw_lidar,
         )
         for _ in range(t):
             next(frames)
-        Path(args.still).parent.mkdir(parents=True, exist_ok=True)
-        iio.imwrite(args.still, next(frames))
+        with atomic_output(args.still) as tmp:
+            iio.imwrite(tmp, next(frames))
         frames.close()
         print(f"wrote {args.still}")
         return 0
@@ -96,7 +106,14 @@ def main(argv: list[str] | None = None) -> int:
         traj = trajectory.load(args.replay)
         name = Path(args.replay).stem
         path = render.write_video(
-            render.replay_frames(traj, width=width, height=height, camera=args.camera, title=name),
+            render.replay_frames(
+                traj,
+                width=width,
+                height=height,
+                camera=args.camera,
+                title=name,
+                draw_lidar=args.draw_lidar,
+            ),
             out / f"{name}.mp4",
             fps=args.fps,
         )
@@ -108,9 +125,10 @@ def main(argv: list[str] | None = None) -> int:
     from socnav_mj.policies.factory import policy_factory
     from socnav_mj.recording import run_episode
 
-    task = EvalTask(
-        env_name_from_id(args.env), args.human_model, {"scene": args.scene} if args.scene else {}
-    )
+    updates: dict = {"scene": args.scene} if args.scene else {}
+    if args.draw_lidar:
+        updates["sensors"] = {"lidar": {"enabled": True}}
+    task = EvalTask(env_name_from_id(args.env), args.human_model, updates)
     task.validate()
     policy = policy_factory(args.policy, args.model, args.goal_horizon)()
     env = task.make_env()
@@ -121,7 +139,14 @@ def main(argv: list[str] | None = None) -> int:
         traj.save(out / f"{name}.npz")
         title = f"{task.label}  {policy.name}  seed {seed}"
         path = render.write_video(
-            render.replay_frames(traj, width=width, height=height, camera=args.camera, title=title),
+            render.replay_frames(
+                traj,
+                width=width,
+                height=height,
+                camera=args.camera,
+                title=title,
+                draw_lidar=args.draw_lidar,
+            ),
             out / f"{name}.mp4",
             fps=args.fps,
         )

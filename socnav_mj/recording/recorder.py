@@ -30,6 +30,7 @@ class Recorder(gym.Wrapper):
         self._seed = seed
         self.trajectory = None
         self._staged = None
+        self._scans: list[np.ndarray] = []
         self._buf = {k: [] for k in RECORDED}
         self._pairs: list[tuple[int, np.ndarray]] = []
         self._extras: dict[str, list] = {}
@@ -46,6 +47,8 @@ class Recorder(gym.Wrapper):
         b["human_pos"].append(pos[1:])
         b["human_vel"].append(vel[1:])
         b["standing"].append(base.standing_humans())
+        if "lidar" in obs:
+            self._scans.append(obs["lidar"])
 
     def stage_extras(self, extras: dict[str, np.ndarray]) -> None:
         """Extras for the next ``step`` (the one loop hands them over this way)."""
@@ -108,7 +111,10 @@ class Recorder(gym.Wrapper):
             outcome=outcome,
             robot_trace=np.concatenate(self._trace),
             trace_dt=base.trace_dt,
-            extras={k: np.stack(v) for k, v in self._extras.items()},
+            extras={
+                **{k: np.stack(v) for k, v in self._extras.items()},
+                **({"lidar": np.stack(self._scans)} if self._scans else {}),
+            },
             meta={
                 "config": to_dict(base.cfg),
                 **({"scene_xml": base.scene.to_xml()} if base.scene is not None else {}),

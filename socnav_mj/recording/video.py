@@ -11,6 +11,7 @@ import numpy as np
 
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import atomic_output
+from socnav_mj.world.rays import beam_angles
 from socnav_mj.world.render import TRAIL_STEPS, FrameState, SceneRenderer, scenario_extent
 
 
@@ -25,9 +26,19 @@ def parse_size(text: str) -> tuple[int, int]:
     return w, h
 
 
-def frame_states(traj, *, attention: bool = True) -> Iterator[FrameState]:
-    """One FrameState per recorded state (T + 1) of a Trajectory."""
+def frame_states(traj, *, attention: bool = True, lidar: bool = False) -> Iterator[FrameState]:
+    """One FrameState per recorded state (T + 1) of a Trajectory; with ``lidar`` each carries
+    the recorded scan (a trajectory recorded without one is a one-line error)."""
     att = traj.extras.get("attention") if attention else None
+    scan = None
+    if lidar:
+        if "lidar" not in traj.extras:
+            raise ConfigError(
+                "this trajectory holds no lidar scan: record the episode with the lidar on "
+                "(socnav-render --draw-lidar, or sensors.lidar.enabled)"
+            )
+        cfg = traj.meta["config"]["sensors"]["lidar"]
+        scan = (beam_angles(cfg["beams"], cfg["fov_deg"]), traj.extras["lidar"], cfg["range"])
     for t in range(traj.n_steps + 1):
         lo = max(0, t - TRAIL_STEPS + 1)
         a = None
@@ -42,11 +53,18 @@ def frame_states(traj, *, attention: bool = True) -> Iterator[FrameState]:
             traj.robot_pos[lo : t + 1],
             traj.human_pos[lo : t + 1],
             a,
+            None if scan is None else (scan[0], scan[1][t], scan[2]),
         )
 
 
 def replay_frames(
-    traj, *, width: int = 640, height: int = 480, camera: str = "top", title: str = ""
+    traj,
+    *,
+    width: int = 640,
+    height: int = 480,
+    camera: str = "top",
+    title: str = "",
+    draw_lidar: bool = False,
 ) -> Iterator[np.ndarray]:
     """Frames of a recorded trajectory, rebuilt in a fresh world (no policy needed)."""
     from socnav_mj.config import PhysicsConfig
@@ -67,7 +85,7 @@ def replay_frames(
     )
     renderer = SceneRenderer(world, width=width, height=height, camera=camera, extent=extent)
     try:
-        for s in frame_states(traj):
+        for s in frame_states(traj, lidar=draw_lidar):
             world.state.place(np.vstack([s.robot, s.humans]))
             yield renderer.render(s, goal=traj.robot_goal, radii=traj.human_radii, title=title)
     finally:

@@ -30,6 +30,8 @@ STANDING_RGBA = (0.55, 0.55, 0.55, 1.0)
 GOAL_RGBA = (0.1, 0.75, 0.2, 0.8)
 HALO_RGBA = (0.95, 0.4, 0.0)
 TRAIL_STEPS = 8
+LIDAR_RGBA = (220, 40, 40, 38)  # beams: faint, so the bodies under them stay visible
+LIDAR_HIT_RGBA = (200, 20, 20, 255)
 CAMERAS = ("top", "follow")
 
 
@@ -45,6 +47,8 @@ class FrameState:
     robot_trail: np.ndarray  # (K, 2) past robot positions, oldest first
     human_trails: np.ndarray  # (K, N, 2)
     attention: np.ndarray | None = None
+    lidar: tuple[np.ndarray, np.ndarray, float] | None = None
+    """(world-frame beam angles, ranges, the range that means no hit) to draw, if any."""
 
 
 class SceneRenderer:
@@ -194,6 +198,10 @@ class SceneRenderer:
         if self._font is None:
             self._font = ImageFont.load_default(size=max(11, self.height // 36))
         img = Image.fromarray(frame)
+        if self.camera_mode == "top" and s.lidar is not None:  # under the labels, see-through
+            layer = Image.new("RGBA", img.size, (0, 0, 0, 0))
+            self._scan(ImageDraw.Draw(layer), s)
+            img = Image.alpha_composite(img.convert("RGBA"), layer).convert("RGB")
         draw = ImageDraw.Draw(img)
         draw.text((8, 6), f"t = {s.time:5.2f} s  {title}", fill=(20, 20, 20), font=self._font)
         if self.camera_mode == "top":
@@ -211,6 +219,19 @@ class SceneRenderer:
                         anchor="mm",
                     )
         return np.asarray(img)
+
+    def _scan(self, draw, s: FrameState) -> None:
+        """The lidar's beams as thin lines from the robot, a dot where one hit something."""
+        angles, ranges, top = s.lidar
+        ends = s.robot + ranges[:, None] * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        origin = tuple(self.to_pixels(s.robot))
+        pixels = self.to_pixels(ends)
+        for end in pixels:
+            draw.line([origin, tuple(end)], fill=LIDAR_RGBA, width=1)
+        for end, r in zip(pixels, ranges, strict=True):
+            if r < top:
+                x, y = end
+                draw.ellipse([x - 1.5, y - 1.5, x + 1.5, y + 1.5], fill=LIDAR_HIT_RGBA)
 
     def _trails(self, draw, s: FrameState) -> None:
         """Fading polylines of the last positions (drawn in pixels: ~100x cheaper than
