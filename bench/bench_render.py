@@ -20,13 +20,18 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from socnav_mj.env import SocNavEnv  # noqa: E402
 from socnav_mj.recording import Recorder  # noqa: E402
 from socnav_mj.recording import video as render  # noqa: E402
+from socnav_mj.types import Kinematics  # noqa: E402
 
 
 class Wait:
     name = "wait"
     needs_prediction = False
+    kinematics = Kinematics.HOLONOMIC
 
     def reset(self) -> None:
+        pass
+
+    def set_obstacles(self, polygons) -> None:
         pass
 
     def act(self, obs, prediction=None):

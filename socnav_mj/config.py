@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 from socnav_mj.errors import ConfigError, suggest
-from socnav_mj.types import Crossing, CrowdMix
+from socnav_mj.types import Crossing, CrowdMix, Kinematics
 
 T = TypeVar("T")
 
@@ -209,6 +209,29 @@ class RewardConfig:
 
 
 @dataclass(frozen=True)
+class RobotConfig:
+    """How the robot moves (its size and speed are the scenario's). Unicycle: actions
+    (v, omega), v in [0, v_pref], |omega| <= ``max_turn_rate``; each control step the body
+    turns by omega * dt, then moves along the new heading (CrowdNav's ActionRot)."""
+
+    kinematics: Kinematics = Kinematics.HOLONOMIC
+    max_turn_rate: float = math.pi
+    """rad/s: pi/4 per 0.25 s step, the widest turn of CrowdNav's unicycle action set."""
+    max_accel: float | None = None
+    """m/s^2 bound on the change of v between steps (unicycle); None: none."""
+    max_angular_accel: float | None = None
+    """rad/s^2 bound on the change of omega between steps (unicycle); None: none."""
+
+    def validate(self) -> None:
+        if not self.max_turn_rate > 0:
+            raise ConfigError(f"robot.max_turn_rate must be > 0 rad/s, got {self.max_turn_rate}")
+        for name in ("max_accel", "max_angular_accel"):
+            value = getattr(self, name)
+            if value is not None and not value > 0:
+                raise ConfigError(f"robot.{name} must be > 0 (or null), got {value}")
+
+
+@dataclass(frozen=True)
 class LidarConfig:
     """A planar range scan from the robot's centre by MuJoCo ray casting (observation key
     ``lidar``; socnav_mj.world.rays). Rays hit agents' bodies and obstacles, never the
@@ -287,6 +310,7 @@ class EnvConfig:
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
 
     @property
     def capacity(self) -> int:
@@ -296,6 +320,7 @@ class EnvConfig:
         self.scenario.validate()
         self.physics.validate()
         self.sensors.validate()
+        self.robot.validate()
         if not self.time_limit > 0:
             raise ConfigError(f"time_limit must be > 0, got {self.time_limit}")
         if self.n_max is not None and self.n_max < self.scenario.n_humans:

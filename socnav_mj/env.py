@@ -12,7 +12,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from socnav_mj import events, observation, sensing
+from socnav_mj import events, observation, robot, sensing
 from socnav_mj.config import AGENT_RADIUS, EnvConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.env_setup import SceneLike, resolve_env
@@ -21,7 +21,7 @@ from socnav_mj.obstacles import ObstacleSet
 from socnav_mj.reward import reward
 from socnav_mj.scenarios import Scenario, sample
 from socnav_mj.sim import Simulator
-from socnav_mj.types import Outcome
+from socnav_mj.types import Kinematics, Outcome
 from socnav_mj.world import build_world
 from socnav_mj.world.rays import RayCaster, beam_angles
 
@@ -30,7 +30,8 @@ class SocNavEnv(gym.Env):
     """Robot navigation through a physical crowd (SPEC sections 1-4).
 
     Action: ``Box(2)``, the robot's world-frame velocity in m/s; norms above
-    v_pref are scaled down; non-finite values raise InvalidActionError.
+    v_pref are scaled down; non-finite values raise InvalidActionError. With
+    ``robot.kinematics = "unicycle"``: (v, omega), see ``socnav_mj.config.RobotConfig``.
     Observation: see ``socnav_mj.observation``.
     Info every step: ``time``, ``d_min``, ``discomfort``, ``collision``,
     ``obstacle_collision``, ``outcome``, ``human_pairs`` and the reward terms.
@@ -80,10 +81,16 @@ class SocNavEnv(gym.Env):
         self._beams = beam_angles(lidar.beams, lidar.fov_deg)
         self._sensor_rng: np.random.Generator | None = None
         self._visible: np.ndarray | None = None
-        # Components are bounded by v_pref; the env also accepts larger vectors and
-        # scales their norm down to v_pref (the robot's speed limit).
         v = np.float32(self.cfg.scenario.robot_v_pref)
-        self.action_space = gym.spaces.Box(-v, v, shape=(2,), dtype=np.float32)
+        self.unicycle = self.cfg.robot.kinematics == Kinematics.UNICYCLE
+        if self.unicycle:  # (v, omega); values outside are clipped to these bounds
+            w = np.float32(self.cfg.robot.max_turn_rate)
+            self.action_space = gym.spaces.Box(
+                np.array([0, -w], np.float32), np.array([v, w], np.float32), dtype=np.float32
+            )
+        else:  # components bounded by v_pref; larger vectors are scaled down to v_pref
+            self.action_space = gym.spaces.Box(-v, v, shape=(2,), dtype=np.float32)
+        self._unicycle = (0.0, 0.0)
         self.scenario: Scenario | None = None
         self._renderer = None
         self._done = True
@@ -121,6 +128,7 @@ class SocNavEnv(gym.Env):
         self.time = 0.0
         self._pending: np.ndarray | None = None
         self._command = np.zeros(2)
+        self._unicycle = (0.0, 0.0)
         self._robot_trace = scenario.robot_start[None].astype(float)
         self._done = False
         return self._observation(), {"time": 0.0, "n_humans": n}
@@ -128,7 +136,7 @@ class SocNavEnv(gym.Env):
     def step(self, action: Any):
         if self._done:
             raise SocNavError("the episode has ended (or never started): call env.reset() first")
-        v = self._validate_action(action)
+        v = self._velocity_command(self._validate_action(action))
         self._command = v
         human_sp = self._pending if self._pending is not None else self._crowd_setpoints()
         self._pending = None
@@ -139,7 +147,7 @@ class SocNavEnv(gym.Env):
         ev = self.sim.step(setpoints)
         self._robot_trace = ev.trace[:, 0].copy()
         self.time += self.dt
-        if v[0] != 0.0 or v[1] != 0.0:
+        if not self.unicycle and (v[0] != 0.0 or v[1] != 0.0):
             self.theta = float(np.arctan2(v[1], v[0]))
 
         pos = self.world.state.pos
@@ -231,23 +239,42 @@ class SocNavEnv(gym.Env):
 
     # ------------------------------------------------------------------ helpers
 
-    def _validate_action(self, action: Any) -> np.ndarray:
+    def _validate_action(self, action: Any) -> tuple[float, float]:
+        what = "(v, omega) in m/s and rad/s" if self.unicycle else "(vx, vy) in m/s"
         try:
             a = np.asarray(action, dtype=float)
         except (TypeError, ValueError):
-            raise InvalidActionError(
-                f"action must be 2 numbers (vx, vy) in m/s, got {action!r}"
-            ) from None
+            raise InvalidActionError(f"action must be 2 numbers {what}, got {action!r}") from None
         if a.shape != (2,):
             raise InvalidActionError(
-                "action must have shape (2,) (world-frame vx, vy in m/s), "
-                f"got shape {np.shape(action)}"
+                f"action must have shape (2,) ({what}), got shape {np.shape(action)}"
             )
-        vx, vy = a.tolist()
-        if not (math.isfinite(vx) and math.isfinite(vy)):
-            raise InvalidActionError(f"action contains NaN or inf: {[vx, vy]}")
-        speed = math.hypot(vx, vy)
+        x, y = a.tolist()
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise InvalidActionError(f"action contains NaN or inf: {[x, y]}")
+        return x, y
+
+    def _velocity_command(self, action: tuple[float, float]) -> np.ndarray:
+        """The robot's world-frame velocity setpoint for a valid action: a holonomic one
+        scaled down to v_pref; a unicycle one bounded, rate-limited and turned into a
+        velocity along the new heading (socnav_mj.robot.unicycle_step)."""
         v_pref = self.scenario.robot_v_pref
+        if self.unicycle:
+            r = self.cfg.robot
+            v, omega, self.theta = robot.unicycle_step(
+                *action,
+                self.theta,
+                self._unicycle,
+                self.dt,
+                v_max=v_pref,
+                omega_max=r.max_turn_rate,
+                accel=r.max_accel,
+                angular_accel=r.max_angular_accel,
+            )
+            self._unicycle = (v, omega)
+            return np.array([v * math.cos(self.theta), v * math.sin(self.theta)])
+        vx, vy = action
+        speed = math.hypot(vx, vy)
         scale = v_pref / speed if speed > v_pref else 1.0
         return np.array([vx * scale, vy * scale])
 

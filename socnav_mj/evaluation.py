@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from socnav_mj import metrics
-from socnav_mj.config import EnvConfig, to_dict
+from socnav_mj.config import EnvConfig, deep_merge, to_dict
 from socnav_mj.metrics import EpisodeMetrics
-from socnav_mj.types import Outcome
+from socnav_mj.types import Kinematics, Outcome
 
 PolicyFactory = Callable[[], Any]
 
@@ -51,6 +51,13 @@ class EvalTask:
 
     def validate(self) -> None:
         self.resolved_config()
+
+    def for_robot(self, kinematics: Kinematics) -> EvalTask:
+        """This task with the robot a policy drives (a unicycle policy, a unicycle robot)."""
+        if Kinematics(kinematics) == Kinematics.HOLONOMIC:
+            return self
+        robot = {"robot": {"kinematics": Kinematics(kinematics).value}}
+        return EvalTask(self.env_name, self.human_model, deep_merge(self.updates, robot))
 
 
 @dataclass(frozen=True)
@@ -160,6 +167,8 @@ def evaluate(
     """
     from tqdm import tqdm
 
+    kinematics = policy_factory().kinematics  # a unicycle policy gets a unicycle robot
+    tasks = [t.for_robot(kinematics) for t in tasks]
     for t in tasks:
         t.validate()
     seeds = list(range(seed, seed + episodes))

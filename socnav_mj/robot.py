@@ -9,18 +9,15 @@ headings are turns relative to the current heading, spread over [-pi/4, pi/4]
 
 from __future__ import annotations
 
-from enum import StrEnum
-
 import numpy as np
+
+from socnav_mj.types import Kinematics
+
+__all__ = ["Kinematics"]  # re-exported: it is the robot's, defined with the closed sets
 
 N_HEADINGS = 16
 N_SPEEDS = 5
 N_ACTIONS = 1 + N_HEADINGS * N_SPEEDS
-
-
-class Kinematics(StrEnum):
-    HOLONOMIC = "holonomic"
-    UNICYCLE = "unicycle"
 
 
 def speed_fractions() -> np.ndarray:
@@ -53,3 +50,38 @@ def action_velocities(
     table = action_table(v_pref, kinematics)
     angle = table[:, 1] + (theta if Kinematics(kinematics) == Kinematics.UNICYCLE else 0.0)
     return table[:, :1] * np.stack([np.cos(angle), np.sin(angle)], axis=1)
+
+
+def command(
+    index: int, v_pref: float, theta: float, kinematics: Kinematics, dt: float
+) -> np.ndarray:
+    """The env action of discrete action ``index``: a world-frame velocity (holonomic), or
+    (v, omega) with omega = the action's turn / dt (unicycle)."""
+    if Kinematics(kinematics) == Kinematics.UNICYCLE:
+        speed, turn = action_table(v_pref, kinematics)[index]
+        return np.array([speed, turn / dt])
+    return action_velocities(v_pref, theta, kinematics)[index].copy()
+
+
+def unicycle_step(
+    v: float,
+    omega: float,
+    theta: float,
+    previous: tuple[float, float],
+    dt: float,
+    *,
+    v_max: float,
+    omega_max: float,
+    accel: float | None = None,
+    angular_accel: float | None = None,
+) -> tuple[float, float, float]:
+    """(v, omega, new heading) of a unicycle command after its bounds (0 <= v <= v_max,
+    |omega| <= omega_max) and acceleration limits relative to ``previous`` (v, omega)."""
+    v = min(max(v, 0.0), v_max)
+    omega = min(max(omega, -omega_max), omega_max)
+    if accel is not None:
+        v = min(max(v, previous[0] - accel * dt), previous[0] + accel * dt)
+    if angular_accel is not None:
+        lo, hi = previous[1] - angular_accel * dt, previous[1] + angular_accel * dt
+        omega = min(max(omega, lo), hi)
+    return v, omega, theta + omega * dt

@@ -14,8 +14,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from socnav_mj.errors import ConfigError
 from socnav_mj.obstacles import rvo_polygons
 from socnav_mj.scenarios import Scenario
+from socnav_mj.types import Kinematics
 
 
 class Policy(Protocol):
@@ -24,6 +26,9 @@ class Policy(Protocol):
     name: str
     needs_prediction: bool
     """True if ``act`` wants the env's ``predict_humans()`` as its second argument."""
+    kinematics: Kinematics
+    """The actions ``act`` returns: world-frame (vx, vy) or unicycle (v, omega); the env's
+    ``robot.kinematics`` must be the same."""
 
     def reset(self) -> None:
         """Forget anything held from the previous episode."""
@@ -63,6 +68,11 @@ def run_episode(
     replaces the env's own draw; ``before_step`` receives each decision's extras (a
     Recorder stores them with the step)."""
     base = env.unwrapped
+    if policy.kinematics != base.cfg.robot.kinematics:
+        raise ConfigError(
+            f"policy {policy.name} drives a {policy.kinematics} robot, the env's robot is "
+            f"{base.cfg.robot.kinematics} (set robot.kinematics={policy.kinematics})"
+        )
     obs, _ = env.reset(seed=seed, options=None if scenario is None else {"scenario": scenario})
     policy.reset()
     if base.obstacles:

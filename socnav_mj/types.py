@@ -50,3 +50,11 @@ class Prediction(StrEnum):
 
     QUERY = "query"
     CONSTANT_VELOCITY = "constant_velocity"
+
+
+class Kinematics(StrEnum):
+    """How the robot moves: holonomic (any velocity up to v_pref; actions are world-frame
+    (vx, vy)) or unicycle (actions (v, omega): turn, then move along the new heading)."""
+
+    HOLONOMIC = "holonomic"
+    UNICYCLE = "unicycle"

@@ -26,6 +26,7 @@ import numpy as np
 import torch
 
 from socnav_mj.policies.features import N_FEATURES, N_SELF, rotate
+from socnav_mj.types import Kinematics
 
 N_OTHER = N_FEATURES - N_SELF
 
@@ -138,6 +139,7 @@ class SB3Policy:
     socnav_mj.evaluation, recording and videos run it like any other (deterministic)."""
 
     needs_prediction = False
+    kinematics = Kinematics.HOLONOMIC
 
     def __init__(self, model: Any, dict_space: gym.spaces.Dict, *, flatten: bool, name: str):
         self.model, self.dict_space, self.flatten, self.name = model, dict_space, flatten, name

@@ -104,9 +104,8 @@ def trajectory(args: argparse.Namespace) -> int:
 
         task = EvalTask(env_name_from_id(args.env), args.human_model)
         task.validate()
-        traj = run_episode(
-            task.make_env(), policy_factory(args.policy, args.model, args.goal_horizon)(), args.seed
-        )
+        policy = policy_factory(args.policy, args.model, args.goal_horizon)()
+        traj = run_episode(task.for_robot(policy.kinematics).make_env(), policy, args.seed)
     if args.every <= 0:
         raise ConfigError("--every must be > 0")
     print(f"wrote {trajectory_figure(traj, args.out, every_s=args.every)}")

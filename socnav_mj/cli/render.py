@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     task = EvalTask(env_name_from_id(args.env), args.human_model, updates)
     task.validate()
     policy = policy_factory(args.policy, args.model, args.goal_horizon)()
-    env = task.make_env()
+    env = task.for_robot(policy.kinematics).make_env()
     for seed in range(args.seed, args.seed + args.episodes):
         traj = run_episode(env, policy, seed)
         traj.meta["policy"] = policy.name

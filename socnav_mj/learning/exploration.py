@@ -10,24 +10,28 @@ from typing import Any
 
 import numpy as np
 
-from socnav_mj.robot import N_ACTIONS, Kinematics, action_velocities
+from socnav_mj.robot import N_ACTIONS, Kinematics, action_velocities, command
 from socnav_mj.rollout import Policy
 
 
 class EpsilonRandom:
-    """``policy`` with epsilon-random actions; a Policy itself."""
+    """``policy`` with epsilon-random actions of the 81-action set of ``action_set``
+    kinematics, given in the policy's own action convention; a Policy itself."""
 
     def __init__(
         self,
         policy: Policy,
         epsilon: float,
         rng: np.random.Generator,
-        kinematics: Kinematics = Kinematics.HOLONOMIC,
+        action_set: Kinematics = Kinematics.HOLONOMIC,
+        dt: float = 0.25,
     ) -> None:
         self.policy, self.epsilon, self.rng = policy, epsilon, rng
-        self.kinematics = Kinematics(kinematics)
+        self.action_set = Kinematics(action_set)
+        self.kinematics = policy.kinematics
         self.name = f"{policy.name}-eps{epsilon:g}"
         self.needs_prediction = policy.needs_prediction
+        self.dt = dt
         self._explored = False
 
     def reset(self) -> None:
@@ -40,8 +44,11 @@ class EpsilonRandom:
         self._explored = self.epsilon > 0.0 and self.rng.random() < self.epsilon
         if self._explored:
             robot = obs["robot"]
-            table = action_velocities(float(robot[7]), float(robot[8]), self.kinematics)
-            return table[int(self.rng.integers(N_ACTIONS))].copy()
+            index = int(self.rng.integers(N_ACTIONS))
+            v_pref, theta = float(robot[7]), float(robot[8])
+            if self.kinematics == Kinematics.UNICYCLE:  # (v, omega) for a unicycle robot
+                return command(index, v_pref, theta, Kinematics.UNICYCLE, self.dt)
+            return action_velocities(v_pref, theta, self.action_set)[index].copy()
         return self.policy.act(obs, prediction)
 
     def last_extras(self) -> dict[str, Any]:

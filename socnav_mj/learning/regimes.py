@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from socnav_mj.errors import ConfigError, suggest
 from socnav_mj.presets import ENVIRONMENTS
 from socnav_mj.study import PolicyKind, Regime
-from socnav_mj.types import CrowdMix
+from socnav_mj.types import CrowdMix, Kinematics
 
 
 @dataclass(frozen=True)
@@ -52,19 +52,32 @@ def parse_curriculum(text: str) -> list[Stage]:
     return stages
 
 
-def stage_options(stage: Stage, policy: str, cadrl_humans: int = 1) -> dict:
-    """The env options of a stage. CADRL (pairwise) trains with ``cadrl_humans`` humans."""
+def stage_options(
+    stage: Stage,
+    policy: str,
+    cadrl_humans: int = 1,
+    kinematics: Kinematics = Kinematics.HOLONOMIC,
+) -> dict:
+    """The env options of a stage. CADRL (pairwise) trains with ``cadrl_humans`` humans;
+    a unicycle policy drives a unicycle robot."""
     opts: dict = {"human_model": stage.human_model}
     if policy == PolicyKind.CADRL:
         opts["n_humans"] = cadrl_humans
+    if Kinematics(kinematics) != Kinematics.HOLONOMIC:
+        opts["config"] = {"robot": {"kinematics": Kinematics(kinematics).value}}
     return opts
 
 
-def stage_env(stage: Stage, policy: str, cadrl_humans: int = 1):
+def stage_env(
+    stage: Stage,
+    policy: str,
+    cadrl_humans: int = 1,
+    kinematics: Kinematics = Kinematics.HOLONOMIC,
+):
     """The env a stage trains in."""
     from socnav_mj.env import SocNavEnv
 
-    return SocNavEnv(stage.env, **stage_options(stage, policy, cadrl_humans))
+    return SocNavEnv(stage.env, **stage_options(stage, policy, cadrl_humans, kinematics))
 
 
 def stage_capacity(stages: list[Stage], policy: str, cadrl_humans: int = 1) -> int:

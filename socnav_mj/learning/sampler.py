@@ -60,7 +60,8 @@ def _serve(conn, spec: SamplerSpec) -> None:
     from socnav_mj.policies.value_policy import ValuePolicy
 
     torch.set_num_threads(1)
-    envs = [stage_env(Stage(**s), spec.policy, spec.cadrl_humans) for s in spec.stages]
+    kinematics = spec.planner.get("kinematics", "holonomic")
+    envs = [stage_env(Stage(**s), spec.policy, spec.cadrl_humans, kinematics) for s in spec.stages]
     net = make_network(spec.policy).eval()
     planner = Planner(net, **spec.planner)
     greedy = ValuePolicy(net, planner)
@@ -85,7 +86,7 @@ def _serve(conn, spec: SamplerSpec) -> None:
         rng.bit_generator.state = rng_state
         ep = explore_episode(
             envs[stage],
-            EpsilonRandom(greedy, eps, rng, planner.kinematics),
+            EpsilonRandom(greedy, eps, rng, planner.kinematics, planner.dt),
             spec.seed_base + k,
             holonomic=spec.holonomic,
         )

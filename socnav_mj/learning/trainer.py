@@ -66,7 +66,15 @@ class Trainer:
         torch.set_num_threads(cfg.threads)
         torch.manual_seed(run.seed)  # before the network: its initial weights
         self.stages = [Stage(**s) for s in run.stages]
-        self.envs = [stage_env(s, run.policy, cfg.cadrl_humans) for s in self.stages]
+        self.envs = [
+            stage_env(s, run.policy, cfg.cadrl_humans, cfg.kinematics) for s in self.stages
+        ]
+        # ORCA demonstrates holonomically (as in CrowdNav), whatever robot RL drives
+        self.demo_env = (
+            self.envs[0]
+            if Kinematics(cfg.kinematics) == Kinematics.HOLONOMIC
+            else stage_env(self.stages[0], run.policy, cfg.cadrl_humans)
+        )
         dt = self.envs[0].dt
         self.gamma_bar = cfg.gamma ** (dt * self.envs[0].cfg.scenario.robot_v_pref)
         self.device = torch.device(run.device)
@@ -122,11 +130,12 @@ class Trainer:
     def imitate(self) -> None:
         """ORCA demonstrations in the first stage's env, then epochs of SGD on their returns."""
         cfg, timing = self.cfg, self.timing
-        orca = OrcaRobotPolicy(dt=self.planner_meta["dt"])
-        env = self.envs[0]
+        orca_dt = self.planner_meta["dt"]
+        orca = OrcaRobotPolicy(dt=orca_dt)
+        env = self.demo_env
         demo_rng = np.random.default_rng(self.run.seed + 1)  # the run's own stream untouched
 
-        demonstrate = EpsilonRandom(orca, cfg.il_epsilon, demo_rng, cfg.kinematics)
+        demonstrate = EpsilonRandom(orca, cfg.il_epsilon, demo_rng, cfg.kinematics, orca_dt)
 
         t0 = time.perf_counter()
         kept = 0
@@ -236,7 +245,7 @@ class Trainer:
         if sampler is None:
             return explore_episode(
                 self.envs[self.stage_idx],
-                EpsilonRandom(self.greedy, eps, self.rng, self.cfg.kinematics),
+                EpsilonRandom(self.greedy, eps, self.rng, self.cfg.kinematics, self.planner.dt),
                 TRAIN_SEED_BASE + self.cfg.il_episodes + k,
                 holonomic=self.holonomic,
             )

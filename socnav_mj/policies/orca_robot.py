@@ -13,6 +13,7 @@ import numpy as np
 
 from socnav_mj.config import OrcaConfig
 from socnav_mj.crowd.orca import OrcaSolver, preferred_velocities
+from socnav_mj.types import Kinematics
 
 
 class OrcaRobotPolicy:
@@ -20,6 +21,7 @@ class OrcaRobotPolicy:
 
     name = "orca"
     needs_prediction = False
+    kinematics = Kinematics.HOLONOMIC
 
     def __init__(
         self, *, dt: float = 0.25, safety_space: float = 0.0, cfg: OrcaConfig | None = None

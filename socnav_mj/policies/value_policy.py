@@ -9,6 +9,8 @@ import torch
 
 from socnav_mj.policies.checkpoint import load_model
 from socnav_mj.policies.planner import Decision, Planner
+from socnav_mj.robot import command
+from socnav_mj.types import Kinematics
 
 
 class ValuePolicy:
@@ -27,8 +29,18 @@ class ValuePolicy:
     def set_obstacles(self, polygons: list[np.ndarray]) -> None:
         """Nothing to do: obstacles reach the network through the observation."""
 
+    @property
+    def kinematics(self) -> Kinematics:
+        return self.planner.kinematics
+
     def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
         self.last = self.planner.decide(obs, prediction)
+        if self.planner.kinematics == Kinematics.UNICYCLE:  # (v, omega) of the same action
+            robot = obs["robot"]
+            return command(
+                self.last.index, float(robot[7]), float(robot[8]), Kinematics.UNICYCLE,
+                self.planner.dt,
+            )  # fmt: skip
         return self.last.action
 
     def last_extras(self) -> dict[str, Any]:
