@@ -247,7 +247,7 @@ def markdown_table(result: dict[str, Any], *, policy: str) -> str:
 SOCIAL_COLUMNS = (
     ("path efficiency", "path_efficiency_mean", 2),
     ("irregularity (rad/m)", "path_irregularity_mean", 2),
-    ("speed (m/s)", "speed_mean_mean", 2),
+    ("speed (m/s)", "speed_mean", 2),
     ("RMS acc (m/s²)", "rms_acceleration_mean", 2),
     ("RMS jerk (m/s³)", "rms_jerk_mean", 1),
     ("intimate", "intimate_share_mean", 3),

@@ -49,7 +49,7 @@ class EpisodeMetrics:
     # the field's social metrics (socnav_mj.social_metrics has each definition)
     path_efficiency: float = float("nan")
     path_irregularity: float = 0.0
-    speed_mean: float = 0.0
+    speed: float = 0.0
     rms_acceleration: float = float("nan")
     rms_jerk: float = float("nan")
     intimate_share: float = 0.0
@@ -105,7 +105,7 @@ def episode_metrics(traj: Trajectory, *, discomfort_dist: float = 0.2) -> Episod
         ),
         path_efficiency=sm.path_efficiency(traj.robot_pos),
         path_irregularity=sm.path_irregularity(traj.robot_pos),
-        speed_mean=sm.mean_speed(traj.robot_vel),
+        speed=sm.mean_speed(traj.robot_vel),
         rms_acceleration=rms_a,
         rms_jerk=rms_j,
         intimate_share=intimate,
@@ -182,7 +182,7 @@ def aggregate(episodes: list[EpisodeMetrics]) -> dict[str, Any]:
 
 SOCIAL_MEANS = (
     "path_irregularity",
-    "speed_mean",
+    "speed",
     "rms_acceleration",
     "rms_jerk",
     "intimate_share",

@@ -79,7 +79,7 @@ def test_a_recorded_episode_and_the_suite_aggregate_carry_them():
     episodes = [episode_metrics(run_episode(env, OrcaRobotPolicy(), 1000 + i)) for i in range(4)]
     ok = [e for e in episodes if e.outcome == "success"]
     assert ok and all(0.5 < e.path_efficiency <= 1.0 + 1e-12 for e in ok)
-    assert all(0 < e.speed_mean <= 1.0 + 1e-6 and e.rms_acceleration > 0 for e in episodes)
+    assert all(0 < e.speed <= 1.0 + 1e-6 and e.rms_acceleration > 0 for e in episodes)
     assert all(0 <= e.intimate_share <= e.personal_share <= 1 for e in episodes)
     agg = aggregate(episodes)
     assert agg["path_efficiency_mean"] == pytest.approx(np.mean([e.path_efficiency for e in ok]))
