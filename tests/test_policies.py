@@ -222,3 +222,15 @@ def test_unicycle_actions_turn_relative_to_the_heading():
     # every turn lies within +-45 degrees of the current heading (straight up)
     assert np.all(np.abs(headings - math.pi / 2) <= math.pi / 4 + 1e-9)
     np.testing.assert_allclose(np.hypot(*v[1:6].T), speed_fractions())
+
+
+@pytest.mark.parametrize("kind", ["cadrl", "lstm_rl", "sarl"])
+def test_the_planner_decides_when_no_human_is_perceived(kind):
+    env = SocNavEnv("SimpleCircle", config={"sensors": {"range": 0.5}})  # nobody that close
+    obs, _ = env.reset(seed=0)
+    assert obs["humans_mask"].sum() == 0
+    planner = Planner(make_network(kind))
+    values, _ = planner.evaluate(obs, env.predict_humans())
+    assert np.all(np.isfinite(values))
+    d = planner.decide(obs, env.predict_humans())
+    assert d.action.shape == (2,) and np.isfinite(d.action).all()

@@ -48,7 +48,9 @@ class CADRL(ValueNetwork):
 
     def forward(self, x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
         v = self.value(x).squeeze(-1)
-        return v.masked_fill(~mask, float("inf")).min(dim=1).values
+        worst = v.masked_fill(~mask, float("inf")).min(dim=1).values
+        # no human present: the value against the first (absent) row, not +inf
+        return torch.where(mask.any(dim=1), worst, v[:, 0])
 
 
 class MaskedLSTM(nn.Module):

@@ -52,6 +52,11 @@ def present(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return obs["robot"].astype(np.float64), humans.astype(np.float64)
 
 
+FAR = 1e3
+"""m: where the planner puts the one masked row it feeds a network when no human is
+perceived (SARL and LSTM-RL ignore it; CADRL rates the robot against it)."""
+
+
 class Planner:
     """Batched one-step lookahead with a value network."""
 
@@ -146,8 +151,11 @@ class Planner:
         """V of B robot states (B, 9) that share one crowd (N, 5), in one forward pass, and
         the network's attention (B, N) if it has one."""
         rb = torch.as_tensor(robots, dtype=torch.float32)
+        present = len(humans) > 0
+        if not present:  # nobody perceived: one absent row, far away (the nets mask it)
+            humans = np.array([[robots[0, 0] + FAR, robots[0, 1], 0.0, 0.0, 0.3]])
         hb = torch.as_tensor(humans, dtype=torch.float32)[None].expand(len(rb), -1, -1)
-        mask = torch.ones(hb.shape[:2], dtype=torch.bool)
+        mask = torch.full(hb.shape[:2], present, dtype=torch.bool)
         with torch.inference_mode():
             x = rotate(rb, hb, holonomic=self.kinematics == Kinematics.HOLONOMIC)
             if self.device.type != "cpu":
