@@ -24,11 +24,17 @@ def test_shipped_models_are_the_studys_twelve_cells():
     assert len(STUDY) == 12 and set(MODELS) == STUDY
 
 
-@pytest.mark.parametrize("name", MODELS)
-def test_shipped_model_replays_its_first_recorded_episode(name):
-    folder = shipped_models_dir() / name
+REPO_RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
+# models of the retrain (issue 14) waiting, beside their evaluations, to replace models/
+RETRAINED = sorted(p.parent for p in (REPO_RESULTS / "retrain").glob("*/model.pt"))
+FOLDERS = [shipped_models_dir() / name for name in MODELS] + RETRAINED
+
+
+@pytest.mark.parametrize("folder", FOLDERS, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_model_replays_its_first_recorded_episode(folder):
+    name = folder.name
     config = json.loads((folder / "config.json").read_text())
-    policy = load_value_policy(name)
+    policy = load_value_policy(str(folder))
     assert policy.net.kind == config["policy"]
     summary = json.loads((folder / "eval_diverse-4.json").read_text())
     assert summary["episodes"] >= 200 and "per_episode" not in summary
@@ -43,15 +49,16 @@ def test_shipped_model_replays_its_first_recorded_episode(name):
     assert traj.outcome[0].upper() == outcomes[0], (name, traj.outcome, outcomes[:5])
 
 
-REPO_RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
 SHIPPED_SUMMARIES = sorted(shipped_models_dir().glob("*/eval_*.json"))
 RESULT_SUMMARIES = sorted(REPO_RESULTS.glob("*.json"))
-SUMMARIES = SHIPPED_SUMMARIES + RESULT_SUMMARIES
+RETRAINED_SUMMARIES = sorted(REPO_RESULTS.glob("retrain/*/eval_*.json"))
+SUMMARIES = SHIPPED_SUMMARIES + RESULT_SUMMARIES + RETRAINED_SUMMARIES
 
 
 def test_summary_globs_find_the_committed_files():
     # the sweep's four evaluation summaries beside every shipped model, and the docs' own
     assert len(SHIPPED_SUMMARIES) == 4 * len(MODELS) and RESULT_SUMMARIES
+    assert RETRAINED and len(RETRAINED_SUMMARIES) >= 3 * len(RETRAINED)
 
 
 @pytest.mark.parametrize("path", SUMMARIES, ids=lambda p: f"{p.parent.name}/{p.name}")
