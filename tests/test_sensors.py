@@ -208,3 +208,20 @@ def test_a_value_policy_plans_with_the_humans_it_perceives():
     np.testing.assert_allclose(seen[:, 0:2], pos[[1, 3]], atol=1e-6)  # humans 0 and 2
     np.testing.assert_allclose(nxt[:, 0:2], pred["positions"][[0, 2]])
     np.testing.assert_allclose(nxt[:, 2:4], pred["velocities"][[0, 2]])
+
+
+def test_sarl_attention_is_recorded_per_human_slot_under_a_field_of_view():
+    from socnav_mj.policies.networks import make_network
+    from socnav_mj.policies.planner import Planner
+    from socnav_mj.policies.value_policy import ValuePolicy
+    from socnav_mj.recording import Recorder, run_episode
+
+    env = Recorder(SocNavEnv("SimpleSquare", config={"sensors": {"fov_deg": 120.0}}))
+    net = make_network("sarl")
+    traj = run_episode(env, ValuePolicy(net, Planner(net)), 1000)
+    att = traj.extras["attention"]
+    assert att.shape == (traj.n_steps, 10)  # one column per human slot, whoever was seen
+    sums = att.sum(axis=1)
+    assert np.all((np.abs(sums - 1) < 1e-5) | (sums == 0))  # a softmax over those seen
+    seen = (att > 0).sum(axis=1)
+    assert seen.min() < 10 and len(set(seen.tolist())) > 1  # the view hid some, not always

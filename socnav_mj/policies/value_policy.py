@@ -35,6 +35,7 @@ class ValuePolicy:
 
     def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
         self.last = self.planner.decide(obs, prediction)
+        self._slots = np.flatnonzero(obs["humans_mask"] > 0.5), len(obs["humans_mask"])
         if self.planner.kinematics == Kinematics.UNICYCLE:  # (v, omega) of the same action
             robot = obs["robot"]
             return command(
@@ -47,8 +48,11 @@ class ValuePolicy:
         if self.last is None:
             return {}
         out: dict[str, Any] = {"values": self.last.values, "action_index": self.last.index}
-        if self.last.attention is not None:
-            out["attention"] = self.last.attention
+        if self.last.attention is not None:  # per human slot: hidden and absent ones get 0
+            slots, n = self._slots
+            full = np.zeros(n, dtype=self.last.attention.dtype)
+            full[slots] = self.last.attention[: len(slots)]
+            out["attention"] = full
         return out
 
 
