@@ -102,22 +102,17 @@ def main(argv: list[str] | None = None) -> int:
     if args.out is None:
         raise ConfigError("--out DIR is required for videos")
     out = Path(args.out)
+
+    def video(traj, name: str, title: str) -> Path:
+        frames = render.replay_frames(
+            traj, width=width, height=height, camera=args.camera, title=title,
+            draw_lidar=args.draw_lidar,
+        )  # fmt: skip
+        return render.write_video(frames, out / f"{name}.mp4", fps=args.fps)
+
     if args.replay:
-        traj = trajectory.load(args.replay)
         name = Path(args.replay).stem
-        path = render.write_video(
-            render.replay_frames(
-                traj,
-                width=width,
-                height=height,
-                camera=args.camera,
-                title=name,
-                draw_lidar=args.draw_lidar,
-            ),
-            out / f"{name}.mp4",
-            fps=args.fps,
-        )
-        print(f"wrote {path}")
+        print(f"wrote {video(trajectory.load(args.replay), name, name)}")
         return 0
     if args.episodes < 1:
         raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
@@ -137,19 +132,7 @@ def main(argv: list[str] | None = None) -> int:
         traj.meta["policy"] = policy.name
         name = trajectory.file_stem(task.env_name, policy.name, seed, traj.outcome)
         traj.save(out / f"{name}.npz")
-        title = f"{task.label}  {policy.name}  seed {seed}"
-        path = render.write_video(
-            render.replay_frames(
-                traj,
-                width=width,
-                height=height,
-                camera=args.camera,
-                title=title,
-                draw_lidar=args.draw_lidar,
-            ),
-            out / f"{name}.mp4",
-            fps=args.fps,
-        )
+        path = video(traj, name, f"{task.label}  {policy.name}  seed {seed}")
         print(f"wrote {path} ({traj.n_steps} steps, {traj.outcome})")
     return 0
 
