@@ -206,6 +206,9 @@ class RewardConfig:
     success: float = 1.0
     discomfort_dist: float = 0.2
     discomfort_factor: float = 0.5
+    goal_progress: float = 0.0
+    """Reward per metre the robot comes closer to its goal in a step (a shaping term for
+    RL from scratch, e.g. PPO; 0 = CrowdNav's reward, which pays only at the goal)."""
 
 
 @dataclass(frozen=True)

@@ -138,6 +138,8 @@ class SocNavEnv(gym.Env):
             raise SocNavError("the episode has ended (or never started): call env.reset() first")
         v = self._velocity_command(self._validate_action(action))
         self._command = v
+        goal = self.scenario.robot_goal
+        before = math.hypot(*(self.world.state.pos[0] - goal))
         human_sp = self._pending if self._pending is not None else self._crowd_setpoints()
         self._pending = None
         n = self.scenario.n_humans
@@ -159,7 +161,13 @@ class SocNavEnv(gym.Env):
         success = events.reached(pos[0], self.scenario.robot_goal, self.scenario.robot_radius)
         outcome = events.outcome(hit, success, self.time, self.cfg.time_limit)
         r, terms = reward(
-            hit, success, d_min, self.dt, self.cfg.reward, timeout=outcome is Outcome.TIMEOUT
+            hit,
+            success,
+            d_min,
+            self.dt,
+            self.cfg.reward,
+            timeout=outcome is Outcome.TIMEOUT,
+            progress=before - math.hypot(*(pos[0] - goal)),
         )
         terminated = outcome in (Outcome.COLLISION, Outcome.SUCCESS)
         truncated = outcome is Outcome.TIMEOUT

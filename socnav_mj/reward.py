@@ -13,7 +13,7 @@ import numpy as np
 
 from socnav_mj.config import RewardConfig
 
-TERMS = ("reward_collision", "reward_success", "reward_discomfort")
+TERMS = ("reward_collision", "reward_success", "reward_discomfort", "reward_progress")
 
 
 def reward(
@@ -24,6 +24,7 @@ def reward(
     cfg: RewardConfig,
     *,
     timeout: np.ndarray | bool = False,
+    progress: np.ndarray | float = 0.0,
 ) -> tuple[Any, dict[str, Any]]:
     """Reward and its terms for any batch shape; the total is the sum of the terms.
 
@@ -31,11 +32,14 @@ def reward(
         collision, success, timeout: bool arrays (or scalars) of the step's events.
         d_min: smallest robot-human surface distance during the step, m.
         dt: control step, s.
+        progress: how much closer to its goal the robot came in the step, m (paid at
+            ``cfg.goal_progress`` per metre; the term is 0 with the default weight 0).
 
     Plain Python scalars take a scalar path (the env's per-step call, ~10x
     cheaper than 0-d numpy); a test holds both paths to the same numbers.
     """
-    if all(isinstance(x, (bool, float, int)) for x in (collision, success, d_min, timeout)):
+    scalars = (collision, success, d_min, timeout, progress)
+    if all(isinstance(x, (bool, float, int)) for x in scalars):
         r_col = cfg.collision if collision else 0.0
         r_suc = cfg.success if success and not collision else 0.0
         quiet = not (collision or success or timeout)
@@ -44,8 +48,15 @@ def reward(
             if quiet and d_min < cfg.discomfort_dist
             else 0.0
         )
-        terms_s = {"reward_collision": r_col, "reward_success": r_suc, "reward_discomfort": r_dis}
-        return r_col + r_suc + r_dis, terms_s
+        r_pro = cfg.goal_progress * progress if cfg.goal_progress else 0.0
+        terms_s = {
+            "reward_collision": r_col,
+            "reward_success": r_suc,
+            "reward_discomfort": r_dis,
+            "reward_progress": r_pro,
+        }
+        total_s = r_col + r_suc + r_dis
+        return (total_s + r_pro if cfg.goal_progress else total_s), terms_s
     collision = np.asarray(collision, dtype=bool)
     success = np.asarray(success, dtype=bool) & ~collision
     d_min = np.asarray(d_min, dtype=float)
@@ -59,4 +70,9 @@ def reward(
         ),
     }
     total = terms["reward_collision"] + terms["reward_success"] + terms["reward_discomfort"]
+    terms["reward_progress"] = (
+        cfg.goal_progress * np.asarray(progress, dtype=float) * np.ones_like(total)
+    )
+    if cfg.goal_progress:  # the default adds nothing, not even a rounding
+        total = total + terms["reward_progress"]
     return total, terms

@@ -134,3 +134,28 @@ def test_suite_aggregate_is_the_plain_mean():
     assert c["success"] == 0.5 and c["collision"] == 0.5 and c["episodes"] == 8
     assert c["time_to_goal_mean"] == pytest.approx(10.0)  # only A had successes
     assert c["discomfort_rate"] == pytest.approx((0.0 + 9 / 10) / 2)
+
+
+def test_goal_progress_shaping_pays_per_metre_and_is_off_by_default():
+    from socnav_mj.config import RewardConfig
+
+    shaped = RewardConfig(goal_progress=0.5)
+    r, terms = reward(False, False, 1.0, 0.25, shaped, progress=0.2)
+    assert r == pytest.approx(0.1) and terms["reward_progress"] == pytest.approx(0.1)
+    r, terms = reward(np.array([False, True]), np.array([False, False]), np.array([1.0, 1.0]),
+                      0.25, shaped, progress=np.array([0.2, -0.1]))  # fmt: skip
+    np.testing.assert_allclose(r, [0.1, -0.25 - 0.05])
+    r, terms = reward(False, False, 1.0, 0.25, RewardConfig(), progress=0.2)
+    assert r == 0.0 and terms["reward_progress"] == 0.0
+
+
+def test_the_env_pays_goal_progress_for_the_distance_gained():
+    from socnav_mj.env import SocNavEnv
+
+    env = SocNavEnv("SimpleCircle", n_humans=1, config={"reward": {"goal_progress": 0.5}})
+    env.reset(seed=0)
+    before = np.hypot(*(env.agent_states()[0][0] - env.scenario.robot_goal))
+    _, r, _, _, info = env.step([0.0, 1.0])  # straight at the goal (0, 4) from (0, -4)
+    after = np.hypot(*(env.agent_states()[0][0] - env.scenario.robot_goal))
+    assert info["reward_progress"] == pytest.approx(0.5 * (before - after))
+    assert 0.2 < before - after <= 0.25 and r == pytest.approx(sum(info[t] for t in TERMS))

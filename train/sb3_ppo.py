@@ -32,6 +32,14 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--steps", type=int, default=200_000, help="PPO timesteps (0: evaluate only)")
     p.add_argument("--slots", type=int, default=20)
     p.add_argument("--n-envs", type=int, default=4)
+    p.add_argument(
+        "--goal-progress",
+        type=float,
+        default=0.0,
+        metavar="W",
+        help="training reward per metre gained toward the goal (reward.goal_progress; "
+        "0: CrowdNav's reward, which pays only at the goal)",
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--suite", default="diverse-4")
     p.add_argument("--eval-episodes", type=int, default=100, help="per environment")
@@ -42,13 +50,17 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     return args
 
 
-def make_env(name: str, human_model: str, slots: int, monitor: str | None = None):
+def make_env(
+    name: str, human_model: str, slots: int, monitor: str | None = None, progress: float = 0.0
+):
     from stable_baselines3.common.monitor import Monitor
 
     from socnav_mj.env import SocNavEnv
     from socnav_mj.wrappers import RobotFrame
 
-    env = RobotFrame(SocNavEnv(name, human_model=human_model), flatten=True, slots=slots)
+    reward = {"reward": {"goal_progress": progress}}
+    env = SocNavEnv(name, human_model=human_model, config=reward)
+    env = RobotFrame(env, flatten=True, slots=slots)
     return Monitor(env, monitor, info_keywords=("outcome",))
 
 
@@ -127,7 +139,11 @@ def main(argv: list[str] | None = None) -> int:
     factory = functools.partial(SB3Policy.load, str(out / "ppo.zip"), slots=args.slots)
     tasks = [evaluation.EvalTask(e, m) for e, m in presets.suite(args.suite)]
     res = evaluation.evaluate(
-        tasks, factory, episodes=args.eval_episodes, workers=args.workers, progress=True
+        tasks,
+        factory,
+        episodes=args.eval_episodes,
+        workers=args.workers,
+        progress=sys.stderr.isatty(),
     )
     doc = {"policy": "ppo", "suite": args.suite, "episodes": args.eval_episodes, **res}
     write_json_atomic(out / f"eval_{args.suite}.json", doc)

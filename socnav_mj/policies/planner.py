@@ -133,7 +133,10 @@ class Planner:
         else:
             d_min = np.full(N_ACTIONS, np.inf)
         goal_dist = np.hypot(*(nxt_pos - robot[5:7]).T)
-        r, _ = reward(d_min < 0.0, goal_dist < robot[4], d_min, self.dt, self.reward_cfg)
+        progress = float(np.hypot(*(robot[0:2] - robot[5:7]))) - goal_dist
+        r, _ = reward(
+            d_min < 0.0, goal_dist < robot[4], d_min, self.dt, self.reward_cfg, progress=progress
+        )
         # value of each next state, all 81 in one forward pass
         nxt_robot = np.repeat(self.waypoint(robot)[None], N_ACTIONS, axis=0)
         nxt_robot[:, 0:2], nxt_robot[:, 2:4] = nxt_pos, vel
