@@ -72,7 +72,12 @@ def train(args: argparse.Namespace, out: Path) -> None:
     torch.set_num_threads(1)
     monitors = [str(out / f"monitor_{i}") for i in range(args.n_envs)]
     venv = DummyVecEnv(
-        [functools.partial(make_env, args.env, args.human_model, args.slots, m) for m in monitors]
+        [
+            functools.partial(
+                make_env, args.env, args.human_model, args.slots, m, args.goal_progress
+            )
+            for m in monitors
+        ]
     )
     venv.seed(args.seed)
     model = PPO("MlpPolicy", venv, seed=args.seed, device="cpu", verbose=0)
