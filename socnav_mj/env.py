@@ -139,7 +139,8 @@ class SocNavEnv(gym.Env):
         v = self._velocity_command(self._validate_action(action))
         self._command = v
         goal = self.scenario.robot_goal
-        before = math.hypot(*(self.world.state.pos[0] - goal))
+        shaped = bool(self.cfg.reward.goal_progress)  # the default reward needs no distances
+        before = math.hypot(*(self.world.state.pos[0] - goal)) if shaped else 0.0
         human_sp = self._pending if self._pending is not None else self._crowd_setpoints()
         self._pending = None
         n = self.scenario.n_humans
@@ -167,7 +168,7 @@ class SocNavEnv(gym.Env):
             self.dt,
             self.cfg.reward,
             timeout=outcome is Outcome.TIMEOUT,
-            progress=before - math.hypot(*(pos[0] - goal)),
+            progress=before - math.hypot(*(pos[0] - goal)) if shaped else 0.0,
         )
         terminated = outcome in (Outcome.COLLISION, Outcome.SUCCESS)
         truncated = outcome is Outcome.TIMEOUT

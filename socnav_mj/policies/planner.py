@@ -133,7 +133,11 @@ class Planner:
         else:
             d_min = np.full(N_ACTIONS, np.inf)
         goal_dist = np.hypot(*(nxt_pos - robot[5:7]).T)
-        progress = float(np.hypot(*(robot[0:2] - robot[5:7]))) - goal_dist
+        progress = (
+            float(np.hypot(*(robot[0:2] - robot[5:7]))) - goal_dist
+            if self.reward_cfg.goal_progress
+            else 0.0
+        )
         r, _ = reward(
             d_min < 0.0, goal_dist < robot[4], d_min, self.dt, self.reward_cfg, progress=progress
         )
