@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 from socnav_mj import events, observation, robot, sensing
-from socnav_mj.config import AGENT_RADIUS, EnvConfig
+from socnav_mj.config import EnvConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.env_setup import SceneLike, resolve_env
 from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError
@@ -108,15 +108,7 @@ class SocNavEnv(gym.Env):
             raise ConfigError(f"scenario has {scenario.n_humans} humans but n_max={self.n_max}")
         self.scenario = scenario
         n = scenario.n_humans
-        h = self.world.handles
-        self._active = np.zeros(h.n_agents, dtype=bool)
-        self._active[: n + 1] = True
-        self._radii = np.full(h.n_agents, AGENT_RADIUS)  # those not taking part: parked
-        self._radii[0] = scenario.robot_radius
-        self._radii[1 : n + 1] = scenario.human_radii
-        positions = np.zeros((h.n_agents, 2))
-        positions[0] = scenario.robot_start
-        positions[1 : n + 1] = scenario.human_starts
+        positions, self._radii, self._active = scenario.agent_layout(self.world.handles.n_agents)
         self.world.state.reset(positions, self._radii, self._active)
         self.crowd.start(scenario)
         lidar = self.cfg.sensors.lidar
@@ -264,28 +256,12 @@ class SocNavEnv(gym.Env):
         return x, y
 
     def _velocity_command(self, action: tuple[float, float]) -> np.ndarray:
-        """The robot's world-frame velocity setpoint for a valid action: a holonomic one
-        scaled down to v_pref; a unicycle one bounded, rate-limited and turned into a
-        velocity along the new heading (socnav_mj.robot.unicycle_step)."""
-        v_pref = self.scenario.robot_v_pref
-        if self.unicycle:
-            r = self.cfg.robot
-            v, omega, self.theta = robot.unicycle_step(
-                *action,
-                self.theta,
-                self._unicycle,
-                self.dt,
-                v_max=v_pref,
-                omega_max=r.max_turn_rate,
-                accel=r.max_accel,
-                angular_accel=r.max_angular_accel,
-            )
-            self._unicycle = (v, omega)
-            return np.array([v * math.cos(self.theta), v * math.sin(self.theta)])
-        vx, vy = action
-        speed = math.hypot(vx, vy)
-        scale = v_pref / speed if speed > v_pref else 1.0
-        return np.array([vx * scale, vy * scale])
+        """The robot's world-frame velocity setpoint for a valid action
+        (socnav_mj.robot.velocity_command)."""
+        v, self.theta, self._unicycle = robot.velocity_command(
+            action, self.scenario.robot_v_pref, self.theta, self._unicycle, self.dt, self.cfg.robot
+        )
+        return v
 
     def _visible_humans(self) -> np.ndarray | None:
         """(N,) bool of the humans the robot perceives now; None: all (the default)."""

@@ -31,6 +31,25 @@ def min_surface_distances(trace: np.ndarray, radii: np.ndarray, n_humans: int) -
     return centre - radii[1 : n_humans + 1] - radii[0]
 
 
+def batch_min_surface_distances(
+    trace: np.ndarray, radii: np.ndarray, active: np.ndarray
+) -> np.ndarray:
+    """Each world's smallest robot-human surface distance over a control step.
+
+    Args:
+        trace: (S + 1, n_worlds, n_agents, 2) positions; agent 0 of each world the robot.
+        radii: (n_worlds, n_agents) radii in m; active: (n_worlds, n_agents) bool.
+
+    Returns:
+        (n_worlds,) the minimum over present humans of ``min_surface_distances`` (the
+        same arithmetic per human), inf in a world without humans.
+    """
+    rel = trace[1:, :, 1:, :] - trace[1:, :, :1, :]
+    centre = np.sqrt(np.einsum("swnk,swnk->swn", rel, rel).min(axis=0))
+    gaps = centre - radii[:, 1:] - radii[:, :1]
+    return np.where(active[:, 1:], gaps, np.inf).min(axis=1)
+
+
 def reached(position: np.ndarray, goal: np.ndarray, radius: float) -> bool:
     """Centre within ``radius`` of the goal."""
     return math.hypot(position[0] - goal[0], position[1] - goal[1]) < radius
@@ -45,6 +64,18 @@ def outcome(collision: bool, success: bool, time: float, time_limit: float) -> O
     if time >= time_limit - 1e-9:
         return Outcome.TIMEOUT
     return None
+
+
+OUTCOME_CODES = (None, Outcome.COLLISION, Outcome.SUCCESS, Outcome.TIMEOUT)
+"""Index = the code ``batch_outcome`` returns."""
+
+
+def batch_outcome(
+    collision: np.ndarray, success: np.ndarray, time: np.ndarray, time_limit: float
+) -> np.ndarray:
+    """``outcome`` of many worlds (arrays (n,)) as int codes into ``OUTCOME_CODES``."""
+    timeout = time >= time_limit - 1e-9
+    return np.select([collision, success, timeout], [1, 2, 3], 0)
 
 
 def closest_approach(rel_start: np.ndarray, rel_end: np.ndarray) -> np.ndarray:

@@ -108,3 +108,48 @@ def make_observation(
     if lidar is not None:
         out["lidar"] = lidar
     return out
+
+
+def make_observations(
+    robot_pos: np.ndarray,
+    robot_vel: np.ndarray,
+    robot_radius: np.ndarray,
+    robot_goal: np.ndarray,
+    robot_v_pref: np.ndarray,
+    theta: np.ndarray,
+    human_pos: np.ndarray,
+    human_vel: np.ndarray,
+    human_radii: np.ndarray,
+    perceived: np.ndarray,
+    *,
+    obstacle_points: np.ndarray | None = None,
+    obstacle_radius: float = 0.0,
+    lidar: np.ndarray | None = None,
+) -> dict[str, np.ndarray]:
+    """``make_observation`` of B worlds at once, each entry with a leading B axis: the
+    same float32 values world by world. Humans are (B, n_max, ...) slots; ``perceived``
+    (B, n_max) bool marks the present (and perceived) ones, the others read zeros."""
+    b, n_max = perceived.shape
+    robot = np.empty((b, len(ROBOT_FIELDS)), dtype=np.float32)
+    robot[:, 0:2] = robot_pos
+    robot[:, 2:4] = robot_vel
+    robot[:, 4] = robot_radius
+    robot[:, 5:7] = robot_goal
+    robot[:, 7] = robot_v_pref
+    robot[:, 8] = theta
+    humans = np.zeros((b, n_max, len(HUMAN_FIELDS)), dtype=np.float32)
+    humans[:, :, 0:2] = human_pos
+    humans[:, :, 2:4] = human_vel
+    humans[:, :, 4] = human_radii
+    humans[~perceived] = 0.0
+    out = {"robot": robot, "humans": humans, "humans_mask": perceived.astype(np.float32)}
+    if obstacle_points is not None:
+        w = obstacle_points.shape[1]
+        obstacles = np.zeros((b, w, len(HUMAN_FIELDS)), dtype=np.float32)
+        obstacles[:, :, 0:2] = obstacle_points
+        obstacles[:, :, 4] = obstacle_radius
+        out["obstacles"] = obstacles
+        out["obstacles_mask"] = np.ones((b, w), dtype=np.float32)
+    if lidar is not None:
+        out["lidar"] = lidar
+    return out

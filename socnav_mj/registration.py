@@ -1,4 +1,8 @@
-"""Every ``gymnasium.register`` call: one versioned id per named environment."""
+"""Every ``gymnasium.register`` call: one versioned id per named environment.
+
+Each id has a vector entry point too: ``gymnasium.make_vec(id, num_envs=N)`` builds one
+``socnav_mj.vector.SocNavVectorEnv`` (N worlds in one MuJoCo model).
+"""
 
 from __future__ import annotations
 
@@ -19,6 +23,7 @@ def register_all() -> None:
             gym.register(
                 id=env_id(name),
                 entry_point="socnav_mj.env:SocNavEnv",
+                vector_entry_point="socnav_mj.vector:SocNavVectorEnv",
                 kwargs={"env_name": name},
                 disable_env_checker=True,
             )

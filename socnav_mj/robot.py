@@ -9,8 +9,11 @@ headings are turns relative to the current heading, spread over [-pi/4, pi/4]
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from socnav_mj.config import RobotConfig
 from socnav_mj.types import Kinematics
 
 __all__ = ["Kinematics"]  # re-exported: it is the robot's, defined with the closed sets
@@ -85,3 +88,33 @@ def unicycle_step(
         lo, hi = previous[1] - angular_accel * dt, previous[1] + angular_accel * dt
         omega = min(max(omega, lo), hi)
     return v, omega, theta + omega * dt
+
+
+def velocity_command(
+    action: tuple[float, float],
+    v_pref: float,
+    theta: float,
+    previous: tuple[float, float],
+    dt: float,
+    cfg: RobotConfig,
+) -> tuple[np.ndarray, float, tuple[float, float]]:
+    """(world-frame velocity setpoint (2,), new heading, new (v, omega)) of a valid env
+    action: a holonomic one scaled down to v_pref (heading and (v, omega) unchanged); a
+    unicycle one bounded, rate-limited and turned into a velocity along the new heading
+    (``unicycle_step``)."""
+    if cfg.kinematics == Kinematics.UNICYCLE:
+        v, omega, theta = unicycle_step(
+            *action,
+            theta,
+            previous,
+            dt,
+            v_max=v_pref,
+            omega_max=cfg.max_turn_rate,
+            accel=cfg.max_accel,
+            angular_accel=cfg.max_angular_accel,
+        )
+        return np.array([v * math.cos(theta), v * math.sin(theta)]), theta, (v, omega)
+    vx, vy = action
+    speed = math.hypot(vx, vy)
+    scale = v_pref / speed if speed > v_pref else 1.0
+    return np.array([vx * scale, vy * scale]), theta, previous

@@ -17,6 +17,7 @@ import numpy as np
 
 from socnav_mj.errors import SimulationError
 from socnav_mj.world import World
+from socnav_mj.world.builder import VectorWorld
 from socnav_mj.world.handles import NOT_AGENT
 
 _DIVERGENCE = np.array(
@@ -32,6 +33,50 @@ _DIVERGENCE = np.array(
 )
 _NO_PAIRS = np.zeros(0, dtype=np.int64)
 _NO_PAIRS.setflags(write=False)
+
+
+def _contacts(data: mujoco.MjData) -> np.ndarray:
+    """(ncon, 3) int rows of the current contacts: geom1, geom2, touching (dist < 0, not
+    only within a pair's margin)."""
+    n, con = data.ncon, data.contact
+    out = np.empty((n, 3), dtype=np.int64)
+    out[:, :2] = con.geom[:n]
+    out[:, 2] = con.dist[:n] < 0
+    return out
+
+
+def _contact_events(
+    contacts: list[np.ndarray],
+    geom_agent: np.ndarray,
+    geom_world: np.ndarray,
+    n_agents: int,
+    n_worlds: int,
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """Per world: robot-human contact, robot-obstacle contact and the sorted unique codes
+    ``i * n_agents + j`` of touching human pairs, from the contacts of all samples of a
+    step at once (the same flags as sample by sample, for a fraction of the numpy calls)."""
+    robot_human = np.zeros(n_worlds, dtype=bool)
+    robot_obstacle = np.zeros(n_worlds, dtype=bool)
+    pairs = [_NO_PAIRS] * n_worlds
+    if not contacts:
+        return robot_human, robot_obstacle, pairs
+    c = np.concatenate(contacts) if len(contacts) > 1 else contacts[0]
+    owners = geom_agent[c[:, :2]]
+    lo, hi = owners.min(axis=1), owners.max(axis=1)
+    world = geom_world[c[:, :2]].max(axis=1)
+    robot_human[world[(lo == 0) & (hi > 0)]] = True
+    robot_obstacle[world[(hi == 0) & (lo == NOT_AGENT)]] = True
+    humans = (lo > 0) & (c[:, 2] == 1)
+    if humans.any():
+        a2 = n_agents * n_agents
+        unique = np.unique((world[humans] * n_agents + lo[humans]) * n_agents + hi[humans])
+        if n_worlds == 1:
+            pairs[0] = unique
+        else:
+            world_of = unique // a2
+            for k in np.unique(world_of).tolist():
+                pairs[k] = unique[world_of == k] % a2
+    return robot_human, robot_obstacle, pairs
 
 
 @dataclass(frozen=True)
@@ -60,6 +105,7 @@ class Simulator:
         self.stride = world.sample_stride
         self.n_samples = world.n_substeps // world.sample_stride
         self._geom_agent = world.handles.geom_agent
+        self._geom_world = np.zeros_like(self._geom_agent)  # one world: every row is world 0
         self._n_agents = world.handles.n_agents
 
     def step(self, setpoints: np.ndarray) -> PhysicsEvents:
@@ -69,19 +115,12 @@ class Simulator:
         trace = np.empty((self.n_samples + 1, self._n_agents, 2))
         trace[0] = state.pos
         state.set_setpoints(setpoints)
-        robot_human = robot_obstacle = False
-        pairs: list[np.ndarray] = []
+        contacts: list[np.ndarray] = []
         for k in range(self.n_samples):
             mujoco.mj_step(model, data, self.stride)
             trace[k + 1] = state.pos
             if data.ncon:
-                owners = self._geom_agent[data.contact.geom[: data.ncon]]
-                lo, hi = owners.min(axis=1), owners.max(axis=1)
-                robot_human |= bool(np.any((lo == 0) & (hi > 0)))
-                robot_obstacle |= bool(np.any((hi == 0) & (lo == NOT_AGENT)))
-                humans = (lo > 0) & (data.contact.dist[: data.ncon] < 0)  # touching, not in margin
-                if humans.any():
-                    pairs.append(lo[humans] * self._n_agents + hi[humans])
+                contacts.append(_contacts(data))
         # MuJoCo answers a diverged state by silently resetting the data (and a bad
         # ctrl by ignoring it); its warning counters are the only trace left.
         if data.warning.number[_DIVERGENCE].any() or not np.isfinite(trace[-1]).all():
@@ -89,5 +128,61 @@ class Simulator:
                 "MuJoCo diverged (non-finite or reset state); "
                 "lower physics.timestep or check the scene"
             )
-        human_pairs = np.unique(np.concatenate(pairs)) if pairs else _NO_PAIRS
-        return PhysicsEvents(trace, robot_human, robot_obstacle, human_pairs)
+        robot_human, robot_obstacle, pairs = _contact_events(
+            contacts, self._geom_agent, self._geom_world, self._n_agents, 1
+        )
+        return PhysicsEvents(trace, bool(robot_human[0]), bool(robot_obstacle[0]), pairs[0])
+
+
+@dataclass(frozen=True)
+class VectorEvents:
+    """``PhysicsEvents`` of every world of a vector world, world index first.
+
+    Attributes:
+        trace: (n_samples + 1, n_worlds, n_agents, 2) world-local positions.
+        robot_human_contact, robot_obstacle_contact: (n_worlds,) bool.
+        human_pairs: per world, the sorted unique pair codes as in PhysicsEvents.
+    """
+
+    trace: np.ndarray
+    robot_human_contact: np.ndarray
+    robot_obstacle_contact: np.ndarray
+    human_pairs: list[np.ndarray]
+
+
+class VectorSimulator:
+    """Steps all worlds of a VectorWorld with one ``mj_step`` per sample; the events of
+    each world are those ``Simulator`` finds for it alone."""
+
+    def __init__(self, world: VectorWorld) -> None:
+        self.world = world
+        self.stride = world.sample_stride
+        self.n_samples = world.n_substeps // world.sample_stride
+        self._n_agents = world.handles[0].n_agents
+        self._warnings = np.zeros(len(_DIVERGENCE), dtype=np.int64)
+
+    def step(self, setpoints: np.ndarray) -> VectorEvents:
+        """Velocity setpoints (n_worlds, n_agents, 2) in m/s for one control step."""
+        w = self.world
+        model, data, state = w.model, w.data, w.state
+        n_worlds, a = w.n_worlds, self._n_agents
+        trace = np.empty((self.n_samples + 1, n_worlds, a, 2))
+        trace[0] = state.pos
+        state.ctrl[:] = setpoints
+        contacts: list[np.ndarray] = []
+        for k in range(self.n_samples):
+            mujoco.mj_step(model, data, self.stride)
+            trace[k + 1] = state.pos
+            if data.ncon:
+                contacts.append(_contacts(data))
+        warnings = data.warning.number[_DIVERGENCE]
+        if (warnings > self._warnings).any() or not np.isfinite(trace[-1]).all():
+            raise SimulationError(
+                "MuJoCo diverged (non-finite or reset state); "
+                "lower physics.timestep or check the scene"
+            )
+        self._warnings = warnings.copy()
+        robot_human, robot_obstacle, pairs = _contact_events(
+            contacts, w.geom_agent, w.geom_world, a, n_worlds
+        )
+        return VectorEvents(trace, robot_human, robot_obstacle, pairs)

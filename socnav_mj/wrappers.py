@@ -189,3 +189,131 @@ class SB3Policy:
 
     def last_extras(self) -> dict[str, Any]:
         return {}
+
+
+def sb3_vec_env(venv: Any, *, robot_frame: bool = False, flatten: bool = False) -> Any:
+    """A ``socnav_mj.vector.SocNavVectorEnv`` as a Stable-Baselines3 ``VecEnv``.
+
+    SB3's contract: ``step_wait`` returns (obs, rewards, dones, infos) with one info dict
+    per world; an ended world's next observation is already the new episode's, its last
+    one in ``info["terminal_observation"]`` and ``info["TimeLimit.truncated"]`` set on a
+    timeout. ``robot_frame=True`` shows and drives every world as ``RobotFrame`` does
+    (``flatten`` as there). Needs the ``sb3`` extra (stable-baselines3).
+    """
+    from socnav_mj.errors import ConfigError
+
+    try:
+        from stable_baselines3.common.vec_env import VecEnv
+    except ImportError:
+        raise ConfigError(
+            "sb3_vec_env needs Stable-Baselines3: pip install 'socnav_mj[sb3]'"
+        ) from None
+    if venv.autoreset_mode != gym.vector.AutoresetMode.SAME_STEP:
+        raise ConfigError("sb3_vec_env needs a vector env made with autoreset_mode='same_step'")
+    global _SB3VecEnv
+    if _SB3VecEnv is None:
+        _SB3VecEnv = _define_sb3_vec_env(VecEnv)
+    return _SB3VecEnv(venv, robot_frame, flatten)
+
+
+_SB3VecEnv: Any = None
+
+
+def _define_sb3_vec_env(base: type) -> type:
+    """The adapter class, defined on first use so that SB3 stays an optional import."""
+
+    class SB3VecEnv(base):
+        def __init__(self, venv: Any, robot_frame: bool, flatten: bool) -> None:
+            self.venv, self.robot_frame, self.flatten = venv, robot_frame, flatten
+            single = venv.single_observation_space
+            if robot_frame:
+                self.slots = env_slots(single)
+                self.dict_space = robot_frame_space(single, self.slots)
+                obs_space = (
+                    gym.spaces.flatten_space(self.dict_space) if flatten else self.dict_space
+                )
+                act_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+            else:
+                obs_space, act_space = single, venv.single_action_space
+            super().__init__(venv.num_envs, obs_space, act_space)
+            self._frames: list[Frame] = [Frame(1.0, 0.0, 1.0)] * venv.num_envs
+            self._actions: np.ndarray | None = None
+
+        def _world_obs(self, obs: dict[str, np.ndarray], k: int) -> Any:
+            one = {key: v[k] for key, v in obs.items()}
+            if not self.robot_frame:
+                return one
+            out, self._frames[k] = to_robot_frame(one, self.slots)
+            return gym.spaces.flatten(self.dict_space, out) if self.flatten else out
+
+        def _batch(self, obs: dict[str, np.ndarray]) -> Any:
+            if not self.robot_frame:
+                return obs
+            rows = [self._world_obs(obs, k) for k in range(self.num_envs)]
+            if self.flatten:
+                return np.stack(rows)
+            return {key: np.stack([r[key] for r in rows]) for key in rows[0]}
+
+        def _terminal(self, final: dict[str, np.ndarray]) -> Any:
+            if not self.robot_frame:
+                return final
+            out, _ = to_robot_frame(final, self.slots)
+            return gym.spaces.flatten(self.dict_space, out) if self.flatten else out
+
+        def reset(self) -> Any:
+            seeds = [s for s in self._seeds] if any(s is not None for s in self._seeds) else None
+            obs, _ = self.venv.reset(seed=seeds)
+            self._reset_seeds()
+            return self._batch(obs)
+
+        def step_async(self, actions: np.ndarray) -> None:
+            a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+            if self.robot_frame:
+                a = np.stack(
+                    [
+                        f.to_world(np.clip(x, -1.0, 1.0))
+                        for f, x in zip(self._frames, a, strict=True)
+                    ]
+                )
+            self._actions = a
+
+        def step_wait(self) -> Any:
+            obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
+            dones = terminated | truncated
+            infos: list[dict[str, Any]] = []
+            for k in range(self.num_envs):
+                done = bool(dones[k])
+                src = info["final_info"][k] if done else info
+                d = {
+                    key: (v if done else v[k]) for key, v in src.items() if not key.startswith("_")
+                }
+                d.pop("final_obs", None)
+                d.pop("final_info", None)
+                if done:
+                    d["terminal_observation"] = self._terminal(info["final_obs"][k])
+                    d["TimeLimit.truncated"] = bool(truncated[k] and not terminated[k])
+                infos.append(d)
+            return self._batch(obs), rewards.astype(np.float32), dones, infos
+
+        def close(self) -> None:
+            self.venv.close()
+
+        def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+            return [getattr(self.venv, attr_name)] * len(self._indices(indices))
+
+        def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+            setattr(self.venv, attr_name, value)
+
+        def env_method(self, method_name: str, *args: Any, indices: Any = None, **kw: Any):
+            out = getattr(self.venv, method_name)(*args, **kw)
+            return [out] * len(self._indices(indices))
+
+        def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
+            return [False] * len(self._indices(indices))
+
+        def _indices(self, indices: Any) -> list[int]:
+            if indices is None:
+                return list(range(self.num_envs))
+            return [indices] if isinstance(indices, int) else list(indices)
+
+    return SB3VecEnv

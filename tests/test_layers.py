@@ -79,7 +79,7 @@ LAYER_ORDER = [
     ["socnav_mj.sim", "socnav_mj.events", "socnav_mj.reward", "socnav_mj.observation",
      "socnav_mj.social_metrics",
      "socnav_mj.sensing", "socnav_mj.trajectory", "socnav_mj.metrics"],
-    ["socnav_mj.env_setup", "socnav_mj.env"],
+    ["socnav_mj.env_setup", "socnav_mj.env", "socnav_mj.vector"],
     ["socnav_mj.rollout"],
     ["socnav_mj.recording", "socnav_mj.evaluation"],
     ["socnav_mj.policies", "socnav_mj.wrappers"],

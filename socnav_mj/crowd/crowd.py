@@ -87,29 +87,40 @@ class Crowd:
             return out
         pos, vel = self._agents(snap)
         if len(self.orca_idx):
-            # Only ORCA humans' preferred velocities matter to their own solutions;
-            # everyone else keeps their current velocity as a preference.
-            pref = vel.copy()
             i = self.orca_idx
-            pref[i] = preferred_velocities(pos[i], self.goals[i], self.v_pref[i], self.cfg.orca)
-            out[i] = self.orca.solve(pos, vel, pref)[i]
+            out[i] = self.orca.solve(pos, vel, self.orca_preferences(pos, vel))[i]
         if len(self.sf_idx):
-            reached = np.append(self.reached, False) if self.cfg.robot_visible else self.reached
-            walls = self.obstacles.nearest(pos[self.sf_idx]) if len(self.obstacles) else None
-            out[self.sf_idx] = social_force_setpoints(
-                self.sf_idx,
-                pos,
-                vel,
-                self._radii,
-                self._goals,
-                self._v_pref,
-                reached,
-                self.dt,
-                self.cfg.social_force,
-                obstacle_nearest=walls,
-            )
+            out[self.sf_idx] = self.social_force(pos, vel)
         out[self.reached] = 0.0
         return out
+
+    def orca_preferences(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
+        """Preferred velocities (K, 2) of every agent the humans see (``_agents`` arrays).
+
+        Only ORCA humans' preferred velocities matter to their own solutions; everyone
+        else keeps their current velocity as a preference.
+        """
+        pref = vel.copy()
+        i = self.orca_idx
+        pref[i] = preferred_velocities(pos[i], self.goals[i], self.v_pref[i], self.cfg.orca)
+        return pref
+
+    def social_force(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
+        """Setpoints (S, 2) of the Social Force humans from the ``_agents`` arrays."""
+        reached = np.append(self.reached, False) if self.cfg.robot_visible else self.reached
+        walls = self.obstacles.nearest(pos[self.sf_idx]) if len(self.obstacles) else None
+        return social_force_setpoints(
+            self.sf_idx,
+            pos,
+            vel,
+            self._radii,
+            self._goals,
+            self._v_pref,
+            reached,
+            self.dt,
+            self.cfg.social_force,
+            obstacle_nearest=walls,
+        )
 
     def mark_arrivals(self, human_pos: np.ndarray) -> None:
         """Humans whose centre is within their own radius of their goal stand from now on."""

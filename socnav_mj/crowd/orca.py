@@ -128,14 +128,21 @@ class OrcaSolver:
             and np.isfinite(pref_velocities).all()
         ):
             raise ValueError("ORCA input contains NaN or inf")
+        return np.array(
+            self.solve_rows(np.hstack([positions, velocities, pref_velocities]).tolist()),
+            dtype=float,
+        ).reshape(k, 2)
+
+    def solve_rows(self, rows: list[list[float]]) -> list[tuple[float, float]]:
+        """``solve`` on plain rows (px, py, vx, vy, ux, uy), one per configured agent, all
+        finite (unchecked): the batch path (socnav_mj.crowd.batch) gathers many worlds'
+        rows in one ``tolist``."""
         sim = self.sim
         set_p, set_v, set_pv = sim.setAgentPosition, sim.setAgentVelocity, sim.setAgentPrefVelocity
-        for i, (px, py, vx, vy, ux, uy) in enumerate(
-            np.hstack([positions, velocities, pref_velocities]).tolist()
-        ):
+        for i, (px, py, vx, vy, ux, uy) in enumerate(rows):
             set_p(i, (px, py))
             set_v(i, (vx, vy))
             set_pv(i, (ux, uy))
         sim.doStep()
         get = sim.getAgentVelocity
-        return np.array([get(i) for i in range(k)], dtype=float).reshape(k, 2)
+        return [get(i) for i in range(len(rows))]

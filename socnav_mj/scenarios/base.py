@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from socnav_mj.config import ScenarioConfig
+from socnav_mj.config import AGENT_RADIUS, ScenarioConfig
 from socnav_mj.errors import ScenarioError
 from socnav_mj.types import CrowdMix, HumanModel
 
@@ -43,6 +43,21 @@ class Scenario:
     @property
     def n_humans(self) -> int:
         return len(self.human_radii)
+
+    def agent_layout(self, n_agents: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The world's agent arrays for this episode: positions (n_agents, 2), radii
+        (n_agents,) and which agents take part; robot first, then the humans, then unused
+        slots (default radius; the world parks them)."""
+        n = self.n_humans
+        active = np.zeros(n_agents, dtype=bool)
+        active[: n + 1] = True
+        radii = np.full(n_agents, AGENT_RADIUS)
+        radii[0] = self.robot_radius
+        radii[1 : n + 1] = self.human_radii
+        positions = np.zeros((n_agents, 2))
+        positions[0] = self.robot_start
+        positions[1 : n + 1] = self.human_starts
+        return positions, radii, active
 
     def __post_init__(self) -> None:
         for name in (
@@ -85,7 +100,8 @@ def too_close(point: np.ndarray, others: np.ndarray, min_dist: np.ndarray) -> bo
     """True if ``point`` (2,) is closer than ``min_dist`` (K,) to any row of ``others`` (K, 2)."""
     if len(others) == 0:
         return False
-    return bool(np.any(np.hypot(*(others - point).T) < min_dist))
+    d = others - point
+    return bool((np.hypot(d[:, 0], d[:, 1]) < min_dist).any())
 
 
 def assemble(
@@ -127,22 +143,22 @@ def place_start_goal_pairs(
     n = cfg.n_humans
     starts, goals = np.zeros((n, 2)), np.zeros((n, 2))
     radii, v_pref = np.zeros(n), np.zeros(n)
-    start_pts, goal_pts, owner_r = [robot_start], [robot_goal], [cfg.robot_radius]
+    # placed points, the robot's first (row 0), and their owners' radii
+    start_pts, goal_pts, owner_r = np.zeros((n + 1, 2)), np.zeros((n + 1, 2)), np.zeros(n + 1)
+    start_pts[0], goal_pts[0], owner_r[0] = robot_start, robot_goal, cfg.robot_radius
     for i in range(n):
         radii[i], v_pref[i] = draw_attributes(rng, cfg)
         draw_start, draw_goal = endpoints(rng)
-        min_dist = radii[i] + np.asarray(owner_r) + cfg.clearance
+        min_dist = radii[i] + owner_r[: i + 1] + cfg.clearance
         for draw, points, out in ((draw_start, start_pts, starts), (draw_goal, goal_pts, goals)):
             for _ in range(cfg.max_tries):
                 p = draw()
-                if not too_close(p, np.asarray(points), min_dist) and free(p, radii[i]):
+                if not too_close(p, points[: i + 1], min_dist) and free(p, radii[i]):
                     break
             else:
                 raise placement_error(cfg, i)
             out[i] = p
-        start_pts.append(starts[i])
-        goal_pts.append(goals[i])
-        owner_r.append(radii[i])
+        start_pts[i + 1], goal_pts[i + 1], owner_r[i + 1] = starts[i], goals[i], radii[i]
     return assemble(rng, cfg, starts, goals, radii, v_pref)
 
 

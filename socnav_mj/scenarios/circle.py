@@ -28,21 +28,24 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
     starts, goals = np.zeros((n, 2)), np.zeros((n, 2))
     radii, v_pref = np.zeros(n), np.zeros(n)
     # Points already taken (starts and goals of placed agents) and their owners' radii.
-    taken = [robot_start, robot_goal]
-    taken_r = [cfg.robot_radius, cfg.robot_radius]
+    taken, taken_r = np.zeros((2 * n + 2, 2)), np.zeros(2 * n + 2)
+    taken[0], taken[1] = robot_start, robot_goal
+    taken_r[:2] = cfg.robot_radius
     for i in range(n):
         radii[i], v_pref[i] = draw_attributes(rng, cfg)
+        m = 2 * i + 2  # points taken so far
+        min_dist = radii[i] + taken_r[:m] + cfg.clearance
         for _ in range(cfg.max_tries):
             angle = rng.random() * 2.0 * np.pi
             noise = (rng.random(2) - 0.5) * v_pref[i]
             p = cfg.circle_radius * np.array([np.cos(angle), np.sin(angle)]) + noise
-            if not too_close(
-                p, np.asarray(taken), radii[i] + np.asarray(taken_r) + cfg.clearance
-            ) and (free is always_free or (free(p, radii[i]) and free(-p, radii[i]))):
+            if not too_close(p, taken[:m], min_dist) and (
+                free is always_free or (free(p, radii[i]) and free(-p, radii[i]))
+            ):
                 break
         else:
             raise placement_error(cfg, i)
         starts[i], goals[i] = p, -p
-        taken += [p, -p]
-        taken_r += [radii[i], radii[i]]
+        taken[m], taken[m + 1] = p, -p
+        taken_r[m : m + 2] = radii[i]
     return assemble(rng, cfg, starts, goals, radii, v_pref)

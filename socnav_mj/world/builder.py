@@ -35,6 +35,7 @@ Physics choices (tested in tests/test_physics.py):
 from __future__ import annotations
 
 import importlib.resources
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,7 +44,7 @@ import numpy as np
 
 from socnav_mj.config import AGENT_RADIUS, PhysicsConfig
 from socnav_mj.errors import ConfigError
-from socnav_mj.world.handles import COLLIDER, HUMAN, ROBOT, VISUAL, Handles
+from socnav_mj.world.handles import COLLIDER, HUMAN, NOT_AGENT, ROBOT, VISUAL, Handles
 from socnav_mj.world.scene import OBSTACLE_CONAFFINITY, OBSTACLE_CONTYPE
 from socnav_mj.world.state import (
     HUMAN_CONAFFINITY,
@@ -51,6 +52,7 @@ from socnav_mj.world.state import (
     ROBOT_CONAFFINITY,
     ROBOT_CONTYPE,
     AgentState,
+    VectorState,
 )
 
 # MuJoCo appends warnings to MUJOCO_LOG.TXT in the working directory by default;
@@ -151,8 +153,17 @@ def build_spec(
     cfg.validate()
     spec = arena.copy() if arena is not None else mujoco.MjSpec.from_file(str(arena_path()))
     walls = prepare_scene_geoms(spec, cfg.wall_margin) > 0
+    _set_options(spec, cfg, walls=walls)
+    _add_crowd(spec, n_max, cfg)
+    return spec
+
+
+def _set_options(spec: mujoco.MjSpec, cfg: PhysicsConfig, *, walls: bool) -> None:
     spec.option.timestep = cfg.step_for(walls=walls)
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+
+
+def _add_crowd(spec: mujoco.MjSpec, n_max: int, cfg: PhysicsConfig) -> None:
     _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, (ROBOT_CONTYPE, ROBOT_CONAFFINITY), cfg)
     humans = [HUMAN.format(i) for i in range(n_max)]
     for name in humans:
@@ -163,16 +174,19 @@ def build_spec(
         for b in humans[i + 1 :]:
             pair = spec.add_pair(geomname1=a + COLLIDER, geomname2=b + COLLIDER)
             pair.condim, pair.margin = 1, cfg.human_margin
-    return spec
+
+
+def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        raise ConfigError(f"MuJoCo could not compile the scene: {exc}".replace("\n", " ")) from None
 
 
 def build_world(n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None = None) -> World:
     """Compile a world with capacity for ``n_max`` humans."""
     spec = build_spec(n_max, cfg, arena=arena)
-    try:
-        model = spec.compile()
-    except ValueError as exc:
-        raise ConfigError(f"MuJoCo could not compile the scene: {exc}".replace("\n", " ")) from None
+    model = _compile(spec)
     data = mujoco.MjData(model)
     handles = Handles.resolve(model, n_max)
     state = AgentState(model, data, handles)
@@ -184,4 +198,108 @@ def build_world(n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None =
     ts = model.opt.timestep
     return World(
         spec, model, data, handles, state, round(cfg.control_dt / ts), cfg.sample_stride(ts)
+    )
+
+
+WORLD_SPACING = 100.0
+"""Metres between neighbouring worlds of a vector world: far beyond any contact margin,
+lidar range or scenario extent (inactive agents, parked 500 m out, take no contacts)."""
+
+
+def world_prefix(k: int) -> str:
+    return f"w{k}/"
+
+
+@dataclass
+class VectorWorld:
+    """N worlds of the same layout in one compiled model, stepped together.
+
+    World k is a copy of ``build_world``'s agents (and of the scene's obstacles) attached
+    at ``origins[k]``; its joints measure positions from that origin, so world-local
+    coordinates (``state.pos``) are the single world's. World 0 sits at the origin.
+    """
+
+    spec: mujoco.MjSpec
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    handles: list[Handles]
+    state: VectorState
+    origins: np.ndarray
+    n_substeps: int
+    sample_stride: int
+    geom_world: np.ndarray
+    """(ngeom,) world index of each agent's contact geom, -1 for the rest (every contact
+    that matters holds an agent geom, and contacts never cross worlds)."""
+    geom_agent: np.ndarray
+    """(ngeom,) agent index within its world, NOT_AGENT for non-agent geoms."""
+
+    @property
+    def n_worlds(self) -> int:
+        return len(self.handles)
+
+
+def _obstacles_only(scene: mujoco.MjSpec) -> mujoco.MjSpec:
+    """A copy of a scene without its floor, lights and cameras (the parent has those)."""
+    spec = scene.copy()
+    for g in list(spec.worldbody.geoms):
+        if g.type == mujoco.mjtGeom.mjGEOM_PLANE:
+            spec.delete(g)
+    for item in list(spec.worldbody.lights) + list(spec.worldbody.cameras):
+        spec.delete(item)
+    return spec
+
+
+def build_vector_world(
+    n_worlds: int,
+    n_max: int,
+    cfg: PhysicsConfig,
+    *,
+    arena: mujoco.MjSpec | None = None,
+    spacing: float = WORLD_SPACING,
+) -> VectorWorld:
+    """Compile ``n_worlds`` copies of ``build_world(n_max, cfg, arena=arena)`` into one
+    model, on a square grid ``spacing`` apart. Contacts stay within a world: worlds are far
+    apart and human pairs are listed per world."""
+    if n_worlds < 1:
+        raise ConfigError(f"a vector world needs at least 1 world, got {n_worlds}")
+    cfg.validate()
+    parent = mujoco.MjSpec.from_file(str(arena_path()))
+    prepare_scene_geoms(parent, cfg.wall_margin)
+    walls = False
+    cols = math.ceil(math.sqrt(n_worlds))
+    origins = spacing * np.array([[k % cols, k // cols] for k in range(n_worlds)], dtype=float)
+    for k, (x, y) in enumerate(origins):
+        child = _obstacles_only(arena) if arena is not None else mujoco.MjSpec()
+        walls = prepare_scene_geoms(child, cfg.wall_margin) > 0
+        _add_crowd(child, n_max, cfg)
+        frame = parent.worldbody.add_frame(pos=[x, y, 0])
+        parent.attach(child, prefix=world_prefix(k), frame=frame)
+    if walls:
+        parent.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
+    _set_options(parent, cfg, walls=walls)
+    model = _compile(parent)
+    data = mujoco.MjData(model)
+    handles = [Handles.resolve(model, n_max, world_prefix(k)) for k in range(n_worlds)]
+    state = VectorState(model, data, handles)
+    geom_world = np.full(model.ngeom, -1, dtype=np.int64)
+    geom_agent = np.full(model.ngeom, NOT_AGENT, dtype=np.int64)
+    for k, h in enumerate(handles):
+        geom_world[h.collider_geoms] = k
+        geom_agent[h.collider_geoms] = np.arange(h.n_agents)
+    a = handles[0].n_agents
+    for k in range(n_worlds):
+        state.reset_world(k, np.zeros((a, 2)), np.full(a, AGENT_RADIUS), np.zeros(a, dtype=bool))
+    mujoco.mj_forward(model, data)
+    ts = model.opt.timestep
+    return VectorWorld(
+        parent,
+        model,
+        data,
+        handles,
+        state,
+        origins,
+        round(cfg.control_dt / ts),
+        cfg.sample_stride(ts),
+        geom_world,
+        geom_agent,
     )

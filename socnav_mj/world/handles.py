@@ -40,8 +40,10 @@ class Handles:
     body_ids: np.ndarray
 
     @classmethod
-    def resolve(cls, model: mujoco.MjModel, n_max: int) -> Handles:
-        names = [ROBOT] + [HUMAN.format(i) for i in range(n_max)]
+    def resolve(cls, model: mujoco.MjModel, n_max: int, prefix: str = "") -> Handles:
+        """Ids of the agents named ``prefix + "robot"``, ``prefix + "human<i>"`` (a vector
+        world's worlds carry prefixes, socnav_mj.world.builder.build_vector_world)."""
+        names = [prefix + n for n in [ROBOT] + [HUMAN.format(i) for i in range(n_max)]]
         bodies = np.array([model.body(n).id for n in names])
         colliders = np.array([model.geom(n + COLLIDER).id for n in names])
         visuals = np.array([model.geom(n + VISUAL).id for n in names])

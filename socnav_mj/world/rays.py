@@ -12,7 +12,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from socnav_mj.world.builder import World
+from socnav_mj.world.builder import VectorWorld, World
 
 
 def beam_angles(beams: int, fov_deg: float) -> np.ndarray:
@@ -25,11 +25,18 @@ def beam_angles(beams: int, fov_deg: float) -> np.ndarray:
 
 
 class RayCaster:
-    """Casts fans of horizontal rays from an agent of one world."""
+    """Casts fans of horizontal rays from an agent of one world (world ``index`` of a
+    VectorWorld, whose rays start from its origin and hit only its own agents)."""
 
-    def __init__(self, world: World) -> None:
-        self.world = world
-        h = world.handles
+    def __init__(self, world: World | VectorWorld, index: int = 0) -> None:
+        self.model, self.data = world.model, world.data
+        if isinstance(world, VectorWorld):
+            self.handles, self.positions = world.handles[index], world.state.pos[index]
+            self.origin = world.origins[index]
+        else:
+            self.handles, self.positions = world.handles, world.state.pos
+            self.origin = np.zeros(2)
+        h = self.handles
         self._owner = np.full(world.model.ngeom, -1, dtype=np.int64)
         self._owner[h.collider_geoms] = np.arange(h.n_agents)
         self._owner[h.visual_geoms] = np.arange(h.n_agents)
@@ -50,16 +57,19 @@ class RayCaster:
         """Distances (n,) in m along world-frame ``angles`` (n,) from agent ``agent``'s
         centre (inf where nothing lies within ``cutoff``) and the agent index each ray hit
         (-1 for an obstacle or nothing)."""
-        w = self.world
         n = len(angles)
         vec, geom, dist = self._buffers_for(n)
         vec3 = vec.reshape(n, 3)
         vec3[:, 0], vec3[:, 1], vec3[:, 2] = np.cos(angles), np.sin(angles), 0.0
-        mujoco.mj_kinematics(w.model, w.data)
-        x, y = w.state.pos[agent]
+        mujoco.mj_kinematics(self.model, self.data)
+        x, y = self.positions[agent]
+        if self.origin.any():  # a vector world's world k > 0 (world 0 adds nothing)
+            x, y = x + self.origin[0], y + self.origin[1]
         origin = np.array([x, y, height])
-        body = int(w.handles.body_ids[agent])
-        mujoco.mj_multiRay(w.model, w.data, origin, vec, None, 1, body, geom, dist, None, n, cutoff)
+        body = int(self.handles.body_ids[agent])
+        mujoco.mj_multiRay(
+            self.model, self.data, origin, vec, None, 1, body, geom, dist, None, n, cutoff
+        )
         hit = geom >= 0
         out = np.where(hit, dist, np.inf)
         who = np.where(hit, self._owner[np.maximum(geom, 0)], -1)

@@ -56,17 +56,81 @@ class AgentState:
         they never interact; the model keeps its structure.
         """
         mujoco.mj_resetData(self.model, self.data)
-        idx = np.arange(self.handles.n_agents)
-        parked = PARK_ORIGIN + PARK_SPACING * np.stack([idx, np.zeros_like(idx)], axis=1)
-        self.pos[:] = np.where(active[:, None], positions, parked)
-        geoms = self.handles.collider_geoms
-        self.model.geom_contype[geoms] = np.where(active, self._contype, 0)
-        self.model.geom_conaffinity[geoms] = np.where(active, self._conaffinity, 0)
-        set_radii(self.model, self.handles, radii)
-        # alpha 0 also makes ray casting (socnav_mj.world.rays) skip agents not taking part
-        self.model.geom_rgba[self.handles.visual_geoms, 3] = np.where(active, 1.0, 0.0)
-        self.model.geom_rgba[geoms, 3] = np.where(active, self._collider_alpha, 0.0)
+        self.pos[:] = park(positions, active)
+        _take_part(self.model, self.handles, active, radii, self._bits)
         mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def _bits(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self._contype, self._conaffinity, self._collider_alpha
+
+
+def park(positions: np.ndarray, active: np.ndarray) -> np.ndarray:
+    """``positions`` (n_agents, 2) with the inactive agents moved to their parking spots."""
+    idx = np.arange(len(active))
+    parked = PARK_ORIGIN + PARK_SPACING * np.stack([idx, np.zeros_like(idx)], axis=1)
+    return np.where(active[:, None], positions, parked)
+
+
+def _take_part(
+    model: mujoco.MjModel,
+    handles: Handles,
+    active: np.ndarray,
+    radii: np.ndarray,
+    bits: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> None:
+    """Contacts, radii and visibility of one world's agents for a new episode."""
+    contype, conaffinity, collider_alpha = bits
+    geoms = handles.collider_geoms
+    model.geom_contype[geoms] = np.where(active, contype, 0)
+    model.geom_conaffinity[geoms] = np.where(active, conaffinity, 0)
+    set_radii(model, handles, radii)
+    # alpha 0 also makes ray casting (socnav_mj.world.rays) skip agents not taking part
+    model.geom_rgba[handles.visual_geoms, 3] = np.where(active, 1.0, 0.0)
+    model.geom_rgba[geoms, 3] = np.where(active, collider_alpha, 0.0)
+
+
+class VectorState:
+    """Views of the agent blocks of N worlds in one MjData: ``pos``, ``vel`` and ``ctrl``
+    are (N, n_agents, 2), world k's agents in row k (socnav_mj.world.builder lays each
+    world's agents out contiguously, world after world)."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, handles: list[Handles]) -> None:
+        n, a = len(handles), handles[0].n_agents
+        q0, d0, c0 = handles[0].qpos_start, handles[0].dof_start, handles[0].ctrl_start
+        for k, h in enumerate(handles):
+            if (h.qpos_start, h.dof_start, h.ctrl_start) != (
+                q0 + 2 * a * k,
+                d0 + 2 * a * k,
+                c0 + 2 * a * k,
+            ):
+                raise RuntimeError("the worlds' agent blocks are not contiguous; builder broke")
+        self.model, self.data, self.handles = model, data, handles
+        self.pos = data.qpos[q0 : q0 + 2 * a * n].reshape(n, a, 2)
+        self.vel = data.qvel[d0 : d0 + 2 * a * n].reshape(n, a, 2)
+        self.ctrl = data.ctrl[c0 : c0 + 2 * a * n].reshape(n, a, 2)
+        self._warmstart = data.qacc_warmstart[d0 : d0 + 2 * a * n].reshape(n, a, 2)
+        geoms = handles[0].collider_geoms
+        self._bits = (
+            model.geom_contype[geoms].copy(),
+            model.geom_conaffinity[geoms].copy(),
+            model.geom_rgba[geoms, 3].copy(),
+        )
+
+    def reset_world(
+        self, k: int, positions: np.ndarray, radii: np.ndarray, active: np.ndarray
+    ) -> None:
+        """World k's part of ``AgentState.reset``: the other worlds are not touched.
+
+        What ``mj_resetData`` would zero for these agents and the next ``mj_step`` reads
+        (velocities, setpoints, the solver's warm start) is zeroed here; the rest of
+        MjData is recomputed from the state by every step.
+        """
+        self.pos[k] = park(positions, active)
+        self.vel[k] = 0.0
+        self.ctrl[k] = 0.0
+        self._warmstart[k] = 0.0
+        _take_part(self.model, self.handles[k], active, radii, self._bits)
 
 
 def set_radii(model: mujoco.MjModel, handles: Handles, radii: np.ndarray) -> None:

@@ -1,0 +1,95 @@
+"""The vector env (N worlds in one MuJoCo model) against N single envs stepped in a loop.
+
+Side by side in alternating blocks, same env, same goal-seeking robot, whole episodes
+(every reset included, autoreset in the vector env): steps per second per core, where a
+step is one world's control step. Prints each block pair's ratio and the median; target
+(issue 17) >= 4x at N = 32 with 5 humans (SimpleCircle), >= 2x with 20 (DenseSquare).
+
+    python bench/bench_vector.py                              # N = 1, 8, 32; both envs
+    python bench/bench_vector.py --envs SimpleCircle --n 32 --blocks 7 --steps 200
+    python bench/bench_vector.py --human-model social_force   # a Social Force crowd
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+
+import numpy as np
+
+from socnav_mj.env import SocNavEnv
+from socnav_mj.vector import SocNavVectorEnv
+
+
+def goal_seeking(robot: np.ndarray) -> np.ndarray:
+    """Actions (..., 2) toward the goal at v_pref from robot observations (..., 9)."""
+    to_goal = robot[..., 5:7] - robot[..., 0:2]
+    norm = np.maximum(np.linalg.norm(to_goal, axis=-1, keepdims=True), 1e-9)
+    return (to_goal / norm * robot[..., 7:8]).astype(np.float32)
+
+
+def single_block(envs: list[SocNavEnv], obs: list[dict], steps: int) -> float:
+    """World-steps per second of ``steps`` rounds over the single envs."""
+    start = time.perf_counter()
+    for _ in range(steps):
+        for k, env in enumerate(envs):
+            o, _, terminated, truncated, _ = env.step(goal_seeking(obs[k]["robot"]))
+            obs[k] = env.reset()[0] if terminated or truncated else o
+    return len(envs) * steps / (time.perf_counter() - start)
+
+
+def vector_block(venv: SocNavVectorEnv, state: dict, steps: int) -> float:
+    start = time.perf_counter()
+    obs = state["obs"]
+    for _ in range(steps):
+        obs = venv.step(goal_seeking(obs["robot"]))[0]
+    state["obs"] = obs
+    return venv.num_envs * steps / (time.perf_counter() - start)
+
+
+def compare(env_name: str, n: int, blocks: int, steps: int, options: dict) -> dict:
+    envs = [SocNavEnv(env_name, **options) for _ in range(n)]
+    obs = [env.reset(seed=k)[0] for k, env in enumerate(envs)]
+    venv = SocNavVectorEnv(env_name, num_envs=n, autoreset_mode="same_step", **options)
+    state = {"obs": venv.reset(seed=0)[0]}
+    single_block(envs, obs, max(1, steps // 10))  # warm up both
+    vector_block(venv, state, max(1, steps // 10))
+    singles, vectors = [], []
+    for _ in range(blocks):
+        singles.append(single_block(envs, obs, steps))
+        vectors.append(vector_block(venv, state, steps))
+    ratios = [v / s for v, s in zip(vectors, singles, strict=True)]
+    return {
+        "single": statistics.median(singles),
+        "vector": statistics.median(vectors),
+        "ratio": statistics.median(ratios),
+        "ratios": ratios,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envs", nargs="+", default=["SimpleCircle", "DenseSquare"])
+    ap.add_argument("--n", nargs="+", type=int, default=[1, 8, 32])
+    ap.add_argument("--blocks", type=int, default=5, help="alternating block pairs")
+    ap.add_argument("--steps", type=int, default=100, help="vector steps per block")
+    ap.add_argument("--human-model", default=None, help="e.g. orca, social_force, diverse")
+    args = ap.parse_args()
+    options = {"human_model": args.human_model} if args.human_model else {}
+    print(f"load average at start: {os.getloadavg()[0]:.2f}")
+    print("env           N   single env loop   vector env   vector / single (median; blocks)")
+    for name in args.envs:
+        for n in args.n:
+            r = compare(name, n, args.blocks, args.steps, options)
+            blocks = " ".join(f"{x:.2f}" for x in r["ratios"])
+            print(
+                f"{name:<12} {n:>3}   {r['single']:>9.0f} st/s   {r['vector']:>7.0f} st/s"
+                f"   {r['ratio']:.2f}x  ({blocks})"
+            )
+    print(f"load average at end: {os.getloadavg()[0]:.2f}")
+
+
+if __name__ == "__main__":
+    main()

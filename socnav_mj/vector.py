@@ -1,0 +1,365 @@
+"""Many worlds in one MuJoCo model, stepped as one: a gymnasium ``VectorEnv``.
+
+``SocNavVectorEnv`` runs N independent episodes of one environment. Their worlds live in
+one compiled model (``socnav_mj.world.builder.build_vector_world``, 100 m apart), so a
+control step is one ``mj_step`` call per physics sample for all of them; events,
+rewards and observations are computed for all worlds at once. Each world keeps its own
+generator, crowd and ORCA simulator, so world k's episode is the single env's on the
+same seed and actions (tests/test_vector.py; the only float noise is MuJoCo's contact
+geometry, computed in global coordinates 100 m off the origin for worlds k > 0).
+
+Autoreset: ``next_step`` (gymnasium's default: the step after an episode ends resets
+that world and returns its first observation, reward 0) or ``same_step`` (the ending
+step already returns the next episode's first observation; the last one is in
+``info["final_obs"]`` and its info in ``info["final_info"]``, which Stable-Baselines3
+needs: socnav_mj.wrappers.SB3VecEnv).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from socnav_mj import events, observation, robot, sensing
+from socnav_mj.config import EnvConfig
+from socnav_mj.crowd.batch import CrowdBatch
+from socnav_mj.env_setup import SceneLike, resolve_env
+from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError
+from socnav_mj.obstacles import ObstacleSet
+from socnav_mj.reward import TERMS, reward
+from socnav_mj.scenarios import Scenario, sample
+from socnav_mj.sim import VectorSimulator
+from socnav_mj.types import Kinematics
+from socnav_mj.world.builder import WORLD_SPACING, build_vector_world
+from socnav_mj.world.rays import RayCaster, beam_angles
+
+_OUTCOMES = np.array([None if o is None else o.value for o in events.OUTCOME_CODES], dtype=object)
+
+
+class SocNavVectorEnv(VectorEnv):
+    """``num_envs`` episodes of one socnav_mj environment in one MuJoCo model.
+
+    Arguments are SocNavEnv's (``env_name``, ``config``, ``scene``, keyword shortcuts)
+    plus ``num_envs`` and ``autoreset_mode``. Actions are (num_envs, 2), as the single
+    env's; observations the single env's Dict with a leading num_envs axis; ``info``
+    holds the single env's keys as arrays (gymnasium's vector convention, each with a
+    ``_key`` mask). ``reset(seed=s)`` seeds world i with ``s + i`` (a list seeds each).
+    The single env's ``predict_humans`` and rendering are not offered here.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        env_name: str = "SimpleCircle",
+        num_envs: int = 8,
+        *,
+        config: EnvConfig | dict[str, Any] | None = None,
+        scene: SceneLike = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        spacing: float = WORLD_SPACING,
+        render_mode: str | None = None,
+        **options: Any,
+    ) -> None:
+        if render_mode is not None:
+            raise ConfigError(
+                "the vector env does not render; record single envs (socnav-render) instead"
+            )
+        if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
+            raise ConfigError(f"num_envs must be a positive integer, got {num_envs!r}")
+        self.autoreset_mode = _autoreset_mode(autoreset_mode)
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
+        cfg, self.scene = resolve_env(env_name, config, scene, options)
+        self.cfg: EnvConfig = cfg
+        self.obstacles = self.scene.obstacles() if self.scene else []
+        self._obstacle_set = ObstacleSet(self.obstacles)
+        self.num_envs = num_envs
+        self.dt = cfg.physics.control_dt
+        self.n_max = cfg.capacity
+        arena = self.scene.spec if self.scene else None
+        self.world = build_vector_world(
+            num_envs, self.n_max, cfg.physics, arena=arena, spacing=spacing
+        )
+        self.sim = VectorSimulator(self.world)
+        self.crowd = CrowdBatch(cfg.crowd, self.dt, num_envs, self.n_max, self.obstacles)
+        sensors = cfg.sensors
+        rays = sensors.lidar.enabled or sensors.occlusion
+        self._rays = [RayCaster(self.world, k) for k in range(num_envs)] if rays else None
+        self._beams = beam_angles(sensors.lidar.beams, sensors.lidar.fov_deg)
+        self.unicycle = cfg.robot.kinematics == Kinematics.UNICYCLE
+        single = self._single_spaces()
+        self.single_observation_space, self.single_action_space = single
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        a = self.world.handles[0].n_agents
+        self._rngs: list[np.random.Generator | None] = [None] * num_envs
+        self._sensor_rngs: list[np.random.Generator | None] = [None] * num_envs
+        self.scenarios: list[Scenario | None] = [None] * num_envs
+        self._radii = np.zeros((num_envs, a))
+        self._active = np.zeros((num_envs, a), dtype=bool)
+        self._goals = np.zeros((num_envs, 2))
+        self._robot_radius = np.zeros(num_envs)
+        self._v_pref = np.zeros(num_envs)
+        self.theta = np.zeros(num_envs)
+        self.time = np.zeros(num_envs)
+        self._unicycle = [(0.0, 0.0)] * num_envs
+        self._needs_reset = np.zeros(num_envs, dtype=bool)
+        self._started = False
+
+    def _single_spaces(self) -> tuple[gym.spaces.Dict, gym.spaces.Box]:
+        lidar = self.cfg.sensors.lidar
+        obs = observation.observation_space(self.n_max, len(self.obstacles), lidar)
+        v = np.float32(self.cfg.scenario.robot_v_pref)
+        if self.unicycle:
+            w = np.float32(self.cfg.robot.max_turn_rate)
+            act = gym.spaces.Box(
+                np.array([0, -w], np.float32), np.array([v, w], np.float32), dtype=np.float32
+            )
+        else:
+            act = gym.spaces.Box(-v, v, shape=(2,), dtype=np.float32)
+        return obs, act
+
+    # ------------------------------------------------------------------ episodes
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+        """Start a new episode in every world; ``seed`` an int (world i gets seed + i), a
+        list (one per world) or None (each world's generator goes on, or a fresh one)."""
+        if options:
+            raise ConfigError(
+                f"reset options are not supported by the vector env: {sorted(options)}"
+            )
+        if seed is None:
+            seeds: list[int | None] = [None] * self.num_envs
+        elif isinstance(seed, int):
+            seeds = [seed + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ConfigError(f"reset needs {self.num_envs} seeds, got {len(seeds)}")
+        for k, s in enumerate(seeds):
+            if s is not None or self._rngs[k] is None:
+                self._rngs[k], _ = seeding.np_random(s)
+            self._start_episode(k)
+        self._needs_reset[:] = False
+        self._started = True
+        return self._observations(), {
+            "time": self.time.copy(),
+            "_time": np.ones(self.num_envs, bool),
+        }
+
+    def _start_episode(self, k: int) -> None:
+        """World k's part of SocNavEnv.reset, drawing from world k's generator."""
+        rng = self._rngs[k]
+        scenario = sample(rng, self.cfg.scenario, self.obstacles)
+        self.scenarios[k] = scenario
+        positions, self._radii[k], self._active[k] = scenario.agent_layout(self._radii.shape[1])
+        self.world.state.reset_world(k, positions, self._radii[k], self._active[k])
+        self.crowd.start(k, scenario)
+        lidar = self.cfg.sensors.lidar
+        if self._rays is not None and (lidar.noise_std > 0 or lidar.dropout > 0):
+            self._sensor_rngs[k] = np.random.default_rng(int(rng.integers(2**63)))
+        goal_dir = scenario.robot_goal - scenario.robot_start
+        self.theta[k] = float(np.arctan2(goal_dir[1], goal_dir[0]))
+        self.time[k] = 0.0
+        self._unicycle[k] = (0.0, 0.0)
+        self._goals[k] = scenario.robot_goal
+        self._robot_radius[k] = scenario.robot_radius
+        self._v_pref[k] = scenario.robot_v_pref
+
+    def step(self, actions: Any):
+        if not self._started:
+            raise SocNavError("call reset() before step()")
+        actions = self._validate_actions(actions)
+        n, a = self.num_envs, self._radii.shape[1]
+        pos, vel = self.world.state.pos, self.world.state.vel
+        setpoints = np.zeros((n, a, 2))
+        stepping = ~self._needs_reset
+        shaped = bool(self.cfg.reward.goal_progress)
+        progress = np.zeros(n)
+        live = np.flatnonzero(stepping).tolist()
+        for k in live:
+            if shaped:
+                progress[k] = math.hypot(*(pos[k, 0] - self._goals[k]))
+            v, self.theta[k], self._unicycle[k] = robot.velocity_command(
+                (actions[k, 0], actions[k, 1]),
+                self.scenarios[k].robot_v_pref,
+                float(self.theta[k]),
+                self._unicycle[k],
+                self.dt,
+                self.cfg.robot,
+            )
+            setpoints[k, 0] = v
+        setpoints[:, 1:] = self.crowd.setpoints(pos, vel, stepping)
+        ev = self.sim.step(setpoints)
+        self.time[stepping] += self.dt
+        d_min = events.batch_min_surface_distances(ev.trace, self._radii, self._active)
+        self.crowd.mark_arrivals(pos[:, 1:], stepping)
+        success = np.zeros(n, dtype=bool)
+        for k in live:
+            s = self.scenarios[k]
+            vx, vy = setpoints[k, 0]
+            if not self.unicycle and (vx != 0.0 or vy != 0.0):
+                self.theta[k] = float(np.arctan2(vy, vx))
+            success[k] = events.reached(pos[k, 0], s.robot_goal, s.robot_radius)
+            if shaped:
+                progress[k] -= math.hypot(*(pos[k, 0] - self._goals[k]))
+        collision = ev.robot_human_contact
+        hit = collision | ev.robot_obstacle_contact
+        code = events.batch_outcome(hit, success, self.time, self.cfg.time_limit)
+        timeout = code == 3
+        r, terms = reward(
+            hit, success, d_min, self.dt, self.cfg.reward, timeout=timeout, progress=progress
+        )
+        terminated = (code == 1) | (code == 2)
+        truncated = timeout.copy()
+        resetting = self._needs_reset.copy()
+        r = np.where(resetting, 0.0, r)
+        terminated &= ~resetting
+        truncated &= ~resetting
+        info = {
+            "time": np.where(resetting, 0.0, self.time),
+            "d_min": np.where(resetting, np.inf, d_min),
+            "discomfort": ~resetting & (d_min < self.cfg.reward.discomfort_dist),
+            "collision": collision & ~resetting,
+            "obstacle_collision": ev.robot_obstacle_contact & ~resetting,
+            "outcome": np.where(resetting, None, _OUTCOMES[code]),
+            "human_pairs": _object_array(ev.human_pairs),
+            **{t: np.where(resetting, 0.0, terms[t]).astype(float) for t in TERMS},
+        }
+        done = terminated | truncated
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            for k in np.flatnonzero(resetting).tolist():
+                self._start_episode(k)
+            self._needs_reset = done
+            obs = self._observations()
+        else:
+            obs = self._observations()
+            if done.any():
+                info["final_obs"] = _object_array(
+                    [_world(obs, k) if done[k] else None for k in range(n)]
+                )
+                info["final_info"] = _object_array(
+                    [_world(info, k) if done[k] else None for k in range(n)]
+                )
+                info["_final_obs"] = info["_final_info"] = done.copy()
+                for k in np.flatnonzero(done).tolist():
+                    self._start_episode(k)
+                fresh = self._observations()
+                for key in obs:
+                    obs[key][done] = fresh[key][done]
+        for key in list(info):
+            if not key.startswith("_") and key not in ("final_obs", "final_info"):
+                info["_" + key] = np.ones(n, dtype=bool)
+        return obs, r, terminated, truncated, info
+
+    # ------------------------------------------------------------------ helpers
+
+    def _validate_actions(self, actions: Any) -> np.ndarray:
+        try:
+            a = np.asarray(actions, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidActionError(
+                f"actions must be ({self.num_envs}, 2) numbers, got {actions!r}"
+            ) from None
+        if a.shape != (self.num_envs, 2):
+            raise InvalidActionError(
+                f"actions must have shape ({self.num_envs}, 2), got shape {np.shape(actions)}"
+            )
+        bad = ~np.isfinite(a).all(axis=1) & ~self._needs_reset
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise InvalidActionError(f"action of world {k} contains NaN or inf: {a[k].tolist()}")
+        return a
+
+    def _visible(self, k: int) -> np.ndarray | None:
+        """World k's perceived humans (SocNavEnv._visible_humans)."""
+        sensors, n = self.cfg.sensors, self.scenarios[k].n_humans
+        if not sensors.partial:
+            return None
+        pos = self.world.state.pos[k]
+        seen = sensing.in_view(pos[0], float(self.theta[k]), pos[1 : n + 1], sensors)
+        if sensors.occlusion and n:
+            rel = pos[1 : n + 1] - pos[0]
+            angles = np.arctan2(rel[:, 1], rel[:, 0])
+            reach = float(np.hypot(rel[:, 0], rel[:, 1]).max()) + 1.0
+            _, who = self._rays[k].cast(0, angles, sensors.lidar.height, reach)
+            seen &= sensing.unoccluded(who, np.arange(1, n + 1))
+        return seen
+
+    def _observations(self) -> dict[str, np.ndarray]:
+        pos, vel = self.world.state.pos, self.world.state.vel
+        present = self._active[:, 1:]
+        visible = None
+        if self.cfg.sensors.partial:
+            visible = present.copy()
+            for k in range(self.num_envs):
+                n = self.scenarios[k].n_humans
+                visible[k, :n] = self._visible(k)
+        lidar = None
+        cfg = self.cfg.sensors.lidar
+        if self._rays is not None and cfg.enabled:
+            lidar = np.stack(
+                [
+                    observation.lidar_reading(
+                        self._rays[k].cast(0, self._beams, cfg.height, cfg.range)[0],
+                        cfg,
+                        self._sensor_rngs[k],
+                    )
+                    for k in range(self.num_envs)
+                ]
+            )
+        points = self._obstacle_set.nearest(pos[:, 0]) if self.obstacles else None
+        return observation.make_observations(
+            pos[:, 0],
+            vel[:, 0],
+            self._robot_radius,
+            self._goals,
+            self._v_pref,
+            self.theta,
+            pos[:, 1:],
+            vel[:, 1:],
+            self._radii[:, 1:],
+            present if visible is None else visible,
+            obstacle_points=points,
+            obstacle_radius=self.cfg.physics.wall_margin,
+            lidar=lidar,
+        )
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.crowd = None
+
+
+_MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
+
+
+def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
+    """gymnasium's AutoresetMode (or its value) or 'next_step' / 'same_step'."""
+    for name, m in _MODES.items():
+        if mode in (m, m.value, name):
+            return m
+    if mode in (AutoresetMode.DISABLED, AutoresetMode.DISABLED.value, "disabled"):
+        raise ConfigError(
+            "autoreset_mode 'disabled' is not supported; use 'next_step' or 'same_step'"
+        )
+    raise ConfigError(f"autoreset_mode must be 'next_step' or 'same_step', got {mode!r}")
+
+
+def _object_array(items: list) -> np.ndarray:
+    out = np.empty(len(items), dtype=object)
+    out[:] = items
+    return out
+
+
+def _world(batch: dict[str, np.ndarray], k: int) -> dict[str, Any]:
+    """World k's entries of a batched dict (its private ``_`` masks left out)."""
+    return {
+        key: np.copy(v[k]) if v.dtype != object else v[k]
+        for key, v in batch.items()
+        if not key.startswith("_") and key not in ("final_obs", "final_info")
+    }

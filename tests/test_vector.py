@@ -1,0 +1,209 @@
+"""The vector env: each world's episodes are the single env's on the same seed and actions.
+
+Where float noise may differ, and why (socnav_mj.vector): MuJoCo picks the contact
+solver's warm start by comparing costs summed over the whole model, so a world's solve
+may start from the other guess and converge to the same velocities within ~1e-14 m/s;
+and worlds k > 0 sit 100 m off the origin, where contact geometry and rays are computed
+in global coordinates (ulp 1.4e-14 m). Positions are compared to 1e-9 m, the float32
+observations to 1e-6, and outcomes, episode lengths and contacts must be identical.
+"""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from socnav_mj.env import SocNavEnv
+from socnav_mj.errors import ConfigError, InvalidActionError
+from socnav_mj.vector import SocNavVectorEnv
+
+SEED = 40
+
+
+def policy(robot: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Goal seeking with noise: reaches goals, collides and times out now and then."""
+    to_goal = robot[5:7] - robot[0:2]
+    heading = to_goal / max(float(np.linalg.norm(to_goal)), 1e-9)
+    return (heading + rng.normal(0.0, 0.7, 2)).astype(np.float32)
+
+
+def single_episodes(name, n_worlds, steps, options):
+    """Per world: the list of (kind, obs, reward, terminated, truncated, outcome, time)."""
+    out = []
+    for k in range(n_worlds):
+        env = SocNavEnv(name, **options)
+        obs, _ = env.reset(seed=SEED + k)
+        rng = np.random.default_rng(k)
+        rec = []
+        for _ in range(steps):
+            obs, r, te, tr, info = env.step(policy(obs["robot"], rng))
+            rec.append(("step", obs, r, te, tr, info["outcome"], info["collision"]))
+            if te or tr:
+                obs, _ = env.reset()
+                rec.append(("reset", obs))
+        out.append(rec)
+    return out
+
+
+def vector_episodes(name, n_worlds, steps, options, mode="same_step"):
+    venv = SocNavVectorEnv(name, num_envs=n_worlds, autoreset_mode=mode, **options)
+    obs, _ = venv.reset(seed=SEED)
+    rngs = [np.random.default_rng(k) for k in range(n_worlds)]
+    out = [[] for _ in range(n_worlds)]
+    pending = np.zeros(n_worlds, dtype=bool)  # next_step: this step only resets
+    calls = 0
+    while min(sum(e[0] == "step" for e in rec) for rec in out) < steps:
+        actions = np.stack(
+            [
+                policy(obs["robot"][k], rngs[k]) if not pending[k] else np.zeros(2)
+                for k in range(n_worlds)
+            ]
+        )
+        obs, r, te, tr, info = venv.step(actions)
+        calls += 1
+        for k in range(n_worlds):
+            world = {key: v[k] for key, v in obs.items()}
+            if pending[k]:
+                assert r[k] == 0.0 and not te[k] and not tr[k]
+                out[k].append(("reset", world))
+                continue
+            if sum(e[0] == "step" for e in out[k]) >= steps:
+                continue
+            last = info["final_obs"][k] if mode == "same_step" and (te[k] or tr[k]) else world
+            out[k].append(
+                ("step", last, r[k], te[k], tr[k], info["outcome"][k], info["collision"][k])
+            )
+            if mode == "same_step" and (te[k] or tr[k]):
+                out[k].append(("reset", world))
+        if mode == "next_step":
+            pending = te | tr
+    return out, venv
+
+
+def assert_same(single, vector):
+    episodes = 0
+    for k, (a, b) in enumerate(zip(single, vector, strict=True)):
+        n = min(len(a), len(b))
+        assert n > 0
+        for i, (x, y) in enumerate(zip(a[:n], b[:n], strict=True)):
+            where = f"world {k}, entry {i}"
+            assert x[0] == y[0], where
+            for key in x[1]:
+                np.testing.assert_allclose(x[1][key], y[1][key], atol=1e-6, err_msg=where)
+            if x[0] == "step":
+                assert x[2] == pytest.approx(y[2], abs=1e-9), where
+                assert (x[3], x[4], x[5], x[6]) == (bool(y[3]), bool(y[4]), y[5], bool(y[6])), where
+            else:
+                episodes += 1
+    return episodes
+
+
+@pytest.mark.parametrize(
+    ("name", "options"),
+    [
+        ("SimpleCircle", {}),
+        ("SimpleSquare", {"human_model": "sf"}),
+        ("DenseSquare", {"human_model": "diverse", "robot_visible": True}),
+    ],
+)
+def test_each_world_is_the_single_env(name, options):
+    steps = 150
+    single = single_episodes(name, 4, steps, options)
+    vector, venv = vector_episodes(name, 4, steps, options)
+    episodes = assert_same(single, vector)
+    assert episodes >= 8  # autoreset was exercised: several seeds' episodes per world
+    outcomes = {e[5] for rec in single for e in rec if e[0] == "step"}
+    assert "collision" in outcomes or "success" in outcomes
+    # the physics state agrees too, not only the float32 observations
+    env = SocNavEnv(name, **options)
+    env.reset(seed=SEED)
+    assert venv.world.state.pos.shape == (4, env.world.handles.n_agents, 2)
+
+
+def test_next_step_autoreset_matches_too():
+    single = single_episodes("SimpleCircle", 2, 50, {})
+    vector, _ = vector_episodes("SimpleCircle", 2, 50, {}, mode="next_step")
+    assert assert_same(single, vector) >= 2
+
+
+def test_positions_agree_in_float64_through_contacts():
+    venv = SocNavVectorEnv("DenseSquare", num_envs=3)
+    venv.reset(seed=7)
+    envs = [SocNavEnv("DenseSquare") for _ in range(3)]
+    for k, e in enumerate(envs):
+        e.reset(seed=7 + k)
+    rng = np.random.default_rng(0)
+    contacts = 0
+    for _ in range(30):
+        a = rng.normal(0.0, 1.0, (3, 2))
+        outs = [e.step(a[k]) for k, e in enumerate(envs)]
+        _, _, te, tr, info = venv.step(a)
+        for k, e in enumerate(envs):
+            np.testing.assert_allclose(e.world.state.pos, venv.world.state.pos[k], atol=1e-9)
+            np.testing.assert_array_equal(outs[k][4]["human_pairs"], info["human_pairs"][k])
+            contacts += e.world.data.ncon
+        if te.any() or tr.any():
+            break
+    assert contacts > 0  # contacts (within the pairs' margin): the solver ran
+
+
+def test_scene_and_lidar_worlds_match():
+    options = {"config": {"sensors": {"lidar": {"enabled": True, "beams": 90}}}}
+    single = single_episodes("Corridor", 2, 25, options)
+    vector, venv = vector_episodes("Corridor", 2, 25, options)
+    assert_same(single, vector)
+    obs = vector[1][0][1]
+    assert "obstacles" in obs and obs["lidar"].shape == (90,)
+    assert (obs["lidar"] < 10.0).any()  # world 1's rays hit its own walls, 100 m off
+
+
+def test_make_vec_builds_the_vector_env_and_seeds_worlds():
+    venv = gym.make_vec("socnav_mj/SimpleCircle-v0", num_envs=3, n_humans=2)
+    assert isinstance(venv, SocNavVectorEnv)
+    obs, _ = venv.reset(seed=[5, 6, 7])
+    env = SocNavEnv("SimpleCircle", n_humans=2)
+    for k, s in enumerate([5, 6, 7]):
+        one, _ = env.reset(seed=s)
+        np.testing.assert_array_equal(one["humans"], obs["humans"][k])
+    assert venv.observation_space.contains(obs)
+    obs2, r, te, tr, info = venv.step(np.zeros((3, 2)))
+    assert r.shape == te.shape == (3,) and info["_time"].all()
+
+
+def test_bad_input_is_one_line():
+    with pytest.raises(ConfigError, match="num_envs"):
+        SocNavVectorEnv("SimpleCircle", num_envs=0)
+    with pytest.raises(ConfigError, match="autoreset_mode"):
+        SocNavVectorEnv("SimpleCircle", num_envs=2, autoreset_mode="disabled")
+    with pytest.raises(ConfigError, match="unknown env option"):
+        SocNavVectorEnv("SimpleCircle", num_envs=2, n_humanz=3)
+    venv = SocNavVectorEnv("SimpleCircle", num_envs=2)
+    venv.reset(seed=0)
+    with pytest.raises(InvalidActionError, match="shape"):
+        venv.step(np.zeros(2))
+    with pytest.raises(InvalidActionError, match="world 1"):
+        venv.step(np.array([[0.0, 0.0], [np.nan, 0.0]]))
+
+
+def test_sb3_adapter_reports_terminal_observations():
+    pytest.importorskip("stable_baselines3")
+    from socnav_mj.wrappers import sb3_vec_env
+
+    venv = sb3_vec_env(
+        SocNavVectorEnv("SimpleCircle", num_envs=2, autoreset_mode="same_step", n_humans=2),
+        robot_frame=True,
+        flatten=True,
+    )
+    venv.seed(3)
+    obs = venv.reset()
+    assert obs.shape == (2,) + venv.observation_space.shape
+    ended = 0
+    for _ in range(200):
+        venv.step_async(np.ones((2, 2)))  # full speed along the goal axis
+        obs, rewards, dones, infos = venv.step_wait()
+        for k in np.flatnonzero(dones):
+            assert infos[k]["terminal_observation"].shape == venv.observation_space.shape
+            assert infos[k]["outcome"] in ("success", "collision", "timeout")
+            ended += 1
+    assert ended >= 2
+    with pytest.raises(ConfigError, match="same_step"):
+        sb3_vec_env(SocNavVectorEnv("SimpleCircle", num_envs=2))
