@@ -75,20 +75,9 @@ def make_observation(
     ``obstacle_points`` (W, 2) become static entries (px, py, 0, 0, obstacle_radius): the
     wall's contact margin, within which a robot collides."""
     n = len(human_radii)
-    robot = np.array(
-        [
-            robot_pos[0],
-            robot_pos[1],
-            robot_vel[0],
-            robot_vel[1],
-            robot_radius,
-            robot_goal[0],
-            robot_goal[1],
-            robot_v_pref,
-            theta,
-        ],
-        dtype=np.float32,
-    )
+    robot = np.empty(len(ROBOT_FIELDS), dtype=np.float32)
+    robot[0:2], robot[2:4], robot[5:7] = robot_pos, robot_vel, robot_goal
+    robot[4], robot[7], robot[8] = robot_radius, robot_v_pref, theta
     humans = np.zeros((n_max, len(HUMAN_FIELDS)), dtype=np.float32)
     humans[:n, 0:2] = human_pos
     humans[:n, 2:4] = human_vel

@@ -38,8 +38,13 @@ def reward(
     Plain Python scalars take a scalar path (the env's per-step call, ~10x
     cheaper than 0-d numpy); a test holds both paths to the same numbers.
     """
-    scalars = (collision, success, d_min, timeout, progress)
-    if all(isinstance(x, (bool, float, int)) for x in scalars):
+    if (
+        type(collision) is bool
+        and type(success) is bool
+        and type(timeout) is bool
+        and isinstance(d_min, (float, int))
+        and isinstance(progress, (float, int))
+    ):
         r_col = cfg.collision if collision else 0.0
         r_suc = cfg.success if success and not collision else 0.0
         quiet = not (collision or success or timeout)

@@ -48,7 +48,7 @@ def _contacts(data: mujoco.MjData) -> np.ndarray:
 def _contact_events(
     contacts: list[np.ndarray],
     geom_agent: np.ndarray,
-    geom_world: np.ndarray,
+    geom_world: np.ndarray | None,
     n_agents: int,
     n_worlds: int,
 ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
@@ -63,6 +63,13 @@ def _contact_events(
     c = np.concatenate(contacts) if len(contacts) > 1 else contacts[0]
     owners = geom_agent[c[:, :2]]
     lo, hi = owners.min(axis=1), owners.max(axis=1)
+    if n_worlds == 1:  # the single env's step: no world bookkeeping
+        humans = (lo > 0) & (c[:, 2] == 1)
+        robot_human[0] = ((lo == 0) & (hi > 0)).any()
+        robot_obstacle[0] = ((hi == 0) & (lo == NOT_AGENT)).any()
+        if humans.any():
+            pairs[0] = np.unique(lo[humans] * n_agents + hi[humans])
+        return robot_human, robot_obstacle, pairs
     world = geom_world[c[:, :2]].max(axis=1)
     robot_human[world[(lo == 0) & (hi > 0)]] = True
     robot_obstacle[world[(hi == 0) & (lo == NOT_AGENT)]] = True
@@ -70,12 +77,9 @@ def _contact_events(
     if humans.any():
         a2 = n_agents * n_agents
         unique = np.unique((world[humans] * n_agents + lo[humans]) * n_agents + hi[humans])
-        if n_worlds == 1:
-            pairs[0] = unique
-        else:
-            world_of = unique // a2
-            for k in np.unique(world_of).tolist():
-                pairs[k] = unique[world_of == k] % a2
+        world_of = unique // a2
+        for k in np.unique(world_of).tolist():
+            pairs[k] = unique[world_of == k] % a2
     return robot_human, robot_obstacle, pairs
 
 
@@ -105,7 +109,6 @@ class Simulator:
         self.stride = world.sample_stride
         self.n_samples = world.n_substeps // world.sample_stride
         self._geom_agent = world.handles.geom_agent
-        self._geom_world = np.zeros_like(self._geom_agent)  # one world: every row is world 0
         self._n_agents = world.handles.n_agents
 
     def step(self, setpoints: np.ndarray) -> PhysicsEvents:
@@ -116,9 +119,10 @@ class Simulator:
         trace[0] = state.pos
         state.set_setpoints(setpoints)
         contacts: list[np.ndarray] = []
-        for k in range(self.n_samples):
-            mujoco.mj_step(model, data, self.stride)
-            trace[k + 1] = state.pos
+        pos, stride, mj_step = state.pos, self.stride, mujoco.mj_step
+        for k in range(1, self.n_samples + 1):
+            mj_step(model, data, stride)
+            trace[k] = pos
             if data.ncon:
                 contacts.append(_contacts(data))
         # MuJoCo answers a diverged state by silently resetting the data (and a bad
@@ -129,7 +133,7 @@ class Simulator:
                 "lower physics.timestep or check the scene"
             )
         robot_human, robot_obstacle, pairs = _contact_events(
-            contacts, self._geom_agent, self._geom_world, self._n_agents, 1
+            contacts, self._geom_agent, None, self._n_agents, 1
         )
         return PhysicsEvents(trace, bool(robot_human[0]), bool(robot_obstacle[0]), pairs[0])
 

@@ -65,6 +65,7 @@ class Crowd:
         self._radii = np.append(self.radii, self.robot_radius) if visible else self.radii
         self._v_pref = np.append(self.v_pref, self.robot_v_pref) if visible else self.v_pref
         self._goals = np.vstack([self.goals, self.robot_goal]) if visible else self.goals
+        self._orca_only = not visible and len(self.orca_idx) == self.n
         self._pos = np.zeros((len(self._radii), 2))
         self._vel = np.zeros((len(self._radii), 2))
         if len(self.orca_idx):
@@ -74,6 +75,8 @@ class Crowd:
 
     def _agents(self, snap: CrowdSnapshot) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities (K, 2) of every agent the humans see (fresh arrays)."""
+        if not self.cfg.robot_visible:
+            return np.array(snap.human_pos, dtype=float), np.array(snap.human_vel, dtype=float)
         pos, vel = self._pos.copy(), self._vel.copy()
         pos[: self.n], vel[: self.n] = snap.human_pos, snap.human_vel
         if self.cfg.robot_visible:
@@ -86,12 +89,20 @@ class Crowd:
         if self.n == 0:
             return out
         pos, vel = self._agents(snap)
+        if self._orca_only:  # every agent seen is an ORCA human: no index gathers
+            pref = preferred_velocities(pos, self.goals, self.v_pref, self.cfg.orca)
+            return self._stand(self.orca.solve(pos, vel, pref))
         if len(self.orca_idx):
             i = self.orca_idx
             out[i] = self.orca.solve(pos, vel, self.orca_preferences(pos, vel))[i]
         if len(self.sf_idx):
             out[self.sf_idx] = self.social_force(pos, vel)
-        out[self.reached] = 0.0
+        return self._stand(out)
+
+    def _stand(self, out: np.ndarray) -> np.ndarray:
+        """Zero the setpoints (N, 2) of the humans who have arrived."""
+        if self.reached.any():
+            out[self.reached] = 0.0
         return out
 
     def orca_preferences(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
@@ -124,8 +135,9 @@ class Crowd:
 
     def mark_arrivals(self, human_pos: np.ndarray) -> None:
         """Humans whose centre is within their own radius of their goal stand from now on."""
-        d = np.hypot(*(human_pos - self.goals).T) if self.n else np.zeros(0)
-        self.reached |= d < self.radii
+        if self.n:
+            gap = human_pos - self.goals
+            self.reached |= np.hypot(gap[:, 0], gap[:, 1]) < self.radii
 
     def standing(self) -> np.ndarray:
         """(N,) bool copy of the humans that have arrived and stand still."""

@@ -122,16 +122,11 @@ class OrcaSolver:
             or pref_velocities.shape != (k, 2)
         ):
             raise ValueError(f"ORCA solve expects ({k}, 2) arrays")
-        if not (
-            np.isfinite(positions).all()
-            and np.isfinite(velocities).all()
-            and np.isfinite(pref_velocities).all()
-        ):
+        state = np.empty((k, 6))
+        state[:, 0:2], state[:, 2:4], state[:, 4:6] = positions, velocities, pref_velocities
+        if not np.isfinite(state).all():
             raise ValueError("ORCA input contains NaN or inf")
-        return np.array(
-            self.solve_rows(np.hstack([positions, velocities, pref_velocities]).tolist()),
-            dtype=float,
-        ).reshape(k, 2)
+        return np.array(self.solve_rows(state.tolist()), dtype=float).reshape(k, 2)
 
     def solve_rows(self, rows: list[list[float]]) -> list[tuple[float, float]]:
         """``solve`` on plain rows (px, py, vx, vy, ux, uy), one per configured agent, all

@@ -36,9 +36,10 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
         m = 2 * i + 2  # points taken so far
         min_dist = radii[i] + taken_r[:m] + cfg.clearance
         for _ in range(cfg.max_tries):
-            angle = rng.random() * 2.0 * np.pi
-            noise = (rng.random(2) - 0.5) * v_pref[i]
-            p = cfg.circle_radius * np.array([np.cos(angle), np.sin(angle)]) + noise
+            u = rng.random(3)  # the angle's draw, then the noise's: one stream, one call
+            angle = u[0] * 2.0 * np.pi
+            p = cfg.circle_radius * np.array([np.cos(angle), np.sin(angle)])
+            p += (u[1:] - 0.5) * v_pref[i]
             if not too_close(p, taken[:m], min_dist) and (
                 free is always_free or (free(p, radii[i]) and free(-p, radii[i]))
             ):

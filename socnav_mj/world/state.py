@@ -6,6 +6,8 @@ the humans, in m and m/s.
 
 from __future__ import annotations
 
+import functools
+
 import mujoco
 import numpy as np
 
@@ -33,6 +35,7 @@ class AgentState:
         self._contype = model.geom_contype[handles.collider_geoms].copy()
         self._conaffinity = model.geom_conaffinity[handles.collider_geoms].copy()
         self._collider_alpha = model.geom_rgba[handles.collider_geoms, 3].copy()
+        self._taking_part: tuple[bytes, bytes] | None = None
 
     def snapshot(self) -> tuple[np.ndarray, np.ndarray]:
         """Copies of (positions, velocities), each (n_agents, 2)."""
@@ -57,7 +60,10 @@ class AgentState:
         """
         mujoco.mj_resetData(self.model, self.data)
         self.pos[:] = park(positions, active)
-        _take_part(self.model, self.handles, active, radii, self._bits)
+        key = (active.tobytes(), np.asarray(radii, dtype=float).tobytes())
+        if key != self._taking_part:  # the model still holds last episode's, if the same
+            _take_part(self.model, self.handles, active, radii, self._bits)
+            self._taking_part = key
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -67,9 +73,15 @@ class AgentState:
 
 def park(positions: np.ndarray, active: np.ndarray) -> np.ndarray:
     """``positions`` (n_agents, 2) with the inactive agents moved to their parking spots."""
-    idx = np.arange(len(active))
-    parked = PARK_ORIGIN + PARK_SPACING * np.stack([idx, np.zeros_like(idx)], axis=1)
-    return np.where(active[:, None], positions, parked)
+    return np.where(active[:, None], positions, _parking(len(active)))
+
+
+@functools.cache
+def _parking(n_agents: int) -> np.ndarray:
+    idx = np.arange(n_agents)
+    spots = PARK_ORIGIN + PARK_SPACING * np.stack([idx, np.zeros_like(idx)], axis=1)
+    spots.setflags(write=False)
+    return spots
 
 
 def _take_part(
@@ -116,6 +128,7 @@ class VectorState:
             model.geom_conaffinity[geoms].copy(),
             model.geom_rgba[geoms, 3].copy(),
         )
+        self._taking_part: list[tuple[bytes, bytes] | None] = [None] * n
 
     def reset_world(
         self, k: int, positions: np.ndarray, radii: np.ndarray, active: np.ndarray
@@ -130,7 +143,10 @@ class VectorState:
         self.vel[k] = 0.0
         self.ctrl[k] = 0.0
         self._warmstart[k] = 0.0
-        _take_part(self.model, self.handles[k], active, radii, self._bits)
+        key = (active.tobytes(), np.asarray(radii, dtype=float).tobytes())
+        if key != self._taking_part[k]:
+            _take_part(self.model, self.handles[k], active, radii, self._bits)
+            self._taking_part[k] = key
 
 
 def set_radii(model: mujoco.MjModel, handles: Handles, radii: np.ndarray) -> None:
@@ -145,5 +161,7 @@ def set_radii(model: mujoco.MjModel, handles: Handles, radii: np.ndarray) -> Non
     model.geom_size[vis, 0] = radii
     model.geom_rbound[cap] = radii + half_cap
     model.geom_rbound[vis] = np.hypot(radii, half_vis)
-    model.geom_aabb[cap, 3:] = np.stack([radii, radii, radii + half_cap], axis=1)
-    model.geom_aabb[vis, 3:] = np.stack([radii, radii, half_vis], axis=1)
+    model.geom_aabb[cap, 3], model.geom_aabb[cap, 4] = radii, radii
+    model.geom_aabb[cap, 5] = radii + half_cap
+    model.geom_aabb[vis, 3], model.geom_aabb[vis, 4] = radii, radii
+    model.geom_aabb[vis, 5] = half_vis
