@@ -4,6 +4,8 @@ Side by side in alternating blocks, same env, same goal-seeking robot, whole epi
 (every reset included, autoreset in the vector env): steps per second per core, where a
 step is one world's control step. Prints each block pair's ratio and the median; target
 (issue 17) >= 4x at N = 32 with 5 humans (SimpleCircle), >= 2x with 20 (DenseSquare).
+MuJoCo's own step timer gives its share of each side's time, and from the vector env's
+share the ceiling: the ratio were everything but ``mj_step`` free in the vector env.
 
     python bench/bench_vector.py                              # N = 1, 8, 32; both envs
     python bench/bench_vector.py --envs SimpleCircle --n 32 --blocks 7 --steps 200
@@ -17,6 +19,7 @@ import os
 import statistics
 import time
 
+import mujoco
 import numpy as np
 
 from socnav_mj.env import SocNavEnv
@@ -30,6 +33,11 @@ def goal_seeking(robot: np.ndarray) -> np.ndarray:
     return (to_goal / norm * robot[..., 7:8]).astype(np.float32)
 
 
+def mujoco_seconds(data: mujoco.MjData) -> float:
+    """Seconds MuJoCo has spent in mj_step on this data (its own always-on timer)."""
+    return data.timer[int(mujoco.mjtTimer.mjTIMER_STEP)].duration
+
+
 def single_block(envs: list[SocNavEnv], obs: list[dict], steps: int) -> float:
     """World-steps per second of ``steps`` rounds over the single envs."""
     start = time.perf_counter()
@@ -40,13 +48,29 @@ def single_block(envs: list[SocNavEnv], obs: list[dict], steps: int) -> float:
     return len(envs) * steps / (time.perf_counter() - start)
 
 
-def vector_block(venv: SocNavVectorEnv, state: dict, steps: int) -> float:
+def single_mujoco_share(envs: list[SocNavEnv], obs: list[dict], steps: int) -> float:
+    """MuJoCo's share of the single envs' time, from a separate block (a reset zeroes the
+    timer, so it is read around every step; not used for the speed figures)."""
+    physics, start = 0.0, time.perf_counter()
+    for _ in range(steps):
+        for k, env in enumerate(envs):
+            before = mujoco_seconds(env.world.data)
+            o, _, terminated, truncated, _ = env.step(goal_seeking(obs[k]["robot"]))
+            physics += mujoco_seconds(env.world.data) - before
+            obs[k] = env.reset()[0] if terminated or truncated else o
+    return physics / (time.perf_counter() - start)
+
+
+def vector_block(venv: SocNavVectorEnv, state: dict, steps: int) -> tuple[float, float]:
+    physics = mujoco_seconds(venv.world.data)
     start = time.perf_counter()
     obs = state["obs"]
     for _ in range(steps):
         obs = venv.step(goal_seeking(obs["robot"]))[0]
     state["obs"] = obs
-    return venv.num_envs * steps / (time.perf_counter() - start)
+    spent = time.perf_counter() - start
+    physics = mujoco_seconds(venv.world.data) - physics
+    return venv.num_envs * steps / spent, physics / spent
 
 
 def compare(env_name: str, n: int, blocks: int, steps: int, options: dict) -> dict:
@@ -60,12 +84,14 @@ def compare(env_name: str, n: int, blocks: int, steps: int, options: dict) -> di
     for _ in range(blocks):
         singles.append(single_block(envs, obs, steps))
         vectors.append(vector_block(venv, state, steps))
-    ratios = [v / s for v, s in zip(vectors, singles, strict=True)]
+    ratios = [v[0] / s for v, s in zip(vectors, singles, strict=True)]
     return {
         "single": statistics.median(singles),
-        "vector": statistics.median(vectors),
+        "vector": statistics.median(v[0] for v in vectors),
         "ratio": statistics.median(ratios),
         "ratios": ratios,
+        "single_mujoco": single_mujoco_share(envs, obs, steps),
+        "vector_mujoco": statistics.median(v[1] for v in vectors),
     }
 
 
@@ -79,14 +105,21 @@ def main() -> None:
     args = ap.parse_args()
     options = {"human_model": args.human_model} if args.human_model else {}
     print(f"load average at start: {os.getloadavg()[0]:.2f}")
-    print("env           N   single env loop   vector env   vector / single (median; blocks)")
+    print(
+        "env           N   single env loop   vector env   vector / single (median; blocks)"
+        "   MuJoCo share single / vector   ceiling"
+    )
     for name in args.envs:
         for n in args.n:
             r = compare(name, n, args.blocks, args.steps, options)
             blocks = " ".join(f"{x:.2f}" for x in r["ratios"])
+            # were everything but mj_step free in the vector env, its rate would be
+            # vector / vector_mujoco: that over the single env's rate bounds the ratio
+            ceiling = r["vector"] / r["vector_mujoco"] / r["single"]
             print(
                 f"{name:<12} {n:>3}   {r['single']:>9.0f} st/s   {r['vector']:>7.0f} st/s"
                 f"   {r['ratio']:.2f}x  ({blocks})"
+                f"   {r['single_mujoco']:.0%} / {r['vector_mujoco']:.0%}   {ceiling:.1f}x"
             )
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 

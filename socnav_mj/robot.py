@@ -114,7 +114,14 @@ def velocity_command(
             angular_accel=cfg.max_angular_accel,
         )
         return np.array([v * math.cos(theta), v * math.sin(theta)]), theta, (v, omega)
-    vx, vy = action
+    return np.array(holonomic_velocity(*action, v_pref)), theta, previous
+
+
+def holonomic_velocity(vx: float, vy: float, v_pref: float) -> tuple[float, float]:
+    """(vx, vy) scaled down to norm v_pref when longer (``math.hypot``: the vector env
+    calls this per world so that both envs round alike)."""
     speed = math.hypot(vx, vy)
-    scale = v_pref / speed if speed > v_pref else 1.0
-    return np.array([vx * scale, vy * scale]), theta, previous
+    if speed > v_pref:
+        scale = v_pref / speed
+        return vx * scale, vy * scale
+    return vx, vy

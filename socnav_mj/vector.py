@@ -183,32 +183,38 @@ class SocNavVectorEnv(VectorEnv):
         shaped = bool(self.cfg.reward.goal_progress)
         progress = np.zeros(n)
         live = np.flatnonzero(stepping).tolist()
-        for k in live:
-            if shaped:
+        if shaped:
+            for k in live:
                 progress[k] = math.hypot(*(pos[k, 0] - self._goals[k]))
-            v, self.theta[k], self._unicycle[k] = robot.velocity_command(
-                (actions[k, 0], actions[k, 1]),
-                self.scenarios[k].robot_v_pref,
-                float(self.theta[k]),
-                self._unicycle[k],
-                self.dt,
-                self.cfg.robot,
-            )
-            setpoints[k, 0] = v
+        if self.unicycle:
+            for k in live:
+                setpoints[k, 0], self.theta[k], self._unicycle[k] = robot.velocity_command(
+                    (actions[k, 0], actions[k, 1]),
+                    self.scenarios[k].robot_v_pref,
+                    float(self.theta[k]),
+                    self._unicycle[k],
+                    self.dt,
+                    self.cfg.robot,
+                )
+        else:
+            acts, v_pref = actions.tolist(), self._v_pref.tolist()
+            setpoints[live, 0] = [robot.holonomic_velocity(*acts[k], v_pref[k]) for k in live]
         setpoints[:, 1:] = self.crowd.setpoints(pos, vel, stepping)
         ev = self.sim.step(setpoints)
         self.time[stepping] += self.dt
         d_min = events.batch_min_surface_distances(ev.trace, self._radii, self._active)
         self.crowd.mark_arrivals(pos[:, 1:], stepping)
+        if not self.unicycle:  # heading along the command (elementwise: as the single env)
+            cmd = setpoints[:, 0]
+            moving = stepping & ((cmd[:, 0] != 0.0) | (cmd[:, 1] != 0.0))
+            self.theta[moving] = np.arctan2(cmd[moving, 1], cmd[moving, 0])
+        robot_pos, goals, radius = pos[:, 0].tolist(), self._goals.tolist(), self._robot_radius
         success = np.zeros(n, dtype=bool)
-        for k in live:
-            s = self.scenarios[k]
-            vx, vy = setpoints[k, 0]
-            if not self.unicycle and (vx != 0.0 or vy != 0.0):
-                self.theta[k] = float(np.arctan2(vy, vx))
-            success[k] = events.reached(pos[k, 0], s.robot_goal, s.robot_radius)
+        for k in live:  # math.hypot, as events.reached: the same rounding at the goal's edge
+            (x, y), (gx, gy) = robot_pos[k], goals[k]
+            success[k] = math.hypot(x - gx, y - gy) < radius[k]
             if shaped:
-                progress[k] -= math.hypot(*(pos[k, 0] - self._goals[k]))
+                progress[k] -= math.hypot(x - gx, y - gy)
         collision = ev.robot_human_contact
         hit = collision | ev.robot_obstacle_contact
         code = events.batch_outcome(hit, success, self.time, self.cfg.time_limit)
@@ -253,9 +259,10 @@ class SocNavVectorEnv(VectorEnv):
                 fresh = self._observations()
                 for key in obs:
                     obs[key][done] = fresh[key][done]
+        every = np.ones(n, dtype=bool)  # every world reports every key (one shared mask)
         for key in list(info):
             if not key.startswith("_") and key not in ("final_obs", "final_info"):
-                info["_" + key] = np.ones(n, dtype=bool)
+                info["_" + key] = every
         return obs, r, terminated, truncated, info
 
     # ------------------------------------------------------------------ helpers

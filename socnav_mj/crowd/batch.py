@@ -38,6 +38,8 @@ class CrowdBatch:
         self._radii = np.zeros((n_worlds, n_max))
         self._present = np.zeros((n_worlds, n_max), dtype=bool)
         self._layout_stale = True
+        self._parts: list[tuple[np.ndarray, ...] | None] = [None] * n_worlds
+        self._restarted: set[int] = set()
 
     def start(self, k: int, scenario: Scenario) -> None:
         """World k's new episode."""
@@ -52,34 +54,49 @@ class CrowdBatch:
         self._radii[k, :n] = crowd.radii
         self._present[k] = False
         self._present[k, :n] = True
+        self._restarted.add(k)
         self._layout_stale = True
 
+    def _world_layout(self, k: int, n_agents: int) -> tuple[np.ndarray, ...] | None:
+        """World k's part of the layout: the flattened-state rows of the agents its ORCA
+        humans see (``Crowd._agents`` order: humans, then the robot when visible), the
+        ORCA humans among them, their output rows, goals and preferred speeds."""
+        c = self.crowds[k]
+        if not len(c.orca_idx):
+            return None
+        seen = np.arange(k * n_agents + 1, k * n_agents + 1 + c.n)
+        if self.cfg.robot_visible:
+            seen = np.append(seen, k * n_agents)
+        return (
+            seen,
+            c.orca_idx,
+            k * self.n_max + c.orca_idx,
+            c.goals[c.orca_idx],
+            c.v_pref[c.orca_idx],
+        )
+
     def _layout(self, n_agents: int) -> None:
-        """Rows, in the flattened (B * n_agents) state, of every agent each world's ORCA
-        humans see (``Crowd._agents`` order: humans, then the robot when visible)."""
-        rows, spans, orca_rows, orca_out = [], [], [], []
-        goals, v_pref, start = [], [], 0
-        visible = self.cfg.robot_visible
-        for k, c in enumerate(self.crowds):
-            if not len(c.orca_idx):
-                continue
-            seen = list(range(k * n_agents + 1, k * n_agents + 1 + c.n))
-            if visible:
-                seen.append(k * n_agents)
-            rows += seen
-            spans.append((k, start, start + len(seen)))
-            orca_rows.append(start + c.orca_idx)
-            orca_out.append(k * self.n_max + c.orca_idx)
-            goals.append(c.goals[c.orca_idx])
-            v_pref.append(c.v_pref[c.orca_idx])
-            start += len(seen)
-        self._rows = np.array(rows, dtype=np.int64)
-        self._spans = spans
+        """The rows of every world's ORCA agents in the flattened (B * n_agents) state,
+        rebuilt after resets from each world's cached part."""
+        for k in self._restarted:
+            self._parts[k] = self._world_layout(k, n_agents)
+        self._restarted.clear()
+        parts = [(k, p) for k, p in enumerate(self._parts) if p is not None]
+        self._spans, start, offsets = [], 0, []
+        for k, p in parts:
+            self._spans.append((k, start, start + len(p[0])))
+            offsets.append(start)
+            start += len(p[0])
         cat = np.concatenate
-        self._orca_rows = cat(orca_rows) if orca_rows else np.zeros(0, dtype=np.int64)
-        self._orca_out = cat(orca_out) if orca_out else np.zeros(0, dtype=np.int64)
-        self._orca_goals = cat(goals) if goals else np.zeros((0, 2))
-        self._orca_v_pref = cat(v_pref) if v_pref else np.zeros(0)
+        if parts:
+            self._rows = cat([p[0] for _, p in parts])
+            self._orca_rows = cat([p[1] + o for (_, p), o in zip(parts, offsets, strict=True)])
+            self._orca_out = cat([p[2] for _, p in parts])
+            self._orca_goals = cat([p[3] for _, p in parts])
+            self._orca_v_pref = cat([p[4] for _, p in parts])
+        else:
+            self._rows = self._orca_rows = self._orca_out = np.zeros(0, dtype=np.int64)
+            self._orca_goals, self._orca_v_pref = np.zeros((0, 2)), np.zeros(0)
         self._sf_worlds = [k for k, c in enumerate(self.crowds) if len(c.sf_idx)]
         self._layout_stale = False
 

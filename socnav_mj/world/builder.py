@@ -86,7 +86,14 @@ class World:
 
 
 def _add_agent(
-    spec: mujoco.MjSpec, name: str, mass: float, rgba: tuple, bits: tuple, cfg: PhysicsConfig
+    spec: mujoco.MjSpec,
+    name: str,
+    mass: float,
+    rgba: tuple,
+    bits: tuple,
+    cfg: PhysicsConfig,
+    *,
+    visual: bool = True,
 ) -> None:
     half = cfg.agent_height / 2
     body = spec.worldbody.add_body(name=name, pos=[0, 0, half])
@@ -106,8 +113,21 @@ def _add_agent(
         group=COLLIDER_GROUP,
         rgba=[1, 0, 0, 0.3],
     )
+    if visual:
+        _add_visual(body, name + VISUAL, half, rgba)
+    kv = mass / cfg.actuator_time_constant
+    for suffix in ("_x", "_y"):
+        act = spec.add_actuator(
+            name=name + "_v" + suffix[1], target=name + suffix, trntype=mujoco.mjtTrn.mjTRN_JOINT
+        )
+        act.set_to_velocity(kv=kv)
+
+
+def _add_visual(body: mujoco.MjsBody, name: str, half: float, rgba: tuple) -> None:
+    """The cylinder that renders an agent (no contacts, no mass: the body's inertia is
+    explicit)."""
     body.add_geom(
-        name=name + VISUAL,
+        name=name,
         type=mujoco.mjtGeom.mjGEOM_CYLINDER,
         size=[0.3, half, 0],
         contype=0,
@@ -115,12 +135,6 @@ def _add_agent(
         rgba=list(rgba),
         group=0,
     )
-    kv = mass / cfg.actuator_time_constant
-    for suffix in ("_x", "_y"):
-        act = spec.add_actuator(
-            name=name + "_v" + suffix[1], target=name + suffix, trntype=mujoco.mjtTrn.mjTRN_JOINT
-        )
-        act.set_to_velocity(kv=kv)
 
 
 def prepare_scene_geoms(spec: mujoco.MjSpec, margin: float = 0.05) -> int:
@@ -163,11 +177,13 @@ def _set_options(spec: mujoco.MjSpec, cfg: PhysicsConfig, *, walls: bool) -> Non
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
 
 
-def _add_crowd(spec: mujoco.MjSpec, n_max: int, cfg: PhysicsConfig) -> None:
-    _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, (ROBOT_CONTYPE, ROBOT_CONAFFINITY), cfg)
+def _add_crowd(spec: mujoco.MjSpec, n_max: int, cfg: PhysicsConfig, *, visual: bool = True) -> None:
+    robot_bits = (ROBOT_CONTYPE, ROBOT_CONAFFINITY)
+    _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, robot_bits, cfg, visual=visual)
     humans = [HUMAN.format(i) for i in range(n_max)]
+    human_bits = (HUMAN_CONTYPE, HUMAN_CONAFFINITY)
     for name in humans:
-        _add_agent(spec, name, cfg.human_mass, HUMAN_RGBA, (HUMAN_CONTYPE, HUMAN_CONAFFINITY), cfg)
+        _add_agent(spec, name, cfg.human_mass, HUMAN_RGBA, human_bits, cfg, visual=visual)
     # Two humans collide through explicit pairs: a pair's margin is its own (geom margins
     # would also widen robot-human and wall contacts), and the contact bits exclude them.
     for i, a in enumerate(humans):
@@ -215,8 +231,10 @@ class VectorWorld:
     """N worlds of the same layout in one compiled model, stepped together.
 
     World k is a copy of ``build_world``'s agents (and of the scene's obstacles) attached
-    at ``origins[k]``; its joints measure positions from that origin, so world-local
-    coordinates (``state.pos``) are the single world's. World 0 sits at the origin.
+    at ``origins[k]``, without the visual cylinders (they take no part in the physics, and
+    nothing renders a vector world; rays hit the same-sized capsules). Its joints measure
+    positions from that origin, so world-local coordinates (``state.pos``) are the single
+    world's. World 0 sits at the origin.
     """
 
     spec: mujoco.MjSpec
@@ -271,7 +289,7 @@ def build_vector_world(
     for k, (x, y) in enumerate(origins):
         child = _obstacles_only(arena) if arena is not None else mujoco.MjSpec()
         walls = prepare_scene_geoms(child, cfg.wall_margin) > 0
-        _add_crowd(child, n_max, cfg)
+        _add_crowd(child, n_max, cfg, visual=False)  # nothing renders a vector world
         frame = parent.worldbody.add_frame(pos=[x, y, 0])
         parent.attach(child, prefix=world_prefix(k), frame=frame)
     if walls:

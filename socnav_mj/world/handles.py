@@ -25,7 +25,8 @@ class Handles:
         qpos_start, dof_start, ctrl_start: first address of the agents' contiguous
             (x, y) blocks in qpos, qvel and ctrl; agent k occupies [start + 2k, start + 2k + 2).
         collider_geoms: (n_agents,) geom id of each agent's contact capsule.
-        visual_geoms: (n_agents,) geom id of each agent's visual cylinder.
+        visual_geoms: (n_agents,) geom id of each agent's visual cylinder; empty in a
+            model built without them (a vector world).
         geom_agent: (ngeom,) agent index of each geom's owner, NOT_AGENT for others.
         body_ids: (n_agents,) body ids.
     """
@@ -46,7 +47,8 @@ class Handles:
         names = [prefix + n for n in [ROBOT] + [HUMAN.format(i) for i in range(n_max)]]
         bodies = np.array([model.body(n).id for n in names])
         colliders = np.array([model.geom(n + COLLIDER).id for n in names])
-        visuals = np.array([model.geom(n + VISUAL).id for n in names])
+        visual_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n + VISUAL) for n in names]
+        visuals = np.array([g for g in visual_ids if g >= 0], dtype=np.int64)  # none: unrendered
         jx = [model.joint(n + "_x").id for n in names]
         jy = [model.joint(n + "_y").id for n in names]
         qpos = np.stack([model.jnt_qposadr[jx], model.jnt_qposadr[jy]], axis=1).ravel()

@@ -39,7 +39,8 @@ class RayCaster:
         h = self.handles
         self._owner = np.full(world.model.ngeom, -1, dtype=np.int64)
         self._owner[h.collider_geoms] = np.arange(h.n_agents)
-        self._owner[h.visual_geoms] = np.arange(h.n_agents)
+        if len(h.visual_geoms):
+            self._owner[h.visual_geoms] = np.arange(h.n_agents)
         self._buffers: dict[int, tuple[np.ndarray, ...]] = {}
 
     def _buffers_for(self, n: int) -> tuple[np.ndarray, ...]:

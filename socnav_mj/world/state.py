@@ -98,7 +98,8 @@ def _take_part(
     model.geom_conaffinity[geoms] = np.where(active, conaffinity, 0)
     set_radii(model, handles, radii)
     # alpha 0 also makes ray casting (socnav_mj.world.rays) skip agents not taking part
-    model.geom_rgba[handles.visual_geoms, 3] = np.where(active, 1.0, 0.0)
+    if len(handles.visual_geoms):
+        model.geom_rgba[handles.visual_geoms, 3] = np.where(active, 1.0, 0.0)
     model.geom_rgba[geoms, 3] = np.where(active, collider_alpha, 0.0)
 
 
@@ -156,12 +157,14 @@ def set_radii(model: mujoco.MjModel, handles: Handles, radii: np.ndarray) -> Non
     ``geom_rbound`` and ``geom_aabb``, so both must follow ``geom_size``.
     """
     cap, vis = handles.collider_geoms, handles.visual_geoms
-    half_cap, half_vis = model.geom_size[cap, 1], model.geom_size[vis, 1]
+    half_cap = model.geom_size[cap, 1]
     model.geom_size[cap, 0] = radii
-    model.geom_size[vis, 0] = radii
     model.geom_rbound[cap] = radii + half_cap
-    model.geom_rbound[vis] = np.hypot(radii, half_vis)
     model.geom_aabb[cap, 3], model.geom_aabb[cap, 4] = radii, radii
     model.geom_aabb[cap, 5] = radii + half_cap
-    model.geom_aabb[vis, 3], model.geom_aabb[vis, 4] = radii, radii
-    model.geom_aabb[vis, 5] = half_vis
+    if len(vis):
+        half_vis = model.geom_size[vis, 1]
+        model.geom_size[vis, 0] = radii
+        model.geom_rbound[vis] = np.hypot(radii, half_vis)
+        model.geom_aabb[vis, 3], model.geom_aabb[vis, 4] = radii, radii
+        model.geom_aabb[vis, 5] = half_vis
