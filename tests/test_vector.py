@@ -147,9 +147,10 @@ def test_positions_agree_in_float64_through_contacts():
 
 
 def test_scene_and_lidar_worlds_match():
-    options = {"config": {"sensors": {"lidar": {"enabled": True, "beams": 90}}}}
-    single = single_episodes("Corridor", 2, 25, options)
-    vector, venv = vector_episodes("Corridor", 2, 25, options)
+    lidar = {"sensors": {"lidar": {"enabled": True, "beams": 90}}}
+    options = {"config": lidar, "human_model": "diverse"}  # Social Force feels the walls
+    single = single_episodes("Corridor", 3, 40, options)
+    vector, venv = vector_episodes("Corridor", 3, 40, options)
     assert_same(single, vector)
     obs = vector[1][0][1]
     assert "obstacles" in obs and obs["lidar"].shape == (90,)

@@ -13,8 +13,15 @@ from collections.abc import Sequence
 import numpy as np
 
 from socnav_mj.config import CrowdConfig
-from socnav_mj.crowd.crowd import Crowd, CrowdSnapshot
+from socnav_mj.crowd.crowd import Crowd
 from socnav_mj.crowd.orca import preferred_velocities
+from socnav_mj.crowd.social_force import (
+    desired_directions,
+    obstacle_forces,
+    source_steps,
+    target_forces,
+    target_setpoints,
+)
 from socnav_mj.obstacles import Obstacle
 from socnav_mj.scenarios import Scenario
 
@@ -97,8 +104,48 @@ class CrowdBatch:
         else:
             self._rows = self._orca_rows = self._orca_out = np.zeros(0, dtype=np.int64)
             self._orca_goals, self._orca_v_pref = np.zeros((0, 2)), np.zeros(0)
-        self._sf_worlds = [k for k, c in enumerate(self.crowds) if len(c.sf_idx)]
+        self._sf_groups = self._social_force_groups(n_agents)
         self._layout_stale = False
+
+    def _social_force_groups(self, n_agents: int) -> list[dict[str, np.ndarray]]:
+        """The worlds with Social Force humans, grouped by how many agents those humans
+        see (K), so that each group is one stack of (G, K) arrays."""
+        by_k: dict[int, list[int]] = {}
+        for k, c in enumerate(self.crowds):
+            if len(c.sf_idx):
+                by_k.setdefault(len(c._radii), []).append(k)
+        groups = []
+        visible = self.cfg.robot_visible
+        v0 = self.cfg.social_force.v0
+        for worlds in by_k.values():
+            cs = [self.crowds[k] for k in worlds]
+            rows, reached, tg, ti, out = [], [], [], [], []
+            for g, (k, c) in enumerate(zip(worlds, cs, strict=True)):
+                seen = list(range(k * n_agents + 1, k * n_agents + 1 + c.n))
+                hum = [k * (self.n_max + 1) + j for j in range(c.n)]
+                if visible:  # the robot last, never standing at a goal
+                    seen.append(k * n_agents)
+                    hum.append(k * (self.n_max + 1) + self.n_max)
+                rows += seen
+                reached += hum
+                tg += [g] * len(c.sf_idx)
+                ti += c.sf_idx.tolist()
+                out += (k * self.n_max + c.sf_idx).tolist()
+            v_pref = np.stack([c._v_pref for c in cs])
+            groups.append(
+                {
+                    "rows": np.array(rows),
+                    "reached": np.array(reached),
+                    "radii": np.stack([c._radii for c in cs]),
+                    "goals": np.stack([c._goals for c in cs]),
+                    "v_pref": v_pref,
+                    "strengths": v_pref if v0 is None else np.full(v_pref.shape, v0),
+                    "tg": np.array(tg),
+                    "ti": np.array(ti),
+                    "out": np.array(out),
+                }
+            )
+        return groups
 
     def setpoints(self, pos: np.ndarray, vel: np.ndarray, worlds: np.ndarray) -> np.ndarray:
         """Human setpoints (B, n_max, 2) from world states ``pos``, ``vel`` (B, n_agents, 2)
@@ -123,21 +170,50 @@ class CrowdBatch:
                 if worlds[k]:
                     solved[s:e] = self.crowds[k].orca.solve_rows(state[s:e])
             flat_out[self._orca_out] = solved[self._orca_rows]
-        for k in self._sf_worlds:
-            if worlds[k]:
-                c = self.crowds[k]
-                out[k, c.sf_idx] = self._social_force(c, pos[k], vel[k])
+        if self._sf_groups:
+            self._social_forces(pos, vel, flat_out)
         out[self.reached] = 0.0
         out[~worlds] = 0.0
         return out
 
-    def _social_force(self, c: Crowd, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
-        """``Crowd.setpoints``' Social Force part for one world's state (n_agents, 2)."""
-        n = c.n
-        seen_pos, seen_vel = c._agents(
-            CrowdSnapshot(pos[1 : n + 1], vel[1 : n + 1], pos[0], vel[0])
-        )
-        return c.social_force(seen_pos, seen_vel)
+    def _social_forces(self, pos: np.ndarray, vel: np.ndarray, flat_out: np.ndarray) -> None:
+        """``Crowd.social_force`` of every world at once, group by group, into the
+        flattened (B * n_max, 2) output (socnav_mj.crowd.social_force.target_forces: the
+        same per-pair arithmetic as one world alone)."""
+        cfg = self.cfg.social_force
+        flat_pos, flat_vel = pos.reshape(-1, 2), vel.reshape(-1, 2)
+        standing = np.zeros((len(self.crowds), self.n_max + 1), dtype=bool)
+        standing[:, : self.n_max] = self.reached
+        standing = standing.ravel()
+        obstacles = self.crowds[0].obstacles
+        for grp in self._sf_groups:
+            g, k = grp["radii"].shape
+            p = flat_pos[grp["rows"]].reshape(g, k, 2)
+            v = flat_vel[grp["rows"]].reshape(g, k, 2)
+            e = desired_directions(
+                p.reshape(-1, 2), grp["goals"].reshape(-1, 2), standing[grp["reached"]]
+            ).reshape(g, k, 2)
+            steps, steps_sq = source_steps(v, e, cfg)
+            tg, ti = grp["tg"], grp["ti"]
+            target_pos, target_r = p[tg, ti], grp["radii"][tg, ti]
+            f = target_forces(
+                target_pos,
+                target_r,
+                ti,
+                p[tg],
+                grp["radii"][tg],
+                grp["strengths"][tg],
+                steps[tg],
+                steps_sq[tg],
+                cfg,
+            )
+            walls = None
+            if len(obstacles):
+                near = obstacles.nearest(target_pos)
+                walls = obstacle_forces(target_pos, target_r, near, cfg)
+            flat_out[grp["out"]] = target_setpoints(
+                f, e[tg, ti], v[tg, ti], grp["v_pref"][tg, ti], self.crowds[0].dt, cfg, walls=walls
+            )
 
     def mark_arrivals(self, human_pos: np.ndarray, worlds: np.ndarray) -> None:
         """``Crowd.mark_arrivals`` of the flagged worlds; ``human_pos`` (B, n_max, 2)."""

@@ -46,26 +46,61 @@ def pedestrian_forces(
     Returns:
         (T, K, 2) forces in m/s^2 before field-of-view weighting; zero for i == j.
     """
-    rows = np.arange(len(targets))
-    r = positions[targets, None, :] - positions[None, :, :]
+    steps = source_steps(velocities, directions, cfg)
+    return target_forces(
+        positions[targets],
+        radii[targets],
+        targets,
+        positions[None],
+        radii[None],
+        strengths[None],
+        *(x[None] for x in steps),
+        cfg,
+    )
+
+
+def source_steps(
+    velocities: np.ndarray, directions: np.ndarray, cfg: SocialForceConfig
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each source's step y_j = delta |v_j| e_j (..., 2) and |y_j|^2 (...)."""
+    speeds = np.hypot(velocities[..., 0], velocities[..., 1])
+    y = (cfg.delta * speeds)[..., None] * directions
+    return y, np.einsum("...k,...k->...", y, y)
+
+
+def target_forces(
+    target_pos: np.ndarray,
+    target_radii: np.ndarray,
+    self_index: np.ndarray,
+    positions: np.ndarray,
+    radii: np.ndarray,
+    strengths: np.ndarray,
+    steps: np.ndarray,
+    steps_sq: np.ndarray,
+    cfg: SocialForceConfig,
+) -> np.ndarray:
+    """``pedestrian_forces`` from each target's own sources: target t (position (T, 2),
+    radius (T,)) feels the sources in row t of ``positions`` (T or 1, K, 2), ``radii``,
+    ``strengths`` (T or 1, K) and their steps (``source_steps``); ``self_index`` (T,) is
+    the target's own column (its force is zero). Rows of many worlds can be stacked: the
+    arithmetic of each (target, source) pair is elementwise, row by row the same."""
+    rows = np.arange(len(target_pos))
+    r = target_pos[:, None, :] - positions
     dist = np.sqrt(np.einsum("ijk,ijk->ij", r, r))
-    dist[rows, targets] = 1.0
+    dist[rows, self_index] = 1.0
     u = r / dist[..., None]
-    gap = np.maximum(cfg.epsilon, dist - radii[targets, None] - radii[None, :])
+    gap = np.maximum(cfg.epsilon, dist - target_radii[:, None] - radii)
     d = gap[..., None] * u
-    speeds = np.hypot(velocities[:, 0], velocities[:, 1])
-    y = (cfg.delta * speeds)[:, None] * directions  # (K, 2), step of each source j
-    dy = d - y[None, :, :]
+    dy = d - steps
     a = gap
     bb = np.sqrt(np.einsum("ijk,ijk->ij", dy, dy))
-    s2 = np.einsum("jk,jk->j", y, y)[None, :]
-    b = 0.5 * np.sqrt(np.maximum((a + bb) ** 2 - s2, 1e-18))
-    potential = strengths[None, :] * np.exp(-b / cfg.sigma)
+    b = 0.5 * np.sqrt(np.maximum((a + bb) ** 2 - steps_sq, 1e-18))
+    potential = strengths * np.exp(-b / cfg.sigma)
     grad_b = ((a + bb) / (4.0 * b))[..., None] * (
         d / a[..., None] + dy / np.maximum(bb, 1e-12)[..., None]
     )
     f = (potential / cfg.sigma)[..., None] * grad_b
-    f[rows, targets] = 0.0
+    f[rows, self_index] = 0.0
     return f
 
 
@@ -122,19 +157,51 @@ def social_force_setpoints(
     e = desired_directions(positions, goals, reached)
     strengths = v_pref if cfg.v0 is None else np.full(len(positions), cfg.v0)
     f = pedestrian_forces(positions, velocities, radii, e, strengths, targets, cfg)
-    w = field_of_view_weights(e[targets], f, cfg)
-    drive = (v_pref[targets, None] * e[targets] - velocities[targets]) / cfg.tau
+    return target_setpoints(
+        f,
+        e[targets],
+        velocities[targets],
+        v_pref[targets],
+        dt,
+        cfg,
+        walls=_walls(positions[targets], radii[targets], obstacle_nearest, cfg),
+    )
+
+
+def _walls(
+    positions: np.ndarray, radii: np.ndarray, nearest: np.ndarray | None, cfg: SocialForceConfig
+) -> np.ndarray | None:
+    return None if nearest is None else obstacle_forces(positions, radii, nearest, cfg)
+
+
+def target_setpoints(
+    f: np.ndarray,
+    e: np.ndarray,
+    velocities: np.ndarray,
+    v_pref: np.ndarray,
+    dt: float,
+    cfg: SocialForceConfig,
+    *,
+    walls: np.ndarray | None = None,
+) -> np.ndarray:
+    """Setpoints (T, 2) of targets with pedestrian forces ``f`` (T, K, 2), goal directions
+    ``e``, velocities (T, 2), v_pref (T,) and optional obstacle forces ``walls`` (T, 2)."""
+    w = field_of_view_weights(e, f, cfg)
+    drive = (v_pref[:, None] * e - velocities) / cfg.tau
     force = drive + np.einsum("ij,ijk->ik", w, f)
-    if obstacle_nearest is not None:
-        force += obstacle_forces(positions[targets], radii[targets], obstacle_nearest, cfg)
-    v_new = velocities[targets] + dt * force
+    if walls is not None:
+        force += walls
+    v_new = velocities + dt * force
     speed = np.hypot(v_new[:, 0], v_new[:, 1])
-    cap = np.minimum(1.0, v_pref[targets] / np.maximum(speed, 1e-12))
+    cap = np.minimum(1.0, v_pref / np.maximum(speed, 1e-12))
     return v_new * cap[:, None]
 
 
 __all__: Sequence[str] = [
     "desired_directions",
+    "source_steps",
+    "target_forces",
+    "target_setpoints",
     "field_of_view_weights",
     "obstacle_forces",
     "pedestrian_forces",
