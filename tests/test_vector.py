@@ -208,3 +208,22 @@ def test_sb3_adapter_reports_terminal_observations():
     assert ended >= 2
     with pytest.raises(ConfigError, match="same_step"):
         sb3_vec_env(SocNavVectorEnv("SimpleCircle", num_envs=2))
+
+
+def test_ppo_learns_through_the_adapter():
+    sb3 = pytest.importorskip("stable_baselines3")
+    import torch
+
+    from socnav_mj.wrappers import sb3_vec_env
+
+    torch.manual_seed(0)
+    venv = sb3_vec_env(
+        SocNavVectorEnv("SimpleCircle", num_envs=4, autoreset_mode="same_step", n_humans=2),
+        robot_frame=True,
+        flatten=True,
+    )
+    model = sb3.PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, device="cpu")
+    model.learn(256)
+    assert model.num_timesteps >= 256
+    action, _ = model.predict(venv.reset(), deterministic=True)
+    assert action.shape == (4, 2)
