@@ -165,11 +165,13 @@ class CrowdBatch:
                 p[self._orca_rows], self._orca_goals, self._orca_v_pref, self.cfg.orca
             )
             state = np.hstack([p, v, pref]).tolist()
-            solved = np.empty((len(self._rows), 2))
-            for k, s, e in self._spans:
+            solved: list[tuple[float, float]] = []
+            for k, s, e in self._spans:  # worlds not stepping get placeholders (zeroed below)
                 if worlds[k]:
-                    solved[s:e] = self.crowds[k].orca.solve_rows(state[s:e])
-            flat_out[self._orca_out] = solved[self._orca_rows]
+                    solved += self.crowds[k].orca.solve_rows(state[s:e])
+                else:
+                    solved += [(0.0, 0.0)] * (e - s)
+            flat_out[self._orca_out] = np.array(solved)[self._orca_rows]
         if self._sf_groups:
             self._social_forces(pos, vel, flat_out)
         out[self.reached] = 0.0
