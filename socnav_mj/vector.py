@@ -256,7 +256,7 @@ class SocNavVectorEnv(VectorEnv):
                 info["_final_obs"] = info["_final_info"] = done.copy()
                 for k in np.flatnonzero(done).tolist():
                     self._start_episode(k)
-                fresh = self._observations()
+                fresh = self._observations(done)
                 for key in obs:
                     obs[key][done] = fresh[key][done]
         every = np.ones(n, dtype=bool)  # every world reports every key (one shared mask)
@@ -299,28 +299,26 @@ class SocNavVectorEnv(VectorEnv):
             seen &= sensing.unoccluded(who, np.arange(1, n + 1))
         return seen
 
-    def _observations(self) -> dict[str, np.ndarray]:
+    def _observations(self, worlds: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Every world's observation; with ``worlds`` (bool (N,)) only those worlds' sensors
+        are read (a noisy lidar draws from its world's generator once per observation, as
+        the single env does), the other rows are placeholders."""
         pos, vel = self.world.state.pos, self.world.state.vel
         present = self._active[:, 1:]
+        which = range(self.num_envs) if worlds is None else np.flatnonzero(worlds).tolist()
         visible = None
         if self.cfg.sensors.partial:
             visible = present.copy()
-            for k in range(self.num_envs):
+            for k in which:
                 n = self.scenarios[k].n_humans
                 visible[k, :n] = self._visible(k)
         lidar = None
         cfg = self.cfg.sensors.lidar
         if self._rays is not None and cfg.enabled:
-            lidar = np.stack(
-                [
-                    observation.lidar_reading(
-                        self._rays[k].cast(0, self._beams, cfg.height, cfg.range)[0],
-                        cfg,
-                        self._sensor_rngs[k],
-                    )
-                    for k in range(self.num_envs)
-                ]
-            )
+            lidar = np.full((self.num_envs, len(self._beams)), cfg.range, dtype=np.float32)
+            for k in which:
+                dist = self._rays[k].cast(0, self._beams, cfg.height, cfg.range)[0]
+                lidar[k] = observation.lidar_reading(dist, cfg, self._sensor_rngs[k])
         points = self._obstacle_set.nearest(pos[:, 0]) if self.obstacles else None
         return observation.make_observations(
             pos[:, 0],

@@ -119,6 +119,25 @@ def test_each_world_is_the_single_env(name, options):
     assert venv.world.state.pos.shape == (4, env.world.handles.n_agents, 2)
 
 
+@pytest.mark.parametrize(
+    "config",
+    [
+        {"robot": {"kinematics": "unicycle", "max_accel": 1.0, "max_angular_accel": 6.0}},
+        {"sensors": {"fov_deg": 120.0, "range": 4.0, "occlusion": True}},
+        {
+            "reward": {"goal_progress": 0.25},
+            "sensors": {"lidar": {"enabled": True, "noise_std": 0.02, "dropout": 0.1}},
+        },
+    ],
+    ids=["unicycle", "partial-view", "shaped-noisy-lidar"],
+)
+def test_options_match_the_single_env(config):
+    options = {"config": config, "human_model": "diverse"}
+    single = single_episodes("SimpleSquare", 3, 100, options)
+    vector, _ = vector_episodes("SimpleSquare", 3, 100, options)
+    assert assert_same(single, vector) >= 3  # episodes ended and restarted in the worlds
+
+
 def test_next_step_autoreset_matches_too():
     single = single_episodes("SimpleCircle", 2, 50, {})
     vector, _ = vector_episodes("SimpleCircle", 2, 50, {}, mode="next_step")
