@@ -47,7 +47,7 @@ def batch_min_surface_distances(
     rel = trace[1:, :, 1:, :] - trace[1:, :, :1, :]
     centre = np.sqrt(np.einsum("swnk,swnk->swn", rel, rel).min(axis=0))
     gaps = centre - radii[:, 1:] - radii[:, :1]
-    return np.where(active[:, 1:], gaps, np.inf).min(axis=1)
+    return np.where(active[:, 1:], gaps, np.inf).min(axis=1, initial=np.inf)
 
 
 def reached(position: np.ndarray, goal: np.ndarray, radius: float) -> bool:

@@ -138,6 +138,13 @@ def test_options_match_the_single_env(config):
     assert assert_same(single, vector) >= 3  # episodes ended and restarted in the worlds
 
 
+@pytest.mark.parametrize("options", [{"n_humans": 3, "n_max": 7}, {"n_humans": 0}])
+def test_parked_slots_and_empty_crowds_match(options):
+    single = single_episodes("SimpleCircle", 2, 120, options)
+    vector, _ = vector_episodes("SimpleCircle", 2, 120, options)
+    assert assert_same(single, vector) >= 2
+
+
 def test_next_step_autoreset_matches_too():
     single = single_episodes("SimpleCircle", 2, 50, {})
     vector, _ = vector_episodes("SimpleCircle", 2, 50, {}, mode="next_step")
