@@ -32,6 +32,9 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_step.py
 	$(BIN)/python bench/bench_learning.py
 	MUJOCO_GL=egl $(BIN)/python bench/bench_render.py
+	$(BIN)/python bench/bench_vector.py
+	$(BIN)/python bench/bench_rvo2_layout.py
+	$(BIN)/python bench/bench_crowdnav.py  # needs the CrowdNav venv of its docstring (exit 2 without)
 
 lint: $(STAMP)
 	$(BIN)/ruff check socnav_mj tests bench eval train
