@@ -27,7 +27,8 @@ def min_surface_distances(trace: np.ndarray, radii: np.ndarray, n_humans: int) -
         (n_humans,) distances in m (negative while overlapping).
     """
     rel = trace[1:, 1 : n_humans + 1, :] - trace[1:, :1, :]
-    centre = np.sqrt(np.einsum("snk,snk->sn", rel, rel).min(axis=0))
+    x, y = rel[..., 0], rel[..., 1]  # x * x + y * y: einsum's sum, bit for bit, and cheaper
+    centre = np.sqrt((x * x + y * y).min(axis=0))
     return centre - radii[1 : n_humans + 1] - radii[0]
 
 
@@ -45,7 +46,8 @@ def batch_min_surface_distances(
         same arithmetic per human), inf in a world without humans.
     """
     rel = trace[1:, :, 1:, :] - trace[1:, :, :1, :]
-    centre = np.sqrt(np.einsum("swnk,swnk->swn", rel, rel).min(axis=0))
+    x, y = rel[..., 0], rel[..., 1]
+    centre = np.sqrt((x * x + y * y).min(axis=0))
     gaps = centre - radii[:, 1:] - radii[:, :1]
     return np.where(active[:, 1:], gaps, np.inf).min(axis=1, initial=np.inf)
 
