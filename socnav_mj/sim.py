@@ -110,6 +110,7 @@ class Simulator:
         self.n_samples = world.n_substeps // world.sample_stride
         self._geom_agent = world.handles.geom_agent
         self._n_agents = world.handles.n_agents
+        self._warning_counts = world.data.warning.number  # a live view: MjData never moves
 
     def step(self, setpoints: np.ndarray) -> PhysicsEvents:
         """Apply velocity setpoints (n_agents, 2) in m/s for one control step."""
@@ -127,7 +128,7 @@ class Simulator:
                 contacts.append(_contacts(data))
         # MuJoCo answers a diverged state by silently resetting the data (and a bad
         # ctrl by ignoring it); its warning counters are the only trace left.
-        if data.warning.number[_DIVERGENCE].any() or not np.isfinite(trace[-1]).all():
+        if self._warning_counts[_DIVERGENCE].any() or not np.isfinite(trace[-1]).all():
             raise SimulationError(
                 "MuJoCo diverged (non-finite or reset state); "
                 "lower physics.timestep or check the scene"

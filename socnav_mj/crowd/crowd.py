@@ -65,7 +65,8 @@ class Crowd:
         self._radii = np.append(self.radii, self.robot_radius) if visible else self.radii
         self._v_pref = np.append(self.v_pref, self.robot_v_pref) if visible else self.v_pref
         self._goals = np.vstack([self.goals, self.robot_goal]) if visible else self.goals
-        self._orca_only = not visible and len(self.orca_idx) == self.n
+        self._all_orca = len(self.orca_idx) == self.n
+        self._orca_only = not visible and self._all_orca
         self._pos = np.zeros((len(self._radii), 2))
         self._vel = np.zeros((len(self._radii), 2))
         if len(self.orca_idx):
@@ -92,6 +93,11 @@ class Crowd:
         if self._orca_only:  # every agent seen is an ORCA human: no index gathers
             pref = preferred_velocities(pos, self.goals, self.v_pref, self.cfg.orca)
             return self._stand(self.orca.solve(pos, vel, pref))
+        if self._all_orca:  # every human ORCA, the robot seen last: slices, no gathers
+            n = self.n
+            pref = vel.copy()
+            pref[:n] = preferred_velocities(pos[:n], self.goals, self.v_pref, self.cfg.orca)
+            return self._stand(self.orca.solve(pos, vel, pref)[:n])
         if len(self.orca_idx):
             i = self.orca_idx
             out[i] = self.orca.solve(pos, vel, self.orca_preferences(pos, vel))[i]
