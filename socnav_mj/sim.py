@@ -31,6 +31,7 @@ _DIVERGENCE = np.array(
         )
     ]
 )
+_DIVERGENCE_LIST = _DIVERGENCE.tolist()  # four counters: Python indexing beats a gather
 _NO_PAIRS = np.zeros(0, dtype=np.int64)
 _NO_PAIRS.setflags(write=False)
 
@@ -128,7 +129,8 @@ class Simulator:
                 contacts.append(_contacts(data))
         # MuJoCo answers a diverged state by silently resetting the data (and a bad
         # ctrl by ignoring it); its warning counters are the only trace left.
-        if self._warning_counts[_DIVERGENCE].any() or not np.isfinite(trace[-1]).all():
+        counts = self._warning_counts
+        if any(counts[i] for i in _DIVERGENCE_LIST) or not np.isfinite(trace[-1]).all():
             raise SimulationError(
                 "MuJoCo diverged (non-finite or reset state); "
                 "lower physics.timestep or check the scene"
