@@ -1,7 +1,8 @@
 """Many worlds in one MuJoCo model, stepped as one: a gymnasium ``VectorEnv``.
 
 ``SocNavVectorEnv`` runs N independent episodes of one environment. Their worlds live in
-one compiled model (``socnav_mj.world.builder.build_vector_world``, 100 m apart), so a
+one compiled model (``socnav_mj.world.builder.build_vector_world``, at least 100 m apart:
+``world_spacing``), so a
 control step is one ``mj_step`` call per physics sample for all of them; events,
 rewards and observations are computed for all worlds at once. Each world keeps its own
 generator, crowd and ORCA simulator, so world k's episode is the single env's on the
@@ -46,11 +47,13 @@ class SocNavVectorEnv(VectorEnv):
     """``num_envs`` episodes of one socnav_mj environment in one MuJoCo model.
 
     Arguments are SocNavEnv's (``env_name``, ``config``, ``scene``, keyword shortcuts)
-    plus ``num_envs`` and ``autoreset_mode``. Actions are (num_envs, 2), as the single
-    env's; observations the single env's Dict with a leading num_envs axis; ``info``
-    holds the single env's keys as arrays (gymnasium's vector convention, each with a
-    ``_key`` mask). ``reset(seed=s)`` seeds world i with ``s + i`` (a list seeds each).
-    The single env's ``predict_humans`` and rendering are not offered here.
+    plus ``num_envs``, ``autoreset_mode`` and ``spacing`` (m between worlds; default the
+    larger of 100 m and ``world_spacing``, which no agent or ray can cross in an episode).
+    Actions are (num_envs, 2), as the single env's; observations the single env's Dict
+    with a leading num_envs axis; ``info`` holds the single env's keys as arrays
+    (gymnasium's vector convention, each with a ``_key`` mask). ``reset(seed=s)`` seeds
+    world i with ``s + i`` (a list seeds each). The single env's ``predict_humans`` and
+    rendering are not offered here.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -63,7 +66,7 @@ class SocNavVectorEnv(VectorEnv):
         config: EnvConfig | dict[str, Any] | None = None,
         scene: SceneLike = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-        spacing: float = WORLD_SPACING,
+        spacing: float | None = None,
         render_mode: str | None = None,
         **options: Any,
     ) -> None:
@@ -83,6 +86,14 @@ class SocNavVectorEnv(VectorEnv):
         self.dt = cfg.physics.control_dt
         self.n_max = cfg.capacity
         arena = self.scene.spec if self.scene else None
+        needed = world_spacing(cfg, self.obstacles)
+        if spacing is None:
+            spacing = max(WORLD_SPACING, needed)
+        elif not spacing >= needed:
+            raise ConfigError(
+                f"spacing={spacing} m lets worlds reach each other; use at least {needed:.0f} m"
+            )
+        self.spacing = spacing
         self.world = build_vector_world(
             num_envs, self.n_max, cfg.physics, arena=arena, spacing=spacing
         )
@@ -148,9 +159,13 @@ class SocNavVectorEnv(VectorEnv):
             self._start_episode(k)
         self._needs_reset[:] = False
         self._started = True
+        every = np.ones(self.num_envs, bool)
+        n_humans = np.array([s.n_humans for s in self.scenarios])
         return self._observations(), {
             "time": self.time.copy(),
-            "_time": np.ones(self.num_envs, bool),
+            "n_humans": n_humans,
+            "_time": every,
+            "_n_humans": every,
         }
 
     def _start_episode(self, k: int) -> None:
@@ -338,6 +353,21 @@ class SocNavVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self.crowd = None
+
+
+def world_spacing(cfg: EnvConfig, obstacles: list) -> float:
+    """Metres between world origins so that no agent, contact or ray of one world can reach
+    another: twice the farthest an agent can get from its origin within the time limit (the
+    scene and scenario extent plus the fastest speed times the time limit), plus the lidar's
+    range and a metre."""
+    sc = cfg.scenario
+    points = [sc.circle_radius + sc.human_v_pref_range[1], sc.square_width / 2]
+    points += [abs(x) for x in (*sc.region_a, *sc.region_b)]
+    points += [abs(x) for p in (sc.robot_start, sc.robot_goal) if p is not None for x in p]
+    points += [math.hypot(*o.center) + math.hypot(*o.half) for o in obstacles]
+    speed = max(sc.human_v_pref_range[1], sc.human_v_pref, sc.robot_v_pref)
+    lidar = cfg.sensors.lidar.range if cfg.sensors.lidar.enabled else 0.0
+    return 2.0 * (max(points) + speed * cfg.time_limit) + lidar + 1.0
 
 
 _MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
