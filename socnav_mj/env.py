@@ -265,18 +265,8 @@ class SocNavEnv(gym.Env):
 
     def _visible_humans(self) -> np.ndarray | None:
         """(N,) bool of the humans the robot perceives now; None: all (the default)."""
-        sensors, n = self.cfg.sensors, self.scenario.n_humans
-        if not sensors.partial:
-            return None
-        pos = self.world.state.pos
-        seen = sensing.in_view(pos[0], self.theta, pos[1 : n + 1], sensors)
-        if sensors.occlusion and n:
-            rel = pos[1 : n + 1] - pos[0]
-            angles = np.arctan2(rel[:, 1], rel[:, 0])
-            reach = float(np.hypot(rel[:, 0], rel[:, 1]).max()) + 1.0
-            _, who = self._rays.cast(0, angles, sensors.lidar.height, reach)
-            seen &= sensing.unoccluded(who, np.arange(1, n + 1))
-        return seen
+        pos, n = self.world.state.pos, self.scenario.n_humans
+        return sensing.perceived(pos[0], self.theta, pos[1 : n + 1], self.cfg.sensors, self._rays)
 
     def _observation(self) -> dict[str, np.ndarray]:
         s, n = self.scenario, self.scenario.n_humans

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from socnav_mj.config import SensorsConfig
+from socnav_mj.world.rays import RayCaster
 
 
 def in_view(
@@ -29,3 +30,25 @@ def unoccluded(first_hit: np.ndarray, agents: np.ndarray) -> np.ndarray:
     the agent index each ray hit, -1 for an obstacle or nothing; ``agents``: the humans'
     agent indices)."""
     return first_hit == agents
+
+
+def perceived(
+    robot: np.ndarray,
+    heading: float,
+    humans: np.ndarray,
+    cfg: SensorsConfig,
+    caster: RayCaster | None,
+) -> np.ndarray | None:
+    """(N,) bool of the humans (N, 2) the robot at ``robot`` (2,) perceives, or None when
+    it perceives everyone (the default). Occlusion casts one ray per human with ``caster``
+    (the robot is agent 0, the humans agents 1..N) and keeps those it hits first."""
+    if not cfg.partial:
+        return None
+    seen = in_view(robot, heading, humans, cfg)
+    if cfg.occlusion and len(humans):
+        rel = humans - robot
+        angles = np.arctan2(rel[:, 1], rel[:, 0])
+        reach = float(np.hypot(rel[:, 0], rel[:, 1]).max()) + 1.0
+        _, who = caster.cast(0, angles, cfg.lidar.height, reach)
+        seen &= unoccluded(who, np.arange(1, len(humans) + 1))
+    return seen

@@ -300,19 +300,12 @@ class SocNavVectorEnv(VectorEnv):
         return a
 
     def _visible(self, k: int) -> np.ndarray | None:
-        """World k's perceived humans (SocNavEnv._visible_humans)."""
-        sensors, n = self.cfg.sensors, self.scenarios[k].n_humans
-        if not sensors.partial:
-            return None
-        pos = self.world.state.pos[k]
-        seen = sensing.in_view(pos[0], float(self.theta[k]), pos[1 : n + 1], sensors)
-        if sensors.occlusion and n:
-            rel = pos[1 : n + 1] - pos[0]
-            angles = np.arctan2(rel[:, 1], rel[:, 0])
-            reach = float(np.hypot(rel[:, 0], rel[:, 1]).max()) + 1.0
-            _, who = self._rays[k].cast(0, angles, sensors.lidar.height, reach)
-            seen &= sensing.unoccluded(who, np.arange(1, n + 1))
-        return seen
+        """World k's perceived humans (as SocNavEnv._visible_humans)."""
+        pos, n = self.world.state.pos[k], self.scenarios[k].n_humans
+        rays = self._rays[k] if self._rays is not None else None
+        return sensing.perceived(
+            pos[0], float(self.theta[k]), pos[1 : n + 1], self.cfg.sensors, rays
+        )
 
     def _observations(self, worlds: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Every world's observation; with ``worlds`` (bool (N,)) only those worlds' sensors
