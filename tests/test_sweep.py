@@ -70,6 +70,39 @@ def test_collect_means_over_seeds_with_pooled_wilson_intervals(tmp_path):
     assert "| | | study | 0.95 | 0.04 | 0.01 | 12.56 ± 2 |" in table
 
 
+def test_reference_weights_sit_beside_their_cell(tmp_path):
+    settings = sweep.Settings(out=str(tmp_path), suites=("diverse-4",))
+    ts = sweep.trials(["sarl"], ["baseline", "curriculum_diverse"], [0])
+    for t in ts:
+        _fake_eval(settings, t, 0.5)
+    ref = sweep.Reference.parse(f"CD-SARL={tmp_path / 'study' / 'rl_model.pth'}")
+    assert ref.trial == sweep.Trial("sarl", "curriculum_diverse") and ref.cell == "cd-sarl"
+    agg = {"episodes": 100, "success": 0.95, "collision": 0.04, "timeout": 0.01,
+           "time_to_goal_mean": 12.0, "time_to_goal_std": 2.0, "discomfort_rate": 0.17,
+           "danger_distance_mean": 0.15, "path_length_mean": 12.1}  # fmt: skip
+    path = sweep.reference_eval_path(ref, settings, "diverse-4")
+    path.parent.mkdir(parents=True)
+    path.write_text(json.dumps({"episodes": 10, "seed": 1000, "aggregate": agg, "envs": {}}))
+    (row,) = sweep.collect_references([ref], settings)
+    assert row["reference"] == "study/rl_model.pth" and row["success"] == 0.95
+    table = sweep.table_markdown(sweep.collect(ts, settings), "diverse-4", references=[row])
+    lines = table.splitlines()
+    i = lines.index("| | | study | 0.95 | 0.04 | 0.01 | 12.56 ± 2 | 0.13 | 0.14 ± 0.05 |")
+    assert lines[i - 1].startswith("| CD | SARL | ours (1 seed) | 0.50 [")
+    ci = [f"[{lo:.2f}, {hi:.2f}]" for lo, hi in (wilson_interval(k, 100) for k in (95, 4, 1))]
+    assert lines[i + 1] == (
+        f"| | | `study/rl_model.pth`, this simulator | 0.95 {ci[0]} | "
+        f"0.04 {ci[1]} | 0.01 {ci[2]} | 12.00 ± 2.0 | 0.17 | 0.15 |"
+    )
+    assert table.count("this simulator") == 1  # not beside BL-SARL, not in other suites
+    assert (
+        sweep.table_markdown(sweep.collect(ts, settings), "diverse-4", 8.0, [row]).count(
+            "this simulator"
+        )
+        == 0
+    )  # the reference plays CrowdNav's planner only
+
+
 def test_timing_table_sums_training_phases_and_evaluations(tmp_path):
     settings = sweep.Settings(out=str(tmp_path), suites=("diverse-4",))
     ts = sweep.trials(["sarl"], ["baseline"], [0, 1])
@@ -172,10 +205,20 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
     ev = tmp_path / "shipped"
     r = cli("--eval-only", "--models", str(tmp_path / "models"), "--out", str(ev),
             "--eval-episodes", "2", "--suites", "original", "--workers", "2",
+            "--reference", f"bl-cadrl={tmp_path / 'models' / 'd-cadrl'}",
             "--no-progress")  # fmt: skip
     assert r.returncode == 0, r.stderr
     assert "bl-cadrl-s0: evaluated, 1 suite(s) replay the shipped outcomes" in r.stdout
-    assert "| BL | CADRL | ours (1 seed) |" in (ev / "table.md").read_text()
+    table = (ev / "table.md").read_text()
+    assert "| BL | CADRL | ours (1 seed) |" in table
+    assert "| | | `models/d-cadrl`, this simulator |" in table
+    # the reference (here D-CADRL's weights beside BL-CADRL) plays the trials' episodes
+    ref = json.loads((ev / "reference" / "bl-cadrl" / "eval_original.json").read_text())
+    own = json.loads((ev / "d-cadrl-s0" / "eval_original.json").read_text())
+    assert ref["per_episode"] == own["per_episode"] and ref["reference"]["cell"] == "bl-cadrl"
+    assert json.loads((ev / "results.json").read_text())["references"][0]["model"] == (
+        "models/d-cadrl"
+    )
     assert not (ev / "bl-cadrl-s0" / "model.pt").exists()  # evaluated, not trained
     # the shared worker pool plays the sweep's own episodes
     name = "bl-cadrl-s0"
@@ -192,6 +235,10 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
         (["--set", "train.nope=1"], "train.nope"),
         (["--address", "auto"], "--address goes with --backend ray"),
         (["--eval-only", "--models", "nowhere"], "no trained models under"),
+        (["--reference", "cd-sarl"], "--reference takes CELL=PATH"),
+        (["--reference", "x-sarl=models/cd-sarl"], "unknown cell 'x-sarl'"),
+        (["--reference", "cd-sarl=models/bl-cadrl"], "holds a cadrl model, not sarl"),
+        (["--reference", "cd-sarl=nowhere.pth"], "nowhere.pth"),
     ],
 )
 def test_bad_input_is_one_line(tmp_path, args, message):

@@ -4,6 +4,8 @@
     socnav-sweep --out runs/sweep --seeds 0 1 2                # mean +- std over seeds
     socnav-sweep --out runs/sweep --export models              # ship the finished models
     socnav-sweep --eval-only --out runs/shipped                # re-evaluate models/ only
+    socnav-sweep --eval-only --out runs/shipped \
+        --reference cd-sarl=../shared/reference/snt_sarl_curr_div/rl_model.pth  # + the study's
     socnav-sweep --out runs/sweep --backend ray --address auto # the same trials on Ray Tune
 
 Run it again after a kill: finished models are skipped, interrupted ones resume from
@@ -79,6 +81,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="train nothing: copy the finished models of --out, with their configs and "
         "evaluation summaries, to DIR (e.g. models/)",
+    )
+    p.add_argument(
+        "--reference",
+        metavar="CELL=PATH",
+        action="append",
+        default=[],
+        help="also evaluate weights trained elsewhere (a model directory or a CrowdNav "
+        "rl_model.pth) on the suites with CrowdNav's planner and table them beside CELL, "
+        "e.g. cd-sarl=../shared/reference/snt_sarl_curr_div/rl_model.pth (repeatable)",
     )
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
     p.add_argument(
@@ -175,6 +186,42 @@ def run_local(
     return failures
 
 
+def references(args: argparse.Namespace) -> list[sweep.Reference]:
+    """``--reference`` items, each cell known and each file a loadable model (checked
+    before any work)."""
+    from socnav_mj.policies.checkpoint import load_model
+
+    refs = [sweep.Reference.parse(item) for item in args.reference]
+    for ref in refs:
+        net, _ = load_model(ref.path)
+        if net.kind != ref.trial.policy:
+            want = ref.trial.policy
+            raise ConfigError(
+                f"--reference {ref.cell}: {ref.path} holds a {net.kind} model, not {want}"
+            )
+    if len({r.cell for r in refs}) < len(refs):
+        raise ConfigError("--reference: one reference per cell")
+    return refs
+
+
+def run_references(
+    refs: list[sweep.Reference], settings: sweep.Settings, workers: int, progress: bool
+) -> list:
+    """Evaluate the reference weights on one pool of episode workers."""
+    from socnav_mj.evaluation import worker_pool
+
+    failures = []
+    with worker_pool(workers) as pool:
+        for ref in refs:
+            try:
+                sweep.evaluate_reference(ref, settings, executor=pool, progress=progress)
+                print(f"reference {ref.cell} ({ref.label}): evaluated", flush=True)
+            except SocNavError as exc:
+                failures.append(f"reference {ref.cell}: {str(exc).splitlines()[0]}")
+                print(f"{failures[-1]}: FAILED", flush=True)
+    return failures
+
+
 def run_eval_only(
     trials: list[sweep.Trial], settings: sweep.Settings, workers: int, progress: bool
 ) -> list:
@@ -244,11 +291,14 @@ def run_ray(
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     settings = _settings(args)
+    refs = references(args)
     if args.eval_only:
         trials = sweep.shipped_trials(settings.models)
     else:
         trials = sweep.trials(args.policies, args.regimes, args.seeds)
     if args.export:
+        if args.reference:
+            raise ConfigError("--reference evaluates weights; it does not go with --export")
         if args.eval_only:
             raise ConfigError("--export copies trained runs; it does not go with --eval-only")
         done = sweep.export_models(trials, settings, args.export)
@@ -283,8 +333,10 @@ def main(argv: list[str] | None = None) -> int:
         sweep.record_sitting(
             Path(settings.out), started, time.perf_counter() - t0, args.workers, names
         )
+    if refs:
+        failures += run_references(refs, settings, args.workers, not args.no_progress)
     rows = sweep.collect(trials, settings)
-    paths = sweep.write_results(rows, settings)
+    paths = sweep.write_results(rows, settings, sweep.collect_references(refs, settings))
     for p in paths:
         print(f"wrote {p}")
     if failures:

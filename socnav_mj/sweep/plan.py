@@ -66,6 +66,49 @@ class Settings:
     models: str | None = None  # --eval-only: trained models live here, not under out
 
 
+@dataclass(frozen=True)
+class Reference:
+    """Weights trained elsewhere (the study's own CrowdNav checkpoint, say), evaluated on
+    the sweep's suites with the plain planner and tabled beside one cell: the same
+    episodes tell a trainer's gap from the simulator's."""
+
+    cell: str  # the cell it sits beside, e.g. "cd-sarl"
+    path: str
+
+    @property
+    def trial(self) -> Trial:
+        """The cell as a trial (seed 0): its regime and policy."""
+        for policy in POLICIES:
+            for regime in REGIMES:
+                t = Trial(policy, regime)
+                if t.cell == self.cell:
+                    return t
+        cells = ", ".join(Trial(p, r).cell for r in REGIMES for p in POLICIES)
+        raise ConfigError(f"--reference: unknown cell {self.cell!r} (one of {cells})")
+
+    @property
+    def label(self) -> str:
+        """``snt_sarl_curr_div/rl_model.pth``: enough of the path to tell weights apart."""
+        p = Path(self.path)
+        return f"{p.parent.name}/{p.name}"
+
+    @classmethod
+    def parse(cls, item: str) -> Reference:
+        """``CELL=PATH`` from the command line; the cell must exist (checked here)."""
+        cell, sep, path = item.partition("=")
+        if not sep or not cell or not path:
+            raise ConfigError(
+                f"--reference takes CELL=PATH (e.g. cd-sarl=rl_model.pth), got {item!r}"
+            )
+        ref = cls(cell.strip().lower(), str(Path(path).resolve()))
+        ref.trial  # noqa: B018 (validates the cell)
+        return ref
+
+
+def reference_eval_path(ref: Reference, settings: Settings, suite: str) -> Path:
+    return Path(settings.out) / "reference" / ref.cell / f"eval_{suite}.json"
+
+
 def trials(policies: list[str], regimes: list[str], seeds: list[int]) -> list[Trial]:
     """Every combination, slowest policy first (SARL), so a pool finishes sooner."""
     order = sorted(policies, key=lambda p: -POLICIES.index(p))

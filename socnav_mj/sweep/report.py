@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import time
 from collections import defaultdict
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -16,10 +17,12 @@ from socnav_mj.study import STUDY_TABLE2, PolicyKind, Regime, model_label
 from socnav_mj.sweep.plan import (
     POLICIES,
     REGIMES,
+    Reference,
     Settings,
     Trial,
     eval_path,
     model_dir,
+    reference_eval_path,
     suites_for,
 )
 
@@ -55,8 +58,6 @@ def train_seconds(run: Path) -> float | None:
 def collect(all_trials: list[Trial], settings: Settings) -> list[dict[str, Any]]:
     """One row per (regime, policy, suite, goal horizon): mean +- std over seeds, Wilson
     intervals of the pooled episodes, per-seed values and wall-clock times."""
-    from socnav_mj.metrics import wilson_interval
-
     groups: dict[tuple, list[tuple[Trial, dict]]] = defaultdict(list)
     for t in all_trials:
         for horizon in settings.goal_horizons:
@@ -67,47 +68,74 @@ def collect(all_trials: list[Trial], settings: Settings) -> list[dict[str, Any]]
                     groups[(t.regime, t.policy, suite, horizon)].append((t, doc))
     rows = []
     for (regime, policy, suite, horizon), items in groups.items():
-        aggs = [doc["aggregate"] for _, doc in items]
-        row: dict[str, Any] = {
-            "regime": regime,
-            "prefix": Regime(regime).prefix,
-            "policy": policy,
-            "model": items[0][0].label,
-            "suite": suite,
-            "goal_horizon": horizon,
-            "seeds": [t.seed for t, _ in items],
-            "episodes_per_env": items[0][1]["episodes"],
-        }
-        for k in RATE_KEYS:
-            row[k], row[f"{k}_std"] = _seeds_mean_std([a[k] for a in aggs])
-            n = sum(a["episodes"] for a in aggs)
-            hits = round(sum(a[k] * a["episodes"] for a in aggs))
-            row[f"{k}_ci95"] = list(wilson_interval(hits, n))
-        for k in MEAN_KEYS:
-            row[k], row[f"{k}_std"] = _seeds_mean_std([a[k] for a in aggs])
-        row["time_to_goal_spread"] = _seeds_mean_std([a["time_to_goal_std"] for a in aggs])[0]
-        row["danger_distance_spread"] = _seeds_mean_std(
-            [a.get("danger_distance_std") for a in aggs]
-        )[0]
-        row["per_seed_success"] = [a["success"] for a in aggs]
-        row["per_env_success"] = {
-            env: _seeds_mean_std([doc["envs"][env]["success"] for _, doc in items])[0]
-            for env in items[0][1]["envs"]
-        }
+        row = _row(regime, policy, suite, horizon, items)
+        row["model"] = items[0][0].label
+        row["seeds"] = [t.seed for t, _ in items]
         row["train_s"] = [train_seconds(model_dir(t, settings)) for t, _ in items]
         row["inherited_s"] = [inherited_seconds(model_dir(t, settings)) for t, _ in items]
         row["eval_s"] = [doc.get("wall_s") for _, doc in items]
         rows.append(row)
+    return _sorted(rows)
+
+
+def collect_references(refs: list[Reference], settings: Settings) -> list[dict[str, Any]]:
+    """One row per evaluated (reference, suite), shaped like ``collect``'s rows."""
+    rows = []
+    for ref in refs:
+        for suite in suites_for(settings, None):
+            path = reference_eval_path(ref, settings, suite)
+            if path.exists():
+                doc = json.loads(path.read_text())
+                t = ref.trial
+                row = _row(t.regime, t.policy, suite, None, [(t, doc)])
+                row.update(model=ref.label, reference=ref.label, path=ref.path, seeds=[])
+                row["eval_s"] = [doc.get("wall_s")]
+                rows.append(row)
+    return _sorted(rows)
+
+
+def _row(regime: str, policy: str, suite: str, horizon: float | None, items: list) -> dict:
+    """Rates (mean +- std over the items, Wilson intervals of their pooled episodes) and
+    means of one cell's evaluation summaries."""
+    from socnav_mj.metrics import wilson_interval
+
+    aggs = [doc["aggregate"] for _, doc in items]
+    row: dict[str, Any] = {
+        "regime": regime,
+        "prefix": Regime(regime).prefix,
+        "policy": policy,
+        "suite": suite,
+        "goal_horizon": horizon,
+        "episodes_per_env": items[0][1]["episodes"],
+    }
+    for k in RATE_KEYS:
+        row[k], row[f"{k}_std"] = _seeds_mean_std([a[k] for a in aggs])
+        n = sum(a["episodes"] for a in aggs)
+        hits = round(sum(a[k] * a["episodes"] for a in aggs))
+        row[f"{k}_ci95"] = list(wilson_interval(hits, n))
+    for k in MEAN_KEYS:
+        row[k], row[f"{k}_std"] = _seeds_mean_std([a[k] for a in aggs])
+    row["time_to_goal_spread"] = _seeds_mean_std([a["time_to_goal_std"] for a in aggs])[0]
+    row["danger_distance_spread"] = _seeds_mean_std([a.get("danger_distance_std") for a in aggs])[0]
+    row["per_seed_success"] = [a["success"] for a in aggs]
+    row["per_env_success"] = {
+        env: _seeds_mean_std([doc["envs"][env]["success"] for _, doc in items])[0]
+        for env in items[0][1]["envs"]
+    }
+    return row
+
+
+def _sorted(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     order = {r: i for i, r in enumerate(REGIMES)}
-    rows.sort(
+    return sorted(
+        rows,
         key=lambda r: (
             r["suite"],
             r["goal_horizon"] or 0,
             order[r["regime"]],
             POLICIES.index(r["policy"]),
-        )
+        ),
     )
-    return rows
 
 
 def _f(v: float | None, d: int = 2) -> str:
@@ -120,8 +148,14 @@ def _rate(row: dict, k: str) -> str:
     return f"{row[k]:.2f}{spread} [{lo:.2f}, {hi:.2f}]"
 
 
-def table_markdown(rows: list[dict[str, Any]], suite: str, horizon: float | None = None) -> str:
-    """The study's Table 2 layout for one suite: our row, then the study's (Diverse-4)."""
+def table_markdown(
+    rows: list[dict[str, Any]],
+    suite: str,
+    horizon: float | None = None,
+    references: Sequence[dict[str, Any]] = (),
+) -> str:
+    """The study's Table 2 layout for one suite: our row, then the study's (Diverse-4),
+    then any reference weights of that cell on our simulator (plain planner)."""
     head = (
         "| regime | policy | source | success | collision | timeout | time (s) | "
         "discomfort | danger (m) |"
@@ -132,12 +166,7 @@ def table_markdown(rows: list[dict[str, Any]], suite: str, horizon: float | None
             continue
         seeds = len(r["seeds"])
         src = f"ours ({seeds} seed{'s' if seeds > 1 else ''})"
-        lines.append(
-            f"| {r['prefix']} | {PolicyKind(r['policy']).label} | {src} | {_rate(r, 'success')} | "
-            f"{_rate(r, 'collision')} | {_rate(r, 'timeout')} | "
-            f"{_f(r['time_to_goal_mean'])} ± {_f(r['time_to_goal_spread'], 1)} | "
-            f"{_f(r['discomfort_rate'])} | {_f(r['danger_distance_mean'])} |"
-        )
+        lines.append(f"| {r['prefix']} | {PolicyKind(r['policy']).label} | {src} | {_measured(r)}")
         study = STUDY_TABLE2.get((r["regime"], r["policy"]))
         if suite == "diverse-4" and study is not None:
             s, c, to, tm, ts, disc, dm, ds = study
@@ -145,7 +174,20 @@ def table_markdown(rows: list[dict[str, Any]], suite: str, horizon: float | None
                 f"| | | study | {s:.2f} | {c:.2f} | {to:.2f} | {tm:.2f} ± {ts:g} | {disc:.2f} "
                 f"| {dm:.2f} ± {ds:.2f} |"
             )
+        for ref in references:
+            key = ("suite", "goal_horizon", "regime", "policy")
+            if horizon is None and all(ref[k] == r[k] for k in key):
+                lines.append(f"| | | `{ref['reference']}`, this simulator | {_measured(ref)}")
     return "\n".join(lines)
+
+
+def _measured(r: dict[str, Any]) -> str:
+    """A table row's measured columns: rates with intervals, time, discomfort, danger."""
+    return (
+        f"{_rate(r, 'success')} | {_rate(r, 'collision')} | {_rate(r, 'timeout')} | "
+        f"{_f(r['time_to_goal_mean'])} ± {_f(r['time_to_goal_spread'], 1)} | "
+        f"{_f(r['discomfort_rate'])} | {_f(r['danger_distance_mean'])} |"
+    )
 
 
 def generalization_markdown(rows: list[dict[str, Any]], horizon: float | None = None) -> str:
@@ -222,13 +264,17 @@ def sittings_wall_s(out: Path) -> float:
     return sum(float(r["wall_s"]) for r in csv.DictReader(path.open()))
 
 
-def write_results(rows: list[dict[str, Any]], settings: Settings) -> list[Path]:
-    """results.json, results.csv, table.md and figure3.png under OUT."""
+def write_results(
+    rows: list[dict[str, Any]], settings: Settings, references: Sequence[dict[str, Any]] = ()
+) -> list[Path]:
+    """results.json, results.csv, table.md and figure3.png under OUT (reference rows in
+    results.json and beside their cells in table.md)."""
     import csv
     import io
 
     out = Path(settings.out)
-    paths = [write_json_atomic(out / "results.json", {"rows": rows})]
+    doc = {"rows": rows, "references": list(references)} if references else {"rows": rows}
+    paths = [write_json_atomic(out / "results.json", doc)]
     flat = [
         {k: (json.dumps(v) if isinstance(v, (list, dict)) else v) for k, v in r.items()}
         for r in rows
@@ -243,7 +289,8 @@ def write_results(rows: list[dict[str, Any]], settings: Settings) -> list[Path]:
     for horizon in settings.goal_horizons:
         tag = "" if horizon is None else f" (goal horizon {horizon:g} m)"
         for suite in suites_for(settings, horizon):
-            parts.append(f"## {suite}{tag}\n\n{table_markdown(rows, suite, horizon)}\n")
+            table = table_markdown(rows, suite, horizon, references)
+            parts.append(f"## {suite}{tag}\n\n{table}\n")
         if horizon is None:
             parts.append(f"## Generalization\n\n{generalization_markdown(rows)}\n")
     total = sittings_wall_s(out)

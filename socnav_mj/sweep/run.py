@@ -10,13 +10,22 @@ import functools
 import json
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from socnav_mj.errors import SocNavError
 from socnav_mj.files import write_json_atomic
-from socnav_mj.sweep.plan import Settings, Trial, eval_path, model_dir, suites_for
+from socnav_mj.sweep.plan import (
+    Reference,
+    Settings,
+    Trial,
+    eval_path,
+    model_dir,
+    reference_eval_path,
+    suites_for,
+)
 
 if TYPE_CHECKING:
     from socnav_mj.learning.run_config import RunConfig
@@ -143,7 +152,6 @@ def evaluate_trial(
 ) -> list[Path]:
     """Evaluate the trial's model on every suite (and goal horizon) not yet evaluated, in
     this process or, given one, in ``executor``'s workers (the same episodes either way)."""
-    from socnav_mj import evaluation, presets
     from socnav_mj.policies.value_policy import load_value_policy
 
     written = []
@@ -151,36 +159,65 @@ def evaluate_trial(
         factory = functools.partial(
             load_value_policy, str(model_dir(trial, settings)), goal_horizon=horizon
         )
-        for suite in suites_for(settings, horizon):
-            path = eval_path(trial, settings, suite, horizon)
-            if _eval_is_current(path, settings):
-                continue
-            tasks = [evaluation.EvalTask(e, m) for e, m in presets.suite(suite)]
-            t0 = time.perf_counter()
-            res = evaluation.evaluate(
-                tasks,
-                factory,
-                episodes=settings.eval_episodes,
-                seed=settings.eval_seed,
-                workers=1,
-                progress=progress,
-                executor=executor,
-            )
-            doc = {
-                "trial": asdict(trial),
-                "policy": factory().name,
-                "suite": suite,
-                "goal_horizon": horizon,
-                "episodes": settings.eval_episodes,
-                "seed": settings.eval_seed,
-                "wall_s": time.perf_counter() - t0,
-                # the physics the episodes ran with, so a later replay can use the same
-                "physics": asdict(tasks[0].resolved_config().physics),
-                "envs": res["envs"],
-                "aggregate": res["aggregate"],
-                "per_episode": res["episodes"],
-            }
-            written.append(write_json_atomic(path, doc))
+        paths = {s: eval_path(trial, settings, s, horizon) for s in suites_for(settings, horizon)}
+        head = {"trial": asdict(trial), "goal_horizon": horizon}
+        written += _evaluate_suites(factory, paths, head, settings, executor, progress)
+    return written
+
+
+def evaluate_reference(
+    ref: Reference, settings: Settings, executor: cf.Executor | None = None, progress: bool = False
+) -> list[Path]:
+    """Evaluate reference weights on the sweep's suites with the plain planner (the
+    study's protocol), on the episodes every trial meets."""
+    from socnav_mj.policies.value_policy import load_value_policy
+
+    factory = functools.partial(load_value_policy, ref.path)
+    paths = {s: reference_eval_path(ref, settings, s) for s in suites_for(settings, None)}
+    head = {"reference": asdict(ref), "goal_horizon": None}
+    return _evaluate_suites(factory, paths, head, settings, executor, progress)
+
+
+def _evaluate_suites(
+    factory: Callable[[], Any],
+    paths: dict[str, Path],
+    head: dict[str, Any],
+    settings: Settings,
+    executor: cf.Executor | None,
+    progress: bool,
+) -> list[Path]:
+    """One summary per suite at ``paths[suite]``, each skipped when already current."""
+    from socnav_mj import evaluation, presets
+
+    written = []
+    for suite, path in paths.items():
+        if _eval_is_current(path, settings):
+            continue
+        tasks = [evaluation.EvalTask(e, m) for e, m in presets.suite(suite)]
+        t0 = time.perf_counter()
+        res = evaluation.evaluate(
+            tasks,
+            factory,
+            episodes=settings.eval_episodes,
+            seed=settings.eval_seed,
+            workers=1,
+            progress=progress,
+            executor=executor,
+        )
+        doc = {
+            **head,
+            "policy": factory().name,
+            "suite": suite,
+            "episodes": settings.eval_episodes,
+            "seed": settings.eval_seed,
+            "wall_s": time.perf_counter() - t0,
+            # the physics the episodes ran with, so a later replay can use the same
+            "physics": asdict(tasks[0].resolved_config().physics),
+            "envs": res["envs"],
+            "aggregate": res["aggregate"],
+            "per_episode": res["episodes"],
+        }
+        written.append(write_json_atomic(path, doc))
     return written
 
 
