@@ -51,6 +51,27 @@ ENVIRONMENTS: dict[str, dict[str, Any]] = {
     },
 }
 
+# Beyond the study: goals 18 m away, farther than any training or Diverse-4 goal (at most
+# 12 m), at the large environments' density (0.1 humans per m^2 of the circle or square)
+# and about LargeCircle's time per metre of goal distance (35 s for 12 m).
+ENVIRONMENTS.update(
+    {
+        "FarCircle": {
+            "time_limit": 50.0,
+            "scenario": {"crossing": "circle", "n_humans": 25, "circle_radius": 9.0},
+        },
+        "FarSquare": {
+            "time_limit": 50.0,
+            "scenario": {
+                "crossing": "square",
+                "n_humans": 40,
+                "square_width": 20.0,
+                "circle_radius": 9.0,
+            },
+        },
+    }
+)
+
 # Scenes with walls and obstacles (socnav_mj/assets/scenes); the robot's start and goal
 # come from the scene's robot_start / robot_goal sites where it has them.
 ENVIRONMENTS.update(
@@ -93,6 +114,8 @@ SUITES: dict[str, list[tuple[str, str]]] = {
         ("DenseCircle", "diverse"),
         ("DenseSquare", "diverse"),
     ],
+    # an extension: does a model head for goals farther than any it was shown?
+    "far": [("FarCircle", "diverse"), ("FarSquare", "diverse")],
 }
 
 

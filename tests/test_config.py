@@ -74,6 +74,8 @@ def test_unknown_env_suggests():
         "LargeSquare",
         "DenseCircle",
         "DenseSquare",
+        "FarCircle",
+        "FarSquare",
         "Corridor",
         "Doorway",
         "Room",
