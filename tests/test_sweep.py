@@ -2,6 +2,7 @@ import json
 import math
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -119,6 +120,18 @@ def test_timing_table_sums_training_phases_and_evaluations(tmp_path):
     assert rows[0]["train_s"] == pytest.approx([3600.0, 7200.0])
     # 90 min mean training per seed; evaluation 2 x 5 min summed over the seeds
     assert "| BL-SARL | 2 | 90 per seed | 10 |" in sweep.timing_markdown(rows)
+
+
+def test_the_sweep_wall_clock_is_its_sittings_with_overlaps_counted_once(tmp_path):
+    assert sweep.sittings_wall_s(tmp_path) == 0.0
+    day = time.mktime((2026, 12, 16, 9, 0, 0, 0, 0, -1))
+    sweep.record_sitting(tmp_path, day, 3600.0, 2, ["bl-sarl-s0"])  # 09:00-10:00
+    sweep.record_sitting(tmp_path, day + 1800, 3600.0, 2, ["bl-lstm-rl-s0"])  # 09:30-10:30
+    sweep.record_sitting(tmp_path, day + 4 * 3600, 600.0, 1, ["d-sarl-s0"])  # 13:00-13:10
+    rows = (tmp_path / "sittings.csv").read_text().splitlines()
+    assert rows[0] == "started,wall_s,workers,trials"
+    assert rows[1] == "2026-12-16 09:00:00,3600.0,2,bl-sarl-s0"
+    assert sweep.sittings_wall_s(tmp_path) == pytest.approx(5400.0 + 600.0)
 
 
 def test_results_files_and_figure3_with_a_goal_horizon(tmp_path):

@@ -4,6 +4,7 @@ written as JSON, CSV, the study's Table 2 layout in markdown and its Figure 3.""
 from __future__ import annotations
 
 import json
+import math
 import time
 from collections import defaultdict
 from collections.abc import Sequence
@@ -255,13 +256,22 @@ def record_sitting(
 
 
 def sittings_wall_s(out: Path) -> float:
-    """The sweep's measured wall clock so far: its sittings summed."""
+    """The sweep's measured wall clock so far: the time during which any of its sittings
+    ran (sittings of two sweeps sharing OUT side by side count their overlap once)."""
     import csv
 
     path = Path(out) / SITTINGS
     if not path.exists():
         return 0.0
-    return sum(float(r["wall_s"]) for r in csv.DictReader(path.open()))
+    spans = []
+    for r in csv.DictReader(path.open()):
+        start = time.mktime(time.strptime(r["started"], "%Y-%m-%d %H:%M:%S"))
+        spans.append((start, start + float(r["wall_s"])))
+    total, reach = 0.0, -math.inf
+    for start, end in sorted(spans):
+        total += max(0.0, end - max(start, reach))
+        reach = max(reach, end)
+    return total
 
 
 def write_results(
