@@ -4,6 +4,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 from socnav_mj import sweep
@@ -153,6 +154,16 @@ def test_results_files_and_figure3_with_a_goal_horizon(tmp_path):
     assert "## diverse-4 (goal horizon 8 m)" in table and "| D-SARL | 0.90 |" in table
     image = iio.imread(tmp_path / "figure3.png")
     assert image.shape[1] == round(3.6 * 2 * 110)  # one panel per regime
+    red = (np.abs(image[..., :3].astype(int) - (0xC0, 0x39, 0x2B)).sum(-1) < 30).sum()
+    assert red == 0  # no reference weights: no red diamond
+    # weights trained elsewhere, beside D-SARL: a row in the table, a diamond in the figure
+    ref = next(r for r in rows if r["suite"] == "diverse-4" and r["goal_horizon"] is None)
+    ref = {**ref, "regime": "diverse", "policy": "sarl", "reference": "x/rl_model.pth"}
+    sweep.write_results(rows, settings, [ref])
+    assert "| | | `x/rl_model.pth`, this simulator | 0.50" in (tmp_path / "table.md").read_text()
+    assert json.loads((tmp_path / "results.json").read_text())["references"] == [ref]
+    image = iio.imread(tmp_path / "figure3.png")
+    assert (np.abs(image[..., :3].astype(int) - (0xC0, 0x39, 0x2B)).sum(-1) < 30).sum() > 10
 
 
 def test_export_copies_models_without_per_episode_lists(tmp_path):

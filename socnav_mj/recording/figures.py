@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -174,11 +175,14 @@ def generalization_bars(
     out: str | Path,
     reference: Mapping[tuple[str, str], float] | None = None,
     labels: Mapping[str, str] | None = None,
+    weights: Mapping[tuple[str, str], float] | None = None,
 ) -> Path:
     """One panel per regime: for each policy, success on ``original`` and ``diverse-4``
     (mean over seeds, with their std as error bars), then Diverse-4 again with the first
     goal horizon the rows hold, if any; a black tick marks ``reference`` (the study's
-    Diverse-4 success by (regime, policy)). ``labels`` names the policies on the axis."""
+    Diverse-4 success by (regime, policy)) and a red diamond ``weights`` (the Diverse-4
+    success of weights trained elsewhere, played on this simulator). ``labels`` names the
+    policies on the axis."""
     import io
 
     from socnav_mj.files import write_bytes_atomic
@@ -210,14 +214,25 @@ def generalization_bars(
             at = np.array(xs) + (1 - (len(bars) - 1) / 2) * width  # over our diverse-4 bar
             ax.hlines(ys, at - width / 2, at + width / 2, color="black", linewidths=2,
                       label="study, diverse-4", zorder=3)  # fmt: skip
+        theirs = [(i, (weights or {}).get((regime, p))) for i, p in enumerate(policies)]
+        theirs = [(i, v) for i, v in theirs if v is not None]
+        if theirs:
+            xs, ys = zip(*theirs, strict=True)
+            at = np.array(xs) + (1 - (len(bars) - 1) / 2) * width
+            ax.plot(at, ys, "D", color="#c0392b", markersize=5, zorder=4,
+                    label="study's weights on this simulator, diverse-4")  # fmt: skip
         prefix = next(r["prefix"] for r in rows if r["regime"] == regime)
         ax.set_title(f"{prefix}: {regime.replace('_', ' + ')}", fontsize=10)
         ax.set_xticks(x, [(labels or {}).get(p, p) for p in policies])
         ax.set_ylim(0, 1.05)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("success rate")
-    handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
+    legend: dict[str, Any] = {}  # every panel's entries, once each (a marker may be in one)
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            legend.setdefault(label, handle)
+    fig.legend(list(legend.values()), list(legend), loc="lower center", ncol=len(legend),
+               fontsize=8, frameon=False)  # fmt: skip
     fig.tight_layout(rect=(0, 0.07, 1, 1))
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)

@@ -312,5 +312,10 @@ def write_results(
 
         study = {key: cell.success for key, cell in STUDY_TABLE2.items()}
         labels = {k.value: k.label for k in PolicyKind}
-        paths.append(generalization_bars(rows, out / "figure3.png", study, labels))
+        weights = {
+            (r["regime"], r["policy"]): r["success"]
+            for r in references
+            if r["suite"] == "diverse-4"
+        }
+        paths.append(generalization_bars(rows, out / "figure3.png", study, labels, weights))
     return paths
