@@ -183,6 +183,35 @@ def test_export_copies_models_without_per_episode_lists(tmp_path):
     assert sweep.shipped_trials(tmp_path / "models") == [t]
 
 
+def test_a_cells_first_seed_ships_under_the_cells_name(tmp_path):
+    """C-SARL trained only with seed 1 still ships as c-sarl (what users load); a later
+    seed 0 of it ships beside, as c-sarl-s0, and --eval-only finds each by its config."""
+    runs = sweep.Settings(out=str(tmp_path / "runs"), suites=("diverse-4",))
+    ts = sweep.trials(["sarl"], ["curriculum"], [1, 2])
+    for t in ts:
+        run = sweep.model_dir(t, runs)
+        run.mkdir(parents=True)
+        (run / "model.pt").write_bytes(f"seed {t.seed}".encode())
+        config = {"policy": "sarl", "regime": "curriculum", "seed": t.seed}
+        (run / "config.json").write_text(json.dumps(config))
+        _fake_eval(runs, t, 0.5)
+    models = tmp_path / "models"
+    assert [d.name for d in sweep.export_models(ts, runs, models)] == ["c-sarl", "c-sarl-s2"]
+    assert (models / "c-sarl" / "model.pt").read_bytes() == b"seed 1"
+    shipped = sweep.Settings(out=str(tmp_path / "again"), models=str(models))
+    assert sweep.shipped_trials(models) == ts
+    assert [sweep.model_dir(t, shipped).name for t in ts] == ["c-sarl", "c-sarl-s2"]
+    (t0,) = sweep.trials(["sarl"], ["curriculum"], [0])
+    run = sweep.model_dir(t0, runs)
+    run.mkdir(parents=True)
+    (run / "model.pt").write_bytes(b"seed 0")
+    (run / "config.json").write_text(json.dumps({"policy": "sarl", "regime": "curriculum"}))
+    _fake_eval(runs, t0, 0.5)
+    assert [d.name for d in sweep.export_models([t0], runs, models)] == ["c-sarl-s0"]
+    assert (models / "c-sarl" / "model.pt").read_bytes() == b"seed 1"  # kept
+    assert sweep.model_dir(t0, shipped).name == "c-sarl-s0"
+
+
 def test_replay_check_counts_differing_outcome_letters(tmp_path):
     (t,) = sweep.trials(["sarl"], ["baseline"], [0])
     settings = sweep.Settings(out=str(tmp_path / "again"), models=str(tmp_path / "models"))

@@ -8,7 +8,14 @@ from pathlib import Path
 from typing import Any
 
 from socnav_mj.files import copy_atomic, write_json_atomic
-from socnav_mj.sweep.plan import Settings, Trial, eval_dir, eval_path, model_dir
+from socnav_mj.sweep.plan import (
+    Settings,
+    Trial,
+    eval_dir,
+    eval_path,
+    model_dir,
+    shipped_dir,
+)
 
 
 def outcome_string(episodes: list[dict[str, Any]]) -> str:
@@ -19,15 +26,19 @@ def outcome_string(episodes: list[dict[str, Any]]) -> str:
 
 def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path) -> list[Path]:
     """Copy finished models with their config, timing and evaluation summaries (per-episode
-    lists reduced to outcome letters) to ``dest/<cell>`` (seed 0) or ``dest/<cell>-s<seed>``.
-    A model still being evaluated on one of ``settings.suites`` is not finished: skipped."""
+    lists reduced to outcome letters) to ``dest/<cell>`` (a cell's first seed) or
+    ``dest/<cell>-s<seed>`` (plan.shipped_dir). A model still being evaluated on one of
+    ``settings.suites`` is not finished: skipped."""
     written = []
+    seeds: dict[str, list[int]] = {}
+    for t in all_trials:
+        seeds.setdefault(t.cell, []).append(t.seed)
     for t in all_trials:
         src = model_dir(t, settings)
         evaluated = all(eval_path(t, settings, s, None).exists() for s in settings.suites)
         if not (src / "model.pt").exists() or not evaluated:
             continue
-        dst = Path(dest) / (t.cell if t.seed == 0 else t.name)
+        dst = shipped_dir(t, Path(dest), seeds[t.cell])
         dst.mkdir(parents=True, exist_ok=True)
         for name in ("model.pt", "config.json", "timing.json", "fork.json"):
             if (src / name).exists():

@@ -117,8 +117,27 @@ def trials(policies: list[str], regimes: list[str], seeds: list[int]) -> list[Tr
 
 def model_dir(trial: Trial, settings: Settings) -> Path:
     if settings.models is not None:
-        return Path(settings.models) / (trial.cell if trial.seed == 0 else trial.name)
+        return shipped_dir(trial, Path(settings.models))
     return Path(settings.out) / trial.name
+
+
+def shipped_seed(cell_dir: Path) -> int | None:
+    """The training seed of a shipped model directory (its config.json), None if absent."""
+    try:
+        return int(json.loads((cell_dir / "config.json").read_text()).get("seed", 0))
+    except (OSError, json.JSONDecodeError, TypeError, ValueError):
+        return None
+
+
+def shipped_dir(trial: Trial, models: Path, seeds: list[int] | None = None) -> Path:
+    """Where a cell's model ships: its first seed under the cell's own name (``c-sarl``,
+    what users load, whatever seed trained it), further seeds as ``c-sarl-s2``. The first
+    is the one ``models/<cell>`` already holds or, for a new cell, the lowest of
+    ``seeds`` (default: seed 0 first)."""
+    held = shipped_seed(models / trial.cell)
+    if held is None:
+        held = min(seeds) if seeds else 0
+    return models / (trial.cell if trial.seed == held else trial.name)
 
 
 def eval_dir(trial: Trial, settings: Settings) -> Path:
