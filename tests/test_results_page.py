@@ -58,3 +58,21 @@ def test_wall_clock_replay_hands_each_trial_to_the_first_free_worker():
     # 10 | 7 -> worker 2 free at 7 takes 5 (12), worker 1 free at 10 takes 4 (14)
     assert makespan([10, 7, 5, 4], 2) == 14
     assert makespan([10, 7, 5, 4], 1) == 26 and makespan([3], 4) == 3
+
+
+def test_wall_clock_replay_starts_a_fork_once_its_donor_reached_the_shared_checkpoint():
+    script = _wall_clock_script()
+    job = script.Job
+    jobs = [
+        job("bl", 10),
+        job("c", 6, donor="bl", after=5),  # waits for bl's checkpoint at t = 5
+        job("cd", 4, donor="bl", after=5),
+        job("d", 8),  # not a fork: takes the second worker at once
+    ]
+    # t=0: bl, d (c, cd wait); t=8: d ends, bl at 8 >= 5: c starts (8-14); t=10: bl ends,
+    # cd starts (10-14)
+    assert script.replay(jobs, 2) == {"bl": (0, 10), "d": (0, 8), "c": (8, 14), "cd": (10, 14)}
+    # three workers: c starts when bl reaches 5, while d still runs; cd at 8 when d ends
+    assert script.replay(jobs, 3) == {"bl": (0, 10), "d": (0, 8), "c": (5, 11), "cd": (8, 12)}
+    # a fork whose donor is not in the sweep trains from scratch at once
+    assert script.replay([job("c", 6, donor="bl", after=5)], 1) == {"c": (0, 6)}
