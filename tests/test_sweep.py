@@ -272,6 +272,16 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
     assert json.loads((ev / "results.json").read_text())["references"][0]["model"] == (
         "models/d-cadrl"
     )
+    # other weights beside the same cell are evaluated again, not read from the old summary
+    r = cli("--eval-only", "--models", str(tmp_path / "models"), "--out", str(ev),
+            "--eval-episodes", "2", "--suites", "original", "--workers", "1",
+            "--reference", f"bl-cadrl={tmp_path / 'models' / 'bl-cadrl'}",
+            "--no-progress")  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    ref = json.loads((ev / "reference" / "bl-cadrl" / "eval_original.json").read_text())
+    own = json.loads((ev / "bl-cadrl-s0" / "eval_original.json").read_text())
+    assert ref["reference"]["path"].endswith("bl-cadrl")
+    assert ref["per_episode"] == own["per_episode"]
     assert not (ev / "bl-cadrl-s0" / "model.pt").exists()  # evaluated, not trained
     # the shared worker pool plays the sweep's own episodes
     name = "bl-cadrl-s0"

@@ -137,14 +137,20 @@ def train_trial(
     return state
 
 
-def _eval_is_current(path: Path, settings: Settings) -> bool:
+def _eval_is_current(path: Path, settings: Settings, head: dict[str, Any]) -> bool:
+    """A summary of the same episodes of the same model (``head``: which trial or
+    reference weights, which goal horizon) is kept; anything else is evaluated again."""
     if not path.exists():
         return False
     try:
         doc = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError):
         return False
-    return doc.get("episodes") == settings.eval_episodes and doc.get("seed") == settings.eval_seed
+    same = all(doc.get(k) == v for k, v in head.items())
+    return same and (doc.get("episodes"), doc.get("seed")) == (
+        settings.eval_episodes,
+        settings.eval_seed,
+    )
 
 
 def evaluate_trial(
@@ -191,7 +197,7 @@ def _evaluate_suites(
 
     written = []
     for suite, path in paths.items():
-        if _eval_is_current(path, settings):
+        if _eval_is_current(path, settings, head):
             continue
         tasks = [evaluation.EvalTask(e, m) for e, m in presets.suite(suite)]
         t0 = time.perf_counter()
