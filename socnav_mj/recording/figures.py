@@ -181,7 +181,8 @@ def generalization_bars(
     (mean over seeds, with their std as error bars), then Diverse-4 again with the first
     goal horizon the rows hold, if any; a black tick marks ``reference`` (the study's
     Diverse-4 success by (regime, policy)) and a red diamond ``weights`` (the Diverse-4
-    success of weights trained elsewhere, played on this simulator). ``labels`` names the
+    success of reference weights trained elsewhere, e.g. the study's, played on this
+    simulator). ``labels`` names the
     policies on the axis."""
     import io
 
@@ -200,6 +201,7 @@ def generalization_bars(
     axes = np.atleast_1d(axes)
     x = np.arange(len(policies))
     width = 0.8 / len(bars)
+    over_diverse4 = (1 - (len(bars) - 1) / 2) * width  # offset of our diverse-4 bar
     for ax, regime in zip(axes, regimes, strict=True):
         for k, (suite, horizon, label, colour) in enumerate(bars):
             cells = [by.get((regime, p, suite, horizon)) for p in policies]
@@ -211,16 +213,15 @@ def generalization_bars(
         study = [(i, v) for i, v in study if v is not None]
         if study:
             xs, ys = zip(*study, strict=True)
-            at = np.array(xs) + (1 - (len(bars) - 1) / 2) * width  # over our diverse-4 bar
+            at = np.array(xs) + over_diverse4
             ax.hlines(ys, at - width / 2, at + width / 2, color="black", linewidths=2,
                       label="study, diverse-4", zorder=3)  # fmt: skip
         theirs = [(i, (weights or {}).get((regime, p))) for i, p in enumerate(policies)]
         theirs = [(i, v) for i, v in theirs if v is not None]
         if theirs:
             xs, ys = zip(*theirs, strict=True)
-            at = np.array(xs) + (1 - (len(bars) - 1) / 2) * width
-            ax.plot(at, ys, "D", color="#c0392b", markersize=5, zorder=4,
-                    label="study's weights on this simulator, diverse-4")  # fmt: skip
+            ax.plot(np.array(xs) + over_diverse4, ys, "D", color="#c0392b", markersize=5,
+                    zorder=4, label="reference weights on this simulator, diverse-4")  # fmt: skip
         prefix = next(r["prefix"] for r in rows if r["regime"] == regime)
         ax.set_title(f"{prefix}: {regime.replace('_', ' + ')}", fontsize=10)
         ax.set_xticks(x, [(labels or {}).get(p, p) for p in policies])
