@@ -225,6 +225,14 @@ def test_replay_check_counts_differing_outcome_letters(tmp_path):
     assert sweep.replay_check(t, settings) == (1, ["eval_diverse-4.json A: 1 of 2 episodes differ"])
     (shipped / "eval_diverse-4.json").write_text(json.dumps({**ref, "seed": 7}))
     assert sweep.replay_check(t, settings) == (0, [])  # other episodes: nothing to compare
+    # the shipped summary copied back (same evaluation, same wall_s) is no replay
+    again = sweep.eval_path(t, settings, "diverse-4", None)
+    doc = json.loads(again.read_text())
+    again.write_text(json.dumps({**doc, "wall_s": 3.5}))
+    (shipped / "eval_diverse-4.json").write_text(json.dumps({**ref, "wall_s": 3.5}))
+    assert sweep.replay_check(t, settings) == (0, [])
+    (shipped / "eval_diverse-4.json").write_text(json.dumps({**ref, "wall_s": 4.0}))
+    assert sweep.replay_check(t, settings) == (1, [])
 
 
 def test_sweep_trains_evaluates_and_never_retrains(tmp_path):

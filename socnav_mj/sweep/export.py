@@ -56,7 +56,9 @@ def replay_check(trial: Trial, settings: Settings) -> tuple[int, list[str]]:
     """Compare an ``--eval-only`` evaluation with the outcome letters shipped beside the
     model (same episodes and seed): (suites compared, one line per differing env). Equal
     letters mean this machine replays the sweep's episodes; a difference is reported, not
-    raised, since another CPU's floating point may legitimately fork a trajectory."""
+    raised, since another CPU's floating point may legitimately fork a trajectory. A summary
+    that is the shipped one itself (copied: same ``wall_s``, or no per-episode records) is
+    not a replay and is not counted."""
     compared, diffs = 0, []
     for path in sorted(eval_dir(trial, settings).glob("eval_*.json")):
         shipped = model_dir(trial, settings) / path.name
@@ -69,6 +71,9 @@ def replay_check(trial: Trial, settings: Settings) -> tuple[int, list[str]]:
             doc.get("seed"),
         ):
             continue
+        same_run = doc.get("wall_s") is not None and doc.get("wall_s") == ref.get("wall_s")
+        if "per_episode" not in doc or same_run:
+            continue  # the shipped evaluation itself, not a second play of its episodes
         compared += 1
         for env, eps in doc.get("per_episode", {}).items():
             ours, theirs = outcome_string(eps), ref["outcomes"].get(env, "")
