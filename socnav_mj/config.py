@@ -110,11 +110,21 @@ class SocialForceConfig:
     delta: float = 0.25
     v0: float | None = None
     """Repulsion strength V0 in m^2/s^2; None = the source agent's v_pref (the study's code)."""
+    contact_distance: float | None = None
+    """Subtracted from the centre distance of two agents; None = r_i + r_j (the paper, SPEC
+    section 3); 1.0 = soc-nav-training's code (its humans keep ~0.4 m more room)."""
     fov_degrees: float = 200.0
     out_of_view_factor: float = 0.5
     wall_u0: float = 10.0
     wall_r: float = 0.2
     epsilon: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if self.contact_distance is not None and not self.contact_distance >= 0:
+            raise ConfigError(
+                "crowd.social_force.contact_distance must be >= 0 m (or null for r_i + r_j), "
+                f"got {self.contact_distance}"
+            )
 
 
 @dataclass(frozen=True)

@@ -58,6 +58,10 @@ def test_bad_values_are_one_line_errors():
         env_config("SimpleCircle", {"scenario": {"human_model": "crowd"}})
     with pytest.raises(ConfigError, match="must be an integer"):
         env_config("SimpleCircle", {"scenario": {"n_humans": "five"}})
+    with pytest.raises(ConfigError, match="contact_distance must be >= 0"):
+        env_config("SimpleCircle", parse_overrides(["crowd.social_force.contact_distance=-1"]))
+    cfg = env_config("SimpleCircle", parse_overrides(["crowd.social_force.contact_distance=1"]))
+    assert cfg.crowd.social_force.contact_distance == 1.0
     with pytest.raises(ConfigError, match=">= 0"):
         env_config("SimpleCircle", {"scenario": {"n_humans": -1}})
     with pytest.raises(ConfigError, match="must divide"):

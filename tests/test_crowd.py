@@ -116,7 +116,8 @@ def reference_social_force(targets, pos, vel, radii, goals, v_pref, reached, dt,
 
             r = pos[i] - pos[j]
             dist = np.linalg.norm(r)
-            d = max(cfg.epsilon, dist - radii[i] - radii[j]) * r / dist
+            contact = radii[i] + radii[j] if cfg.contact_distance is None else cfg.contact_distance
+            d = max(cfg.epsilon, dist - contact) * r / dist
             h = 1e-7
             grad = np.array(
                 [(potential(d + h * ax) - potential(d - h * ax)) / (2 * h) for ax in np.eye(2)]
@@ -130,10 +131,11 @@ def reference_social_force(targets, pos, vel, radii, goals, v_pref, reached, dt,
     return np.array(out)
 
 
-@pytest.mark.parametrize("v0", [None, 2.1])
-def test_vectorized_social_force_matches_slow_reference(v0):
+@pytest.mark.parametrize(("v0", "contact_distance"), [(None, None), (2.1, None), (None, 1.0)])
+def test_vectorized_social_force_matches_slow_reference(v0, contact_distance):
     rng = np.random.default_rng(1)
-    cfg = SocialForceConfig(v0=v0)
+    cfg = SocialForceConfig(v0=v0, contact_distance=contact_distance)
+    floor = contact_distance or 0.0
     for _ in range(10):
         k = 12
         radii = rng.uniform(0.3, 0.5, k)
@@ -142,7 +144,8 @@ def test_vectorized_social_force_matches_slow_reference(v0):
         for i in range(k):
             while True:
                 pos[i] = rng.uniform(-4, 4, 2)
-                if np.all(np.hypot(*(pos[:i] - pos[i]).T) > radii[:i] + radii[i] + 0.05):
+                gaps = np.maximum(radii[:i] + radii[i], floor) + 0.05
+                if np.all(np.hypot(*(pos[:i] - pos[i]).T) > gaps):
                     break
         vel = rng.uniform(-1, 1, (k, 2))
         goals = rng.uniform(-5, 5, (k, 2))

@@ -89,7 +89,11 @@ def target_forces(
     dist = np.sqrt(np.einsum("ijk,ijk->ij", r, r))
     dist[rows, self_index] = 1.0
     u = r / dist[..., None]
-    gap = np.maximum(cfg.epsilon, dist - target_radii[:, None] - radii)
+    if cfg.contact_distance is None:
+        contact = target_radii[:, None] + radii
+    else:
+        contact = cfg.contact_distance
+    gap = np.maximum(cfg.epsilon, dist - contact)
     d = gap[..., None] * u
     dy = d - steps
     a = gap
