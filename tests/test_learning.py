@@ -259,6 +259,7 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
         (["--policy", "sarl", "--resume"], "nothing to resume"),
         (["--policy", "sarl", "--set", "train.il_goal_scale=[2,1]"], "0 < low <= high"),
         (["--policy", "sarl", "--set", "train.il_epsilon=1.5"], "il_epsilon must be in"),
+        (["--policy", "sarl", "--set", "train.rl_far_share=2"], "rl_far_share must be in"),
         (["--policy", "sarl", "--set", "train.rl_lr=-1"], "train.rl_lr must be > 0"),
         (["--policy", "sarl", "--set", "train.momentum=1"], "train.momentum must be in"),
     ],
@@ -474,3 +475,38 @@ def test_a_run_forked_where_two_regimes_agree_is_bitwise_the_run_itself(tmp_path
         if name == "train.csv":  # all but the speed column
             rows = [[",".join(r.split(",")[:-1]) for r in rs] for rs in rows]
         assert rows[0] == rows[1], name
+
+
+def test_rl_episodes_can_include_far_goals_decided_by_seed_alone():
+    from socnav_mj.env import SocNavEnv
+    from socnav_mj.learning.explorer import rl_scenario
+
+    env = SocNavEnv("SimpleCircle", human_model="orca")
+    seeds = range(3000, 3200)
+    assert all(rl_scenario(env, s, 0.0, (1.0, 2.0)) is None for s in seeds)  # CrowdNav's
+    far = {s: rl_scenario(env, s, 0.3, None) for s in seeds}
+    picked = [s for s, sc in far.items() if sc is not None]
+    assert 40 <= len(picked) <= 80  # about 30 % of 200
+    dists = [float(np.linalg.norm(far[s].robot_goal - far[s].robot_start)) for s in picked]
+    assert 8.0 <= min(dists) and max(dists) <= 16.0 and np.std(dists) > 1.5
+    again = rl_scenario(env, picked[0], 0.3, None)  # the same draw whenever it is asked
+    np.testing.assert_array_equal(again.robot_goal, far[picked[0]].robot_goal)
+    np.testing.assert_array_equal(again.human_starts, far[picked[0]].human_starts)
+    assert all(rl_scenario(env, s, 1.0, (1.0, 2.0)) is not None for s in seeds[:20])
+
+
+def test_far_rl_episodes_are_the_same_in_the_overlapped_sampler(tmp_path):
+    """Episode 0 is explored with the same weights and RNG in both loops: with every RL
+    episode far, both must have played the same far episode (and learned the same from it)."""
+    args = ["--policy", "sarl", *TINY, "--episodes", "2"]
+    far = [*args, "--set", "train.rl_far_share=1"]
+    a, seq, plain = tmp_path / "a", tmp_path / "seq", tmp_path / "plain"
+    assert train("--out", str(a), *far, "--set", "train.overlap_sampling=true").returncode == 0
+    assert train("--out", str(seq), *far).returncode == 0
+    assert train("--out", str(plain), *args).returncode == 0
+    first = [
+        next(r for r in csv.DictReader((d / "train.csv").open()) if r["episode"] == "0")
+        for d in (a, seq, plain)
+    ]
+    assert (first[0]["reward"], first[0]["loss"]) == (first[1]["reward"], first[1]["loss"])
+    assert first[0]["loss"] != first[2]["loss"]  # a far episode is another episode

@@ -7,7 +7,7 @@ their features are computed once per episode in one batched call.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import torch
@@ -16,7 +16,7 @@ from socnav_mj.policies.features import rotate
 from socnav_mj.policies.planner import Planner
 from socnav_mj.policies.value_policy import ValuePolicy
 from socnav_mj.rollout import Policy, run_episode
-from socnav_mj.scenarios import Scenario
+from socnav_mj.scenarios import Scenario, robot_endpoints, sample
 from socnav_mj.types import Outcome
 
 
@@ -58,6 +58,36 @@ def explore_episode(
     ro = run_episode(env, policy, seed, scenario=scenario, keep_observations=True)
     x, m = _features(ro.observations, holonomic)
     return Episode(x[:-1], m[:-1], x[-1:], m[-1:], ro.rewards, ro.outcome, ro.time)
+
+
+def far_scenario(env, seed: int, scale: tuple[float, float]) -> Scenario | None:
+    """The env's scenario with the robot's start and goal moved apart on their own axis by
+    a factor drawn from ``scale`` (the crowd is the env's own draw); None in a scene with
+    obstacles, where moved ends could land in a wall (the env then draws its own)."""
+    if env.unwrapped.obstacles:
+        return None
+    rng = np.random.default_rng(seed)
+    base = env.unwrapped.cfg.scenario
+    start, goal = robot_endpoints(base)
+    d0 = float(np.linalg.norm(goal - start))
+    axis = (goal - start) / d0
+    half = rng.uniform(d0 * scale[0], d0 * scale[1]) / 2
+    mid = (start + goal) / 2
+    moved = replace(base, robot_start=tuple(mid - half * axis), robot_goal=tuple(mid + half * axis))
+    return sample(rng, moved, env.unwrapped.obstacles)
+
+
+def rl_scenario(
+    env, seed: int, far_share: float, scale: tuple[float, float] | None
+) -> Scenario | None:
+    """RL episode ``seed``'s scenario: with probability ``far_share`` (decided from the
+    seed alone, so a resumed or overlapped run draws the same) a far one as the
+    demonstrations draw (``scale``, default 1-2x), else None (the env's own draw)."""
+    if far_share <= 0:
+        return None
+    if np.random.default_rng([seed, 1]).random() >= far_share:
+        return None
+    return far_scenario(env, seed, scale or (1.0, 2.0))
 
 
 VAL_SEED_BASE = 0  # validation case i uses seed i

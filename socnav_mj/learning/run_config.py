@@ -48,6 +48,12 @@ class TrainConfig:
     axis, the crowd is the stage's), so the value net learns how far goals compare instead
     of extrapolating past its training distance (docs/generalization.md, H7). Stages with
     obstacles keep their own draw. None: CrowdNav's demonstrations (the stage's scenario)."""
+    rl_far_share: float = 0.0
+    """Share of RL episodes whose robot start and goal are drawn as the demonstrations'
+    (``il_goal_scale``, default 1-2x the stage's distance; decided per episode seed), so
+    RL keeps seeing far goals after the demonstrations have left the replay memory
+    (docs/generalization.md, "The retrain": D-LSTM-RL's far-goal heading decayed then).
+    0: CrowdNav's RL episodes (the stage's own scenario). Experimental."""
     il_epsilon: float = 0.0
     """Chance that the ORCA demonstrator takes a uniformly random action of the planner's
     action set at an imitation step instead of its own (0: CrowdNav's pure demonstrations)."""
@@ -148,6 +154,8 @@ def make_run_config(
         raise ConfigError(
             f"train.il_goal_scale must be [low, high] with 0 < low <= high (or null), got {scale}"
         )
+    if not 0 <= train.rl_far_share <= 1:
+        raise ConfigError(f"train.rl_far_share must be in [0, 1], got {train.rl_far_share}")
     if not 0 <= train.il_epsilon <= 1:
         raise ConfigError(f"train.il_epsilon must be in [0, 1], got {train.il_epsilon}")
     if train.probe_interval < 0:

@@ -33,6 +33,8 @@ class SamplerSpec:
     cadrl_humans: int
     seed_base: int
     holonomic: bool
+    far_share: float = 0.0
+    goal_scale: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,7 @@ def _serve(conn, spec: SamplerSpec) -> None:
     import torch
 
     from socnav_mj.learning.exploration import EpsilonRandom
-    from socnav_mj.learning.explorer import explore_episode, validate
+    from socnav_mj.learning.explorer import explore_episode, rl_scenario, validate
     from socnav_mj.learning.regimes import Stage, stage_env
     from socnav_mj.policies.networks import make_network
     from socnav_mj.policies.planner import Planner
@@ -84,11 +86,13 @@ def _serve(conn, spec: SamplerSpec) -> None:
         k, stage, eps, weights, rng_state = args
         net.load_state_dict(weights)
         rng.bit_generator.state = rng_state
+        seed = spec.seed_base + k
         ep = explore_episode(
             envs[stage],
             EpsilonRandom(greedy, eps, rng, planner.kinematics, planner.dt),
-            spec.seed_base + k,
+            seed,
             holonomic=spec.holonomic,
+            scenario=rl_scenario(envs[stage], seed, spec.far_share, spec.goal_scale),
         )
         conn.send(Sampled(ep, rng.bit_generator.state, time.process_time() - t0))
 

@@ -13,7 +13,6 @@ from __future__ import annotations
 import copy
 import time
 from collections.abc import Callable
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +22,13 @@ from tqdm import tqdm
 from socnav_mj.config import to_dict
 from socnav_mj.files import write_json_atomic
 from socnav_mj.learning.exploration import EpsilonRandom
-from socnav_mj.learning.explorer import Episode, explore_episode, validate
+from socnav_mj.learning.explorer import (
+    Episode,
+    explore_episode,
+    far_scenario,
+    rl_scenario,
+    validate,
+)
 from socnav_mj.learning.memory import ReplayMemory
 from socnav_mj.learning.probe import GoalDistanceProbe
 from socnav_mj.learning.regimes import Stage, stage_at, stage_env
@@ -38,7 +43,6 @@ from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
 from socnav_mj.policies.value_policy import ValuePolicy
 from socnav_mj.robot import Kinematics
-from socnav_mj.scenarios import robot_endpoints, sample
 from socnav_mj.types import Outcome, Prediction
 
 TERMINAL = (Outcome.SUCCESS, Outcome.COLLISION)  # the episodes CrowdNav stores
@@ -186,23 +190,10 @@ class Trainer:
         self.learner.reset_optimizer(cfg.rl_lr)
 
     def _demo_scenario(self, env, seed: int):
-        """With ``il_goal_scale``: the stage's scenario with the robot's start and goal moved
-        apart on their own axis by a drawn factor; None (the env draws) without it or in a
-        scene with obstacles (moved ends could land in a wall)."""
+        """With ``il_goal_scale``: a far scenario (explorer.far_scenario); None (the env
+        draws) without it."""
         scale = self.cfg.il_goal_scale
-        if scale is None or env.unwrapped.obstacles:
-            return None
-        rng = np.random.default_rng(seed)
-        base = env.unwrapped.cfg.scenario
-        start, goal = robot_endpoints(base)
-        d0 = float(np.linalg.norm(goal - start))
-        axis = (goal - start) / d0
-        half = rng.uniform(d0 * scale[0], d0 * scale[1]) / 2
-        mid = (start + goal) / 2
-        moved = replace(
-            base, robot_start=tuple(mid - half * axis), robot_goal=tuple(mid + half * axis)
-        )
-        return sample(rng, moved, env.unwrapped.obstacles)
+        return None if scale is None else far_scenario(env, seed, scale)
 
     def _probe(self, episode: int) -> None:
         """One goal-distance probe row (before RL episode ``episode``; -1: after imitation)."""
@@ -227,6 +218,8 @@ class Trainer:
             cfg.cadrl_humans,
             TRAIN_SEED_BASE + cfg.il_episodes,
             self.holonomic,
+            cfg.rl_far_share,
+            cfg.il_goal_scale,
         )
 
     def _start_sampler(self) -> Sampler | None:
@@ -243,11 +236,13 @@ class Trainer:
     def _explore(self, k: int, eps: float, sampler: Sampler | None) -> Episode:
         """Episode k: run here, or collected from the sampler (which then gets k + 1)."""
         if sampler is None:
+            env, seed = self.envs[self.stage_idx], TRAIN_SEED_BASE + self.cfg.il_episodes + k
             return explore_episode(
-                self.envs[self.stage_idx],
+                env,
                 EpsilonRandom(self.greedy, eps, self.rng, self.cfg.kinematics, self.planner.dt),
-                TRAIN_SEED_BASE + self.cfg.il_episodes + k,
+                seed,
                 holonomic=self.holonomic,
+                scenario=rl_scenario(env, seed, self.cfg.rl_far_share, self.cfg.il_goal_scale),
             )
         got = sampler.result()
         self.timing["cpu"] = self.timing.get("cpu", 0.0) + got.cpu_s
