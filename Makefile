@@ -19,8 +19,8 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	MUJOCO_GL=egl $(BIN)/socnav-eval --model cd-sarl --goal-horizon 8 --suite diverse-4 --episodes 200 --json out/cd_sarl_diverse4.json
-	MUJOCO_GL=egl $(BIN)/socnav-render --model cd-sarl --goal-horizon 8 --env DenseSquare --human-model diverse --seed 1000 --out out/videos
+	MUJOCO_GL=egl $(BIN)/socnav-eval --model cd-sarl --suite diverse-4 --episodes 200 --json out/cd_sarl_diverse4.json
+	MUJOCO_GL=egl $(BIN)/socnav-render --model cd-sarl --env DenseSquare --human-model diverse --seed 1000 --out out/videos
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

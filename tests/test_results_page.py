@@ -9,10 +9,14 @@ import pytest
 
 from socnav_mj import sweep
 from socnav_mj.policies.checkpoint import shipped_models_dir
+from socnav_mj.sweep.plan import shipped_dir
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
-TABLE = (DOCS / "results" / "sweep" / "table.md").read_text()
-ROWS = json.loads((DOCS / "results" / "sweep" / "results.json").read_text())["rows"]
+SWEEP_DOCS = DOCS / "results" / "sweep"
+TABLE = (SWEEP_DOCS / "table.md").read_text()
+RESULTS = json.loads((SWEEP_DOCS / "results.json").read_text())
+ROWS, REFERENCE_ROWS = RESULTS["rows"], RESULTS["references"]
+KEYS = ("success", "collision", "timeout", "time_to_goal_mean", "discomfort_rate")
 
 
 def _section(name: str) -> str:
@@ -21,26 +25,46 @@ def _section(name: str) -> str:
     return m.group(1).strip()
 
 
-@pytest.mark.parametrize(
-    "name", ["diverse-4", "diverse-4 (goal horizon 8 m)", "original", "Generalization"]
-)
+@pytest.mark.parametrize("name", ["diverse-4", "original", "Generalization"])
 def test_results_page_quotes_the_committed_tables(name):
     assert _section(name) in (DOCS / "results.md").read_text()
 
 
+def _shipped_summary(trial: sweep.Trial, suite: str, horizon: float | None) -> dict:
+    folder = shipped_dir(trial, shipped_models_dir())
+    tag = "" if horizon is None else f"_gh{horizon:g}"
+    return json.loads((folder / f"eval_{suite}{tag}.json").read_text())
+
+
 def test_committed_rows_are_the_shipped_models_evaluations():
     assert len({sweep.Trial(r["policy"], r["regime"]).cell for r in ROWS}) == 12
+    multi = 0
     for r in ROWS:
-        cell = sweep.Trial(r["policy"], r["regime"]).cell
-        tag = "" if r["goal_horizon"] is None else f"_gh{r['goal_horizon']:g}"
-        shipped = json.loads(
-            (shipped_models_dir() / cell / f"eval_{r['suite']}{tag}.json").read_text()
-        )
-        assert r["episodes_per_env"] == shipped["episodes"] == 200
-        for key in ("success", "collision", "timeout", "time_to_goal_mean", "discomfort_rate"):
-            assert r[key] == pytest.approx(shipped["aggregate"][key]), (cell, r["suite"], key)
+        trials = [sweep.Trial(r["policy"], r["regime"], s) for s in r["seeds"]]
+        docs = [_shipped_summary(t, r["suite"], r["goal_horizon"]) for t in trials]
+        multi += len(docs) > 1
+        assert r["episodes_per_env"] == 200 and all(d["episodes"] == 200 for d in docs)
+        assert r["per_seed_success"] == pytest.approx([d["aggregate"]["success"] for d in docs])
+        for key in KEYS:  # the row is the mean over the cell's seeds
+            mean = sum(d["aggregate"][key] for d in docs) / len(docs)
+            assert r[key] == pytest.approx(mean), (trials[0].cell, r["suite"], key)
+    assert multi >= 2 * 3  # BL-SARL and CD-SARL over three seeds, on every suite
     suites = {(r["suite"], r["goal_horizon"]) for r in ROWS}
-    assert suites == {("original", None), ("diverse-4", None), ("simple", None), ("diverse-4", 8.0)}
+    assert {("original", None), ("diverse-4", None), ("simple", None)} <= suites
+
+
+def test_reference_rows_are_the_committed_reference_evaluations():
+    assert {(r["model"], r["suite"]) for r in REFERENCE_ROWS} >= {
+        (REFERENCE_ROWS[0]["model"], "diverse-4"),
+        (REFERENCE_ROWS[0]["model"], "original"),
+    }
+    for r in REFERENCE_ROWS:
+        trial = sweep.Trial(r["policy"], r["regime"])
+        path = SWEEP_DOCS / "reference" / trial.cell / f"eval_{r['suite']}.json"
+        doc = json.loads(path.read_text())
+        assert doc["reference"]["path"] == r["path"] and doc["goal_horizon"] is None
+        for key in KEYS:
+            assert r[key] == pytest.approx(doc["aggregate"][key]), (r["suite"], key)
 
 
 def _wall_clock_script():

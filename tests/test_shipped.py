@@ -2,6 +2,7 @@
 evaluation episodes their summaries recorded."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -12,25 +13,23 @@ from socnav_mj.policies.checkpoint import shipped_models, shipped_models_dir
 from socnav_mj.policies.value_policy import load_value_policy
 from socnav_mj.recording import run_episode
 from socnav_mj.study import PolicyKind, Regime, model_label
+from socnav_mj.sweep import Trial
 
 MODELS = shipped_models()
-# Summaries record the physics their episodes ran with; those written before two humans
-# got a contact margin (physics.human_margin, default 0.08 since) ran with margin 0.
-BEFORE_THE_MARGIN = {"human_margin": 0.0}
 STUDY = {model_label(r, p).lower() for r in Regime for p in PolicyKind}
+FOLDERS = [shipped_models_dir() / name for name in MODELS]
 
 
-def test_shipped_models_are_the_studys_twelve_cells():
-    assert len(STUDY) == 12 and set(MODELS) == STUDY
+def test_shipped_models_are_the_studys_twelve_cells_and_their_extra_seeds():
+    cells = {re.sub(r"-s\d+$", "", name) for name in MODELS}
+    assert len(STUDY) == 12 and cells == STUDY
+    for folder in FOLDERS:  # a further seed's folder says its seed; each cell's first ships
+        config = json.loads((folder / "config.json").read_text())
+        trial = Trial(config["policy"], config["regime"], int(config["seed"]))
+        assert folder.name in (trial.cell, trial.name), folder.name
 
 
-REPO_RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
-# models of the retrain (issue 14) waiting, beside their evaluations, to replace models/
-RETRAINED = sorted(p.parent for p in (REPO_RESULTS / "retrain").glob("*/model.pt"))
-FOLDERS = [shipped_models_dir() / name for name in MODELS] + RETRAINED
-
-
-@pytest.mark.parametrize("folder", FOLDERS, ids=lambda p: f"{p.parent.name}/{p.name}")
+@pytest.mark.parametrize("folder", FOLDERS, ids=lambda p: p.name)
 def test_model_replays_its_first_recorded_episode(folder):
     name = folder.name
     config = json.loads((folder / "config.json").read_text())
@@ -41,7 +40,7 @@ def test_model_replays_its_first_recorded_episode(folder):
     original = json.loads((folder / "eval_original.json").read_text())
     (label, outcomes), *_ = original["outcomes"].items()
     assert len(outcomes) == original["episodes"]
-    recorded = {"physics": original.get("physics", BEFORE_THE_MARGIN)}
+    recorded = {"physics": original["physics"]}
     (task,) = [
         t for t in (EvalTask(*p, recorded) for p in presets.suite("original")) if t.label == label
     ]
@@ -50,15 +49,20 @@ def test_model_replays_its_first_recorded_episode(folder):
 
 
 SHIPPED_SUMMARIES = sorted(shipped_models_dir().glob("*/eval_*.json"))
-RESULT_SUMMARIES = sorted(REPO_RESULTS.glob("*.json"))
-RETRAINED_SUMMARIES = sorted(REPO_RESULTS.glob("retrain/*/eval_*.json"))
-SUMMARIES = SHIPPED_SUMMARIES + RESULT_SUMMARIES + RETRAINED_SUMMARIES
+REPO_RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
+# the docs' own summaries (of the models shipped before the retrain too), and the reference
+# weights' evaluations beside the sweep's table
+RESULT_SUMMARIES = sorted(REPO_RESULTS.glob("*.json")) + sorted(
+    REPO_RESULTS.glob("previous_models/*.json")
+)
+REFERENCE_SUMMARIES = sorted(REPO_RESULTS.glob("sweep/reference/*/eval_*.json"))
+SUMMARIES = SHIPPED_SUMMARIES + RESULT_SUMMARIES + REFERENCE_SUMMARIES
 
 
 def test_summary_globs_find_the_committed_files():
-    # the sweep's four evaluation summaries beside every shipped model, and the docs' own
-    assert len(SHIPPED_SUMMARIES) == 4 * len(MODELS) and RESULT_SUMMARIES
-    assert RETRAINED and len(RETRAINED_SUMMARIES) >= 3 * len(RETRAINED)
+    # the sweep's summaries beside every shipped model (original, simple, Diverse-4), the docs' own
+    assert len(SHIPPED_SUMMARIES) >= 3 * len(MODELS) and len(MODELS) >= 12
+    assert RESULT_SUMMARIES and len(REFERENCE_SUMMARIES) >= 2
 
 
 @pytest.mark.parametrize("path", SUMMARIES, ids=lambda p: f"{p.parent.name}/{p.name}")
