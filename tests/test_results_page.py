@@ -100,3 +100,18 @@ def test_wall_clock_replay_starts_a_fork_once_its_donor_reached_the_shared_check
     assert script.replay(jobs, 3) == {"bl": (0, 10), "d": (0, 8), "c": (5, 11), "cd": (8, 12)}
     # a fork whose donor is not in the sweep trains from scratch at once
     assert script.replay([job("c", 6, donor="bl", after=5)], 1) == {"c": (0, 6)}
+
+
+def test_readme_headline_is_the_committed_diverse4_rows():
+    readme = (DOCS.parent / "README.md").read_text()
+    headline = readme.split("## Results: the study's Table 2")[1].split("![Figure 3]")[0]
+    got = {}
+    for line in headline.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) == 6 and cells[1].isdigit():
+            got[cells[0]] = [float(c.split(" ± ")[0]) for c in cells[2:5]]
+    ours = [r for r in ROWS if r["suite"] == "diverse-4" and r["goal_horizon"] is None]
+    assert len(got) == 12 and len(ours) == 12
+    for r in ours:
+        want = [round(r[k], 2) for k in ("success", "collision", "timeout")]
+        assert got[r["model"]] == pytest.approx(want, abs=0.0051), r["model"]
