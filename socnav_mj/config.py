@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 from socnav_mj.errors import ConfigError, suggest
-from socnav_mj.types import Crossing, CrowdMix, Kinematics
+from socnav_mj.types import CollisionTest, Crossing, CrowdMix, Kinematics
 
 T = TypeVar("T")
 
@@ -324,6 +324,10 @@ class EnvConfig:
     reward: RewardConfig = field(default_factory=RewardConfig)
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
     robot: RobotConfig = field(default_factory=RobotConfig)
+    collision_test: CollisionTest = CollisionTest.CONTACT
+    """A robot-human collision is a MuJoCo contact (default), or ``crowdnav``: CrowdNav's
+    test of the humans' previous velocities against the robot's command, for numbers
+    comparable with CrowdNav-family simulators (socnav_mj.types.CollisionTest)."""
 
     @property
     def capacity(self) -> int:

@@ -21,7 +21,7 @@ from socnav_mj.obstacles import ObstacleSet
 from socnav_mj.reward import reward
 from socnav_mj.scenarios import Scenario, sample
 from socnav_mj.sim import Simulator
-from socnav_mj.types import Kinematics, Outcome
+from socnav_mj.types import CollisionTest, Kinematics, Outcome
 from socnav_mj.world import build_world
 from socnav_mj.world.rays import RayCaster, beam_angles
 
@@ -83,6 +83,7 @@ class SocNavEnv(gym.Env):
         self._visible: np.ndarray | None = None
         v = np.float32(self.cfg.scenario.robot_v_pref)
         self.unicycle = self.cfg.robot.kinematics == Kinematics.UNICYCLE
+        self._crowdnav_test = self.cfg.collision_test == CollisionTest.CROWDNAV
         if self.unicycle:  # (v, omega); values outside are clipped to these bounds
             w = np.float32(self.cfg.robot.max_turn_rate)
             self.action_space = gym.spaces.Box(
@@ -139,6 +140,7 @@ class SocNavEnv(gym.Env):
         setpoints = np.zeros((self.world.handles.n_agents, 2))
         setpoints[0] = v
         setpoints[1 : n + 1] = human_sp
+        crowdnav_hit = self._crowdnav_collision(v) if self._crowdnav_test else False
         ev = self.sim.step(setpoints)
         self._robot_trace = ev.trace[:, 0].copy()
         self.time += self.dt
@@ -149,7 +151,7 @@ class SocNavEnv(gym.Env):
         d_each = events.min_surface_distances(ev.trace, self._radii, n)
         d_min = float(d_each.min()) if n else float("inf")
         self.crowd.mark_arrivals(pos[1 : n + 1])
-        collision = ev.robot_human_contact
+        collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact
         hit = collision or ev.robot_obstacle_contact
         success = events.reached(pos[0], self.scenario.robot_goal, self.scenario.robot_radius)
         outcome = events.outcome(hit, success, self.time, self.cfg.time_limit)
@@ -176,6 +178,17 @@ class SocNavEnv(gym.Env):
             **{k: float(t) for k, t in terms.items()},
         }
         return self._observation(), float(r), terminated, truncated, info
+
+    def _crowdnav_collision(self, command: np.ndarray) -> bool:
+        """CrowdNav's test before the step (CollisionTest.CROWDNAV): the humans at their
+        current velocities against the robot at its new command."""
+        n = self.scenario.n_humans
+        pos, vel = self.world.state.pos, self.world.state.vel
+        radii = self._radii[1 : n + 1] + self._radii[0]
+        hits = events.crowdnav_collision(
+            pos[1 : n + 1] - pos[0], vel[1 : n + 1] - command, radii, self.dt
+        )
+        return bool(hits.any())
 
     # ------------------------------------------------------------------ crowd queries
 

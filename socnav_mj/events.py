@@ -80,6 +80,23 @@ def batch_outcome(
     return np.select([collision, success, timeout], [1, 2, 3], 0)
 
 
+def crowdnav_collision(
+    rel_pos: np.ndarray, rel_vel: np.ndarray, radii_sum: np.ndarray, dt: float
+) -> np.ndarray:
+    """CrowdNav's per-human collision test of one control step (``CollisionTest.CROWDNAV``).
+
+    Args:
+        rel_pos: (..., 2) human minus robot position at the step's start.
+        rel_vel: (..., 2) the human's velocity at the step's start minus the robot's new
+            velocity command (CrowdNav: ``human.vx - action.vx``).
+        radii_sum: (...,) human plus robot radius.
+
+    Returns:
+        (...,) bool: the straight relative segment of ``dt`` comes closer than the radii.
+    """
+    return closest_approach(rel_pos, rel_pos + rel_vel * dt) < radii_sum
+
+
 def closest_approach(rel_start: np.ndarray, rel_end: np.ndarray) -> np.ndarray:
     """Smallest |r| along straight segments from ``rel_start`` to ``rel_end`` (..., 2).
 

@@ -2,7 +2,8 @@
 
 Evaluation and recording (``socnav_mj.recording.run_episode``), the trainer's imitation
 and exploration episodes and its validation all run ``run_episode``: reset with a seed
-(or a given scenario), hand the scene's obstacles to the policy, then act until the
+(or a given scenario), hand the scene's obstacles (and, to a policy that has
+``set_collision_test``, the env's collision test) to the policy, then act until the
 episode terminates or is truncated.
 """
 
@@ -77,6 +78,9 @@ def run_episode(
     policy.reset()
     if base.obstacles:
         policy.set_obstacles(rvo_polygons(base.obstacles))
+    follow_collision_test = getattr(policy, "set_collision_test", None)
+    if follow_collision_test is not None:  # optional: planners score by the env's own rule
+        follow_collision_test(base.cfg.collision_test)
     observations, rewards = [], []
     while True:
         if keep_observations:

@@ -37,6 +37,21 @@ class Outcome(StrEnum):
     TIMEOUT = "timeout"
 
 
+class CollisionTest(StrEnum):
+    """What counts as a robot-human collision.
+
+    ``contact``: a MuJoCo contact between the robot's and a human's geoms at any physics
+    substep of the control step (the bodies touch). ``crowdnav``: CrowdNav's (and SNT's)
+    test, made before the step: the robot moving at its new command and each human at
+    the velocity it had at the step's start come within the sum of radii along the
+    straight relative segment of one control step, even though the human then moves with
+    its new velocity (docs/differences.md, "collision test").
+    """
+
+    CONTACT = "contact"
+    CROWDNAV = "crowdnav"
+
+
 class ObstacleKind(StrEnum):
     """The shape of a static obstacle (a scene's box or cylinder geom)."""
 

@@ -36,7 +36,7 @@ from socnav_mj.obstacles import ObstacleSet
 from socnav_mj.reward import TERMS, reward
 from socnav_mj.scenarios import Scenario, sample
 from socnav_mj.sim import VectorSimulator
-from socnav_mj.types import Kinematics
+from socnav_mj.types import CollisionTest, Kinematics
 from socnav_mj.world.builder import WORLD_SPACING, build_vector_world
 from socnav_mj.world.rays import RayCaster, beam_angles
 
@@ -104,6 +104,7 @@ class SocNavVectorEnv(VectorEnv):
         self._rays = [RayCaster(self.world, k) for k in range(num_envs)] if rays else None
         self._beams = beam_angles(sensors.lidar.beams, sensors.lidar.fov_deg)
         self.unicycle = cfg.robot.kinematics == Kinematics.UNICYCLE
+        self._crowdnav_test = cfg.collision_test == CollisionTest.CROWDNAV
         single = self._single_spaces()
         self.single_observation_space, self.single_action_space = single
         self.observation_space = batch_space(self.single_observation_space, num_envs)
@@ -215,6 +216,12 @@ class SocNavVectorEnv(VectorEnv):
             acts, v_pref = actions.tolist(), self._v_pref.tolist()
             setpoints[live, 0] = [robot.holonomic_velocity(*acts[k], v_pref[k]) for k in live]
         setpoints[:, 1:] = self.crowd.setpoints(pos, vel, stepping)
+        if self._crowdnav_test:  # before the step: current positions and velocities
+            hits = events.crowdnav_collision(
+                pos[:, 1:] - pos[:, :1], vel[:, 1:] - setpoints[:, :1],
+                self._radii[:, 1:] + self._radii[:, :1], self.dt,
+            )  # fmt: skip
+            crowdnav_hit = (hits & self._active[:, 1:]).any(axis=1)
         ev = self.sim.step(setpoints)
         self.time[stepping] += self.dt
         d_min = events.batch_min_surface_distances(ev.trace, self._radii, self._active)
@@ -230,7 +237,7 @@ class SocNavVectorEnv(VectorEnv):
             success[k] = math.hypot(x - gx, y - gy) < radius[k]
             if shaped:
                 progress[k] -= math.hypot(x - gx, y - gy)
-        collision = ev.robot_human_contact
+        collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact
         hit = collision | ev.robot_obstacle_contact
         code = events.batch_outcome(hit, success, self.time, self.cfg.time_limit)
         timeout = code == 3

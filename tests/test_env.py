@@ -1,3 +1,5 @@
+import math
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -169,3 +171,45 @@ def test_robot_invisible_humans_ignore_it(staged):
         paths[visible] = env.predict_humans()["velocities"][0]
     np.testing.assert_allclose(paths[False], [0.0, -1.0], atol=1e-6)
     assert np.hypot(*paths[True]) < 0.5
+
+
+def _crowdnav_hit_by_hand(rel, rel_vel, radii_sum, dt):
+    """CrowdNav's point_to_segment_dist of the origin to the step's relative segment."""
+    hits = []
+    for (px, py), (vx, vy), r in zip(rel, rel_vel, radii_sum, strict=True):
+        ex, ey = px + vx * dt, py + vy * dt
+        dx, dy = ex - px, ey - py
+        u = 0.0 if dx == dy == 0 else min(1.0, max(0.0, -(px * dx + py * dy) / (dx * dx + dy * dy)))
+        hits.append(math.hypot(px + u * dx, py + u * dy) < r)
+    return any(hits)
+
+
+def test_crowdnav_collision_test_is_crowdnavs_check_of_the_state_before_the_step():
+    """``collision_test=crowdnav``: the flag is CrowdNav's segment test of each human's
+    velocity at the step's start against the robot's command (recomputed by hand); the
+    physics is the default's; and it flags steps in which no body touched, which the
+    default (a MuJoCo contact) never does."""
+    env = SocNavEnv("DenseCircle", human_model="diverse", config={"collision_test": "crowdnav"})
+    steps = flagged = untouched = 0
+    for seed in range(10):
+        obs, _ = env.reset(seed=seed)
+        done = False
+        while not done:
+            robot = obs["robot"].astype(float)
+            to_goal = robot[5:7] - robot[0:2]
+            action = to_goal / np.linalg.norm(to_goal)  # v_pref 1: the command itself
+            n = env.scenario.n_humans
+            pos, vel = env.world.state.pos.copy(), env.world.state.vel.copy()
+            expected = _crowdnav_hit_by_hand(
+                pos[1 : n + 1] - pos[0],
+                vel[1 : n + 1] - action,
+                env.scenario.human_radii + env.scenario.robot_radius,
+                env.dt,
+            )
+            obs, _, terminated, truncated, info = env.step(action)
+            assert info["collision"] == expected, (seed, info["time"])
+            steps += 1
+            flagged += expected
+            untouched += expected and info["d_min"] > 0
+            done = terminated or truncated
+    assert steps > 100 and flagged >= 3 and untouched >= 1

@@ -183,6 +183,44 @@ def test_goal_horizon_shows_the_network_a_waypoint_on_the_line_to_the_goal(stage
         Planner(Recording(), goal_horizon=0.0)
 
 
+def test_crowdnav_collision_test_scores_actions_against_current_velocities():
+    """Planner(collision_test=crowdnav): the lookahead's collision term uses each human's
+    current velocity, as CrowdNav's env does; by default the predicted next state."""
+    straight = 1 + 4 * 5 + 4  # full speed straight up, toward the goal
+    obs = {
+        "robot": np.array([0.0, 0.0, 0.0, 0.0, 0.3, 0.0, 10.0, 1.0, np.pi / 2]),
+        # 0.9 m to the right, running at the robot's path at 2 m/s ...
+        "humans": np.array([[0.9, 0.0, -2.0, 0.0, 0.3]]),
+        "humans_mask": np.ones(1),
+    }
+    # ... but about to turn away: its next state is 1.4 m out, moving off
+    pred = {"mask": np.ones(1), "positions": np.array([[1.4, 0.0]]),
+            "velocities": np.array([[2.0, 0.0]])}  # fmt: skip
+    contact = Planner(GoalDistance()).evaluate(obs, pred)[0]
+    crowdnav = Planner(GoalDistance(), collision_test="crowdnav").evaluate(obs, pred)[0]
+    # CrowdNav's segment: (0.9, 0) -> (0.9, 0) + ((-2, 0) - (0, 1)) * 0.25 = (0.4, -0.25),
+    # 0.47 m from the robot, under the 0.6 m radii: the collision penalty
+    assert crowdnav[straight] - contact[straight] == pytest.approx(-0.25)
+    # standing still: 0.9 -> 0.4 m along the x axis, a collision for CrowdNav only
+    assert crowdnav[0] - contact[0] == pytest.approx(-0.25)
+    # straight away from it: no collision, but CrowdNav's segment ends 0.65 m apart, a
+    # 0.05 m gap inside the 0.2 m comfort distance: (0.05 - 0.2) * 0.5 * 0.25
+    left = int(np.argmin(action_velocities(1.0)[:, 0]))
+    assert crowdnav[left] - contact[left] == pytest.approx(-0.01875)
+
+
+def test_run_episode_hands_the_envs_collision_test_to_the_planner():
+    from socnav_mj.policies.value_policy import ValuePolicy
+    from socnav_mj.rollout import run_episode
+
+    policy = ValuePolicy(GoalDistance(), Planner(GoalDistance()))
+    env = SocNavEnv("SimpleCircle", config={"collision_test": "crowdnav", "time_limit": 1.0})
+    run_episode(env, policy, seed=0)
+    assert policy.planner.collision_test == "crowdnav"
+    run_episode(SocNavEnv("SimpleCircle", time_limit=1.0), policy, seed=0)
+    assert policy.planner.collision_test == "contact"
+
+
 def test_shipped_models_load_by_name(tmp_path, monkeypatch):
     import socnav_mj.policies.checkpoint as ck
 

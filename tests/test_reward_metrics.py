@@ -159,3 +159,13 @@ def test_the_env_pays_goal_progress_for_the_distance_gained():
     after = np.hypot(*(env.agent_states()[0][0] - env.scenario.robot_goal))
     assert info["reward_progress"] == pytest.approx(0.5 * (before - after))
     assert 0.2 < before - after <= 0.25 and r == pytest.approx(sum(info[t] for t in TERMS))
+
+
+def test_crowdnav_collision_hand_values():
+    from socnav_mj.events import crowdnav_collision
+
+    rel = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 0.0]])
+    rel_vel = np.array([[-2.0, 0.0], [-2.0, 0.0], [1.0, 0.0], [-8.0, 0.0]])
+    radii = np.array([0.6, 0.4, 0.6, 0.6])
+    # 1 -> 0.5 m (< 0.6, not < 0.4); passing at 1 m; 1 -> -1 m through the origin
+    assert crowdnav_collision(rel, rel_vel, radii, 0.25).tolist() == [True, False, False, True]

@@ -128,8 +128,9 @@ def test_each_world_is_the_single_env(name, options):
             "reward": {"goal_progress": 0.25},
             "sensors": {"lidar": {"enabled": True, "noise_std": 0.02, "dropout": 0.1}},
         },
+        {"collision_test": "crowdnav"},
     ],
-    ids=["unicycle", "partial-view", "shaped-noisy-lidar"],
+    ids=["unicycle", "partial-view", "shaped-noisy-lidar", "crowdnav-collision-test"],
 )
 def test_options_match_the_single_env(config):
     options = {"config": config, "human_model": "diverse"}

@@ -12,6 +12,7 @@ import numpy as np
 
 from socnav_mj.robot import N_ACTIONS, Kinematics, action_velocities, command
 from socnav_mj.rollout import Policy
+from socnav_mj.types import CollisionTest
 
 
 class EpsilonRandom:
@@ -39,6 +40,9 @@ class EpsilonRandom:
 
     def set_obstacles(self, polygons: list[np.ndarray]) -> None:
         self.policy.set_obstacles(polygons)
+
+    def set_collision_test(self, test: CollisionTest) -> None:
+        self.policy.set_collision_test(test)
 
     def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
         self._explored = self.epsilon > 0.0 and self.rng.random() < self.epsilon

@@ -4,7 +4,11 @@ For every action a: value(a) = r(s, a) + gamma^(dt v_pref) V(s'_a), where the
 humans' next states are predicted once per decision (they react to the robot's
 current state, not to the action): by the crowd models themselves ("query env",
 ``env.predict_humans()``, as CrowdNav) or at constant velocity. r is the env's
-own reward function (socnav_mj.reward) on the predicted straight-line motion.
+own reward function (socnav_mj.reward) on the predicted straight-line motion; its
+collision and distance test follows the env's ``collision_test``: the robot's and the
+humans' predicted motion (``contact``, default), or CrowdNav's, whose env scores an action
+against the humans' *current* velocities (``crowdnav``; CrowdNav's planner takes that
+reward from the env's ``onestep_lookahead``).
 The planner holds a network, never the env.
 
 ``goal_horizon`` (off by default, i.e. CrowdNav's planner) is our extension for
@@ -26,7 +30,7 @@ from socnav_mj.config import RewardConfig
 from socnav_mj.policies.features import rotate
 from socnav_mj.reward import reward
 from socnav_mj.robot import N_ACTIONS, Kinematics, action_velocities
-from socnav_mj.types import Prediction
+from socnav_mj.types import CollisionTest, Prediction
 
 
 @dataclass(frozen=True)
@@ -70,6 +74,7 @@ class Planner:
         prediction: Prediction = Prediction.QUERY,
         reward_cfg: RewardConfig | None = None,
         goal_horizon: float | None = None,
+        collision_test: CollisionTest = CollisionTest.CONTACT,
     ) -> None:
         if goal_horizon is not None and not goal_horizon > 0:
             raise ValueError(f"goal_horizon must be > 0 metres (or None), got {goal_horizon}")
@@ -82,6 +87,7 @@ class Planner:
         self.prediction = Prediction(prediction)
         self.reward_cfg = reward_cfg or RewardConfig()
         self.goal_horizon = goal_horizon
+        self.collision_test = CollisionTest(collision_test)
         self._velocities: dict[tuple[float, float], np.ndarray] = {}
 
     def actions(self, v_pref: float, theta: float) -> np.ndarray:
@@ -127,7 +133,10 @@ class Planner:
         # immediate reward of each action on straight-line motion
         if len(humans):
             rel0 = humans[None, :, 0:2] - robot[None, None, 0:2]
-            rel1 = h_next[None, :, 0:2] - nxt_pos[:, None, :]
+            if self.collision_test == CollisionTest.CROWDNAV:  # current velocities vs action
+                rel1 = rel0 + (humans[None, :, 2:4] - vel[:, None, :]) * self.dt
+            else:
+                rel1 = h_next[None, :, 0:2] - nxt_pos[:, None, :]
             d = events.closest_approach(np.broadcast_to(rel0, rel1.shape), rel1)
             d_min = (d - humans[None, :, 4] - robot[4]).min(axis=1)
         else:

@@ -10,7 +10,7 @@ import torch
 from socnav_mj.policies.checkpoint import load_model
 from socnav_mj.policies.planner import Decision, Planner
 from socnav_mj.robot import command
-from socnav_mj.types import Kinematics
+from socnav_mj.types import CollisionTest, Kinematics
 
 
 class ValuePolicy:
@@ -28,6 +28,10 @@ class ValuePolicy:
 
     def set_obstacles(self, polygons: list[np.ndarray]) -> None:
         """Nothing to do: obstacles reach the network through the observation."""
+
+    def set_collision_test(self, test: CollisionTest) -> None:
+        """The env's collision test: the lookahead scores actions by the env's own rule."""
+        self.planner.collision_test = CollisionTest(test)
 
     @property
     def kinematics(self) -> Kinematics:
