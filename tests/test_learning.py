@@ -510,3 +510,25 @@ def test_far_rl_episodes_are_the_same_in_the_overlapped_sampler(tmp_path):
     ]
     assert (first[0]["reward"], first[0]["loss"]) == (first[1]["reward"], first[1]["loss"])
     assert first[0]["loss"] != first[2]["loss"]  # a far episode is another episode
+
+
+def test_training_can_use_crowdnavs_collision_test(tmp_path):
+    """``train.collision_test=crowdnav``: every training env (demonstrations, RL stages,
+    the overlapped sampler's) counts collisions as CrowdNav does; the default is MuJoCo
+    contacts; a bad value is a one-line error before any work."""
+    from socnav_mj.learning.run_config import make_run_config
+    from socnav_mj.learning.trainer import Trainer
+
+    sets = ["train.collision_test=crowdnav", "train.il_epochs=1"]
+    run = make_run_config("lstm_rl", "curriculum_diverse", episodes=4, il_episodes=2,
+                          overrides=sets)  # fmt: skip
+    trainer = Trainer(run, tmp_path / "cn", progress=False)
+    assert [e.cfg.collision_test for e in trainer.envs] == ["crowdnav", "crowdnav"]
+    assert trainer.demo_env.cfg.collision_test == "crowdnav"
+    assert trainer._sampler_spec().collision_test == "crowdnav"
+    default = Trainer(make_run_config("lstm_rl", episodes=4, il_episodes=2), tmp_path / "d")
+    assert default.envs[0].cfg.collision_test == "contact"
+    bad = train("--policy", "sarl", "--out", str(tmp_path / "bad"), "--set",
+                "train.collision_test=exact")  # fmt: skip
+    assert bad.returncode == 2 and "train.collision_test" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1 and not (tmp_path / "bad").exists()

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from socnav_mj.errors import ConfigError, suggest
 from socnav_mj.presets import ENVIRONMENTS
 from socnav_mj.study import PolicyKind, Regime
-from socnav_mj.types import CrowdMix, Kinematics
+from socnav_mj.types import CollisionTest, CrowdMix, Kinematics
 
 
 @dataclass(frozen=True)
@@ -57,14 +57,20 @@ def stage_options(
     policy: str,
     cadrl_humans: int = 1,
     kinematics: Kinematics = Kinematics.HOLONOMIC,
+    collision_test: CollisionTest = CollisionTest.CONTACT,
 ) -> dict:
     """The env options of a stage. CADRL (pairwise) trains with ``cadrl_humans`` humans;
-    a unicycle policy drives a unicycle robot."""
+    a unicycle policy drives a unicycle robot; ``collision_test`` is the env's."""
     opts: dict = {"human_model": stage.human_model}
     if policy == PolicyKind.CADRL:
         opts["n_humans"] = cadrl_humans
+    config: dict = {}
     if Kinematics(kinematics) != Kinematics.HOLONOMIC:
-        opts["config"] = {"robot": {"kinematics": Kinematics(kinematics).value}}
+        config["robot"] = {"kinematics": Kinematics(kinematics).value}
+    if CollisionTest(collision_test) != CollisionTest.CONTACT:
+        config["collision_test"] = CollisionTest(collision_test).value
+    if config:
+        opts["config"] = config
     return opts
 
 
@@ -73,11 +79,13 @@ def stage_env(
     policy: str,
     cadrl_humans: int = 1,
     kinematics: Kinematics = Kinematics.HOLONOMIC,
+    collision_test: CollisionTest = CollisionTest.CONTACT,
 ):
     """The env a stage trains in."""
     from socnav_mj.env import SocNavEnv
 
-    return SocNavEnv(stage.env, **stage_options(stage, policy, cadrl_humans, kinematics))
+    options = stage_options(stage, policy, cadrl_humans, kinematics, collision_test)
+    return SocNavEnv(stage.env, **options)
 
 
 def stage_capacity(stages: list[Stage], policy: str, cadrl_humans: int = 1) -> int:

@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from socnav_mj.robot import Kinematics
-from socnav_mj.types import Prediction
+from socnav_mj.types import CollisionTest, Prediction
 
 TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
 
@@ -66,6 +66,10 @@ class TrainConfig:
     init_model: str | None = None
     """Start RL from these weights instead of imitation SGD: a socnav_mj model file or a
     CrowdNav ``il_model.pth``. The ORCA demonstrations still fill the replay memory."""
+    collision_test: CollisionTest = CollisionTest.CONTACT
+    """The training envs' collision test (socnav_mj.types.CollisionTest): MuJoCo contacts,
+    or ``crowdnav``, CrowdNav's test of the humans' previous velocities, which the study's
+    models trained under (docs/generalization.md, H9). Validation uses it too."""
     overlap_sampling: bool = False
     """Explore the next episode in a second process while SGD runs (both cores busy; a
     one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler).

@@ -35,6 +35,7 @@ class SamplerSpec:
     holonomic: bool
     far_share: float = 0.0
     goal_scale: tuple[float, float] | None = None
+    collision_test: str = "contact"
 
 
 @dataclass(frozen=True)
@@ -63,7 +64,10 @@ def _serve(conn, spec: SamplerSpec) -> None:
 
     torch.set_num_threads(1)
     kinematics = spec.planner.get("kinematics", "holonomic")
-    envs = [stage_env(Stage(**s), spec.policy, spec.cadrl_humans, kinematics) for s in spec.stages]
+    envs = [
+        stage_env(Stage(**s), spec.policy, spec.cadrl_humans, kinematics, spec.collision_test)
+        for s in spec.stages
+    ]
     net = make_network(spec.policy).eval()
     planner = Planner(net, **spec.planner)
     greedy = ValuePolicy(net, planner)

@@ -71,13 +71,16 @@ class Trainer:
         torch.manual_seed(run.seed)  # before the network: its initial weights
         self.stages = [Stage(**s) for s in run.stages]
         self.envs = [
-            stage_env(s, run.policy, cfg.cadrl_humans, cfg.kinematics) for s in self.stages
+            stage_env(s, run.policy, cfg.cadrl_humans, cfg.kinematics, cfg.collision_test)
+            for s in self.stages
         ]
         # ORCA demonstrates holonomically (as in CrowdNav), whatever robot RL drives
         self.demo_env = (
             self.envs[0]
             if Kinematics(cfg.kinematics) == Kinematics.HOLONOMIC
-            else stage_env(self.stages[0], run.policy, cfg.cadrl_humans)
+            else stage_env(
+                self.stages[0], run.policy, cfg.cadrl_humans, collision_test=cfg.collision_test
+            )
         )
         dt = self.envs[0].dt
         self.gamma_bar = cfg.gamma ** (dt * self.envs[0].cfg.scenario.robot_v_pref)
@@ -220,6 +223,7 @@ class Trainer:
             self.holonomic,
             cfg.rl_far_share,
             cfg.il_goal_scale,
+            cfg.collision_test,
         )
 
     def _start_sampler(self) -> Sampler | None:
