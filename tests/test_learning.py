@@ -528,6 +528,9 @@ def test_training_can_use_crowdnavs_collision_test(tmp_path):
     assert trainer._sampler_spec().collision_test == "crowdnav"
     default = Trainer(make_run_config("lstm_rl", episodes=4, il_episodes=2), tmp_path / "d")
     assert default.envs[0].cfg.collision_test == "contact"
+    tiny = train("--policy", "cadrl", "--out", str(tmp_path / "tiny"), *TINY, "--set",
+                 "train.collision_test=crowdnav", "--set", "train.il_epsilon=0.2")  # fmt: skip
+    assert tiny.returncode == 0, tiny.stderr  # demonstrations and RL run under it
     bad = train("--policy", "sarl", "--out", str(tmp_path / "bad"), "--set",
                 "train.collision_test=exact")  # fmt: skip
     assert bad.returncode == 2 and "train.collision_test" in bad.stderr

@@ -42,7 +42,9 @@ class EpsilonRandom:
         self.policy.set_obstacles(polygons)
 
     def set_collision_test(self, test: CollisionTest) -> None:
-        self.policy.set_collision_test(test)
+        follow = getattr(self.policy, "set_collision_test", None)  # optional (rollout.py)
+        if follow is not None:
+            follow(test)
 
     def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
         self._explored = self.epsilon > 0.0 and self.rng.random() < self.epsilon
