@@ -115,3 +115,26 @@ def test_readme_headline_is_the_committed_diverse4_rows():
     for r in ours:
         want = [round(r[k], 2) for k in ("success", "collision", "timeout")]
         assert got[r["model"]] == pytest.approx(want, abs=0.0051), r["model"]
+
+
+def test_generalization_page_shows_the_cross_simulator_table():
+    """docs/generalization.md (H9) quotes eval/crossval_table.py's output of the committed
+    JSONs, whose runs played the shipped models (same seeds, episodes and planner rule)."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "eval" / "crossval_table.py"
+    spec = importlib.util.spec_from_file_location("crossval_table", path)
+    table = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(table)
+    page = (DOCS / "generalization.md").read_text()
+    rows, refs = table.rows(), table.references()
+    assert len(rows) >= 2 + 6 and len(refs) == 4  # the six cells > 0.10 off, at least
+    assert "\n".join(rows) in page and "\n".join(refs) in page
+    for path in sorted(table.SNT_DIR.glob("*.json")):
+        doc = json.loads(path.read_text())
+        assert (doc["seed"], doc["humans"]) == (1000, "multi"), path.name
+        assert doc["model"] is None or doc["planner_test"] == "crowdnav", path.name
+        assert set(doc["envs"]) == {"LargeCircle", "LargeSquare", "DenseCircle", "DenseSquare"}
+        for env in doc["envs"].values():
+            n, letters = env["episodes"], env["outcomes"]
+            assert len(letters) == n and env["success"] == letters.count("S") / n
