@@ -75,12 +75,10 @@ import json
 import math
 import os
 import statistics
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 DT = 0.25
 """Control step of both envs (s)."""
@@ -252,49 +250,19 @@ class CrowdNavWorker:
     """Parent-side handle of one persistent CrowdNav worker process."""
 
     def __init__(self, python: Path, repo: Path, env_name: str, visible: bool) -> None:
-        env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join(p for p in (str(repo), env.get("PYTHONPATH", "")) if p)
-        self.stderr: IO[str] = tempfile.TemporaryFile("w+")
+        from socnav_mj.foreign import JsonLinesWorker  # parent only: the worker lacks it
+
         cmd = [str(python), str(Path(__file__).resolve()), "--worker", env_name]
         cmd += ["true" if visible else "false", "--crowdnav-repo", str(repo)]
-        self.proc = subprocess.Popen(
-            cmd,
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            stderr=self.stderr,
-            text=True,
-            env=env,
-        )
-        self.info = self._reply()
-
-    def _reply(self) -> dict[str, Any]:
-        line = self.proc.stdout.readline() if self.proc.stdout else ""
-        if not line:
-            self.proc.wait()
-            self.stderr.seek(0)
-            lines = [s for s in self.stderr.read().splitlines() if s.strip()]
-            last = lines[-1] if lines else f"exit status {self.proc.returncode}"
-            raise WorkerError(f"the CrowdNav worker failed: {last}")
-        return json.loads(line)
+        self.io = JsonLinesWorker("CrowdNav", cmd, pythonpath=repo)
+        self.info = self.io.receive()
 
     def run(self, steps: int) -> dict[str, Any]:
-        assert self.proc.stdin is not None
-        self.proc.stdin.write(json.dumps({"steps": steps}) + "\n")
-        self.proc.stdin.flush()
-        return self._reply()
+        self.io.send({"steps": steps})
+        return self.io.receive()
 
     def close(self) -> None:
-        if self.proc.stdin:
-            self.proc.stdin.close()
-        try:
-            self.proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-        self.stderr.close()
-
-
-class WorkerError(RuntimeError):
-    """The CrowdNav worker could not start or died (its last stderr line)."""
+        self.io.close()
 
 
 # ---------------------------------------------------------------- socnav_mj side
@@ -483,6 +451,8 @@ def main(argv: list[str] | None = None) -> None:
     if missing:
         print(f"bench_crowdnav: {missing}; {SETUP_HINT}", file=sys.stderr)
         sys.exit(2)
+    from socnav_mj.foreign import WorkerError
+
     try:
         bench(args)
     except WorkerError as e:

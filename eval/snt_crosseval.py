@@ -45,13 +45,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 SNT_CONFIGS = {
     # socnav_mj env name -> SNT's test config (crowd_nav/configs/env_multi-test_<code>.config)
@@ -206,57 +203,28 @@ def worker(repo: Path) -> None:
 # ---------------------------------------------------------------- parent (project's venv)
 
 
-class WorkerError(RuntimeError):
-    """The SNT worker could not start or died (its last stderr line)."""
-
-
 class SntWorker:
     """Parent-side handle of the persistent SNT worker process."""
 
     def __init__(self, python: Path, repo: Path) -> None:
-        env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join(p for p in (str(repo), env.get("PYTHONPATH", "")) if p)
-        self.stderr: IO[str] = tempfile.TemporaryFile("w+")
+        from socnav_mj.foreign import JsonLinesWorker  # parent only: the worker lacks it
+
         cmd = [str(python), str(Path(__file__).resolve()), "--worker", "--snt-repo", str(repo)]
-        self.proc = subprocess.Popen(
-            cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.stderr, text=True,
-            env=env,
-        )  # fmt: skip
-        self.info = self.receive()
-
-    def receive(self) -> dict[str, Any]:
-        line = self.proc.stdout.readline() if self.proc.stdout else ""
-        if not line:
-            self.proc.wait()
-            self.stderr.seek(0)
-            lines = [s for s in self.stderr.read().splitlines() if s.strip()]
-            raise WorkerError(
-                f"the SNT worker failed: {lines[-1] if lines else self.proc.returncode}"
-            )
-        return json.loads(line)
-
-    def send(self, message: dict[str, Any]) -> None:
-        assert self.proc.stdin is not None
-        self.proc.stdin.write(json.dumps(message) + "\n")
-        self.proc.stdin.flush()
+        self.io = JsonLinesWorker("SNT", cmd, pythonpath=repo)
+        self.info = self.io.receive()
 
     def episode(self, config: str, robot: str, humans: str, seed: int, act: Any) -> dict[str, Any]:
         """One whole episode; ``act(ask)`` answers each of the robot's decisions."""
-        self.send({"episode": {"config": config, "robot": robot, "humans": humans, "seed": seed}})
+        request = {"config": config, "robot": robot, "humans": humans, "seed": seed}
+        self.io.send({"episode": request})
         while True:
-            reply = self.receive()
+            reply = self.io.receive()
             if "done" in reply:
                 return reply["done"]
-            self.send({"action": act(reply["ask"])})
+            self.io.send({"action": act(reply["ask"])})
 
     def close(self) -> None:
-        if self.proc.stdin:
-            self.proc.stdin.close()
-        try:
-            self.proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-        self.stderr.close()
+        self.io.close()
 
 
 def planner_actor(policy: Any) -> Any:
@@ -384,6 +352,7 @@ def main(argv: list[str] | None = None) -> int:
         return fail(f"no Python for SNT at {args.snt_python}; {SETUP_HINT}")
     from socnav_mj.errors import SocNavError
     from socnav_mj.files import check_writable_file
+    from socnav_mj.foreign import WorkerError
 
     if args.out:
         try:

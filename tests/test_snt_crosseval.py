@@ -85,3 +85,19 @@ def test_an_unknown_model_fails_before_the_worker_starts(script, capsys, tmp_pat
     assert script.main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert "no-such-model" in err and "\n" not in err
+
+
+def test_json_lines_worker_round_trips_and_reports_a_dying_worker():
+    import sys
+
+    from socnav_mj.foreign import JsonLinesWorker, WorkerError
+
+    echo = "import json,sys\nfor l in sys.stdin: print(json.dumps({'got': json.loads(l)}),"
+    echo += " flush=True)"
+    worker = JsonLinesWorker("echo", [sys.executable, "-c", echo])
+    worker.send({"x": [1, 2.5]})
+    assert worker.receive() == {"got": {"x": [1, 2.5]}}
+    worker.close()
+    dying = "import sys; print('warming up', file=sys.stderr); sys.exit('no crowd_sim here')"
+    with pytest.raises(WorkerError, match="the SNT worker failed: no crowd_sim here"):
+        JsonLinesWorker("SNT", [sys.executable, "-c", dying]).receive()
