@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import torch
 
+from socnav_mj.learning.run_config import FAR_GOAL_SCALE
 from socnav_mj.policies.features import rotate
 from socnav_mj.policies.planner import Planner
 from socnav_mj.policies.value_policy import ValuePolicy
@@ -82,12 +83,12 @@ def rl_scenario(
 ) -> Scenario | None:
     """RL episode ``seed``'s scenario: with probability ``far_share`` (decided from the
     seed alone, so a resumed or overlapped run draws the same) a far one as the
-    demonstrations draw (``scale``, default 1-2x), else None (the env's own draw)."""
+    demonstrations draw (``scale``, default FAR_GOAL_SCALE), else None (the env's own draw)."""
     if far_share <= 0:
         return None
     if np.random.default_rng([seed, 1]).random() >= far_share:
         return None
-    return far_scenario(env, seed, scale or (1.0, 2.0))
+    return far_scenario(env, seed, scale or FAR_GOAL_SCALE)
 
 
 VAL_SEED_BASE = 0  # validation case i uses seed i

@@ -13,6 +13,9 @@ from typing import Any
 from socnav_mj.robot import Kinematics
 from socnav_mj.types import CollisionTest, Prediction
 
+FAR_GOAL_SCALE = (1.0, 2.0)
+"""Default factor range of the far demonstrations' (and far RL episodes') goal distance."""
+
 TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
 
 
@@ -42,7 +45,7 @@ class TrainConfig:
     kinematics: Kinematics = Kinematics.HOLONOMIC
     cadrl_humans: int = 1
     threads: int = 1
-    il_goal_scale: tuple[float, float] | None = (1.0, 2.0)
+    il_goal_scale: tuple[float, float] | None = FAR_GOAL_SCALE
     """Each imitation demonstration's start-goal distance is the first stage's own times a
     factor drawn uniformly from this range (8-16 m on SimpleCircle; the robot keeps its
     axis, the crowd is the stage's), so the value net learns how far goals compare instead

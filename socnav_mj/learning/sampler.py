@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from socnav_mj.learning.explorer import Episode
+from socnav_mj.types import CollisionTest
 
 
 @dataclass(frozen=True)
@@ -35,7 +36,7 @@ class SamplerSpec:
     holonomic: bool
     far_share: float = 0.0
     goal_scale: tuple[float, float] | None = None
-    collision_test: str = "contact"
+    collision_test: CollisionTest = CollisionTest.CONTACT
 
 
 @dataclass(frozen=True)
