@@ -54,6 +54,16 @@ def test_recorded_trajectory_is_consistent_with_the_env():
     assert np.all(np.hypot(*traj.actions.T) <= 1.0 + 1e-9)
 
 
+def test_an_empty_crowd_records_and_the_orca_robot_drives_straight():
+    env = Recorder(SocNavEnv("LargeSquare", config={"scenario": {"n_humans": 0}}))
+    traj = run_episode(env, OrcaRobotPolicy(), 1000)
+    t = traj.n_steps
+    assert traj.human_pos.shape == (t + 1, 0, 2) and traj.standing.shape == (t + 1, 0)
+    assert traj.outcome == "success"
+    # 12 m at v_pref 1 m/s with 0.25 s steps: 48 steps plus the last partial approach
+    assert 48 <= t <= 50 and np.all(np.abs(traj.robot_pos[:, 0]) < 1e-6)
+
+
 def test_evaluate_is_deterministic_and_parallel_equals_serial():
     tasks = [EvalTask("SimpleCircle", "diverse")]
     a = evaluate(tasks, OrcaRobotPolicy, episodes=4, seed=1000, workers=1, chunk=2, progress=False)

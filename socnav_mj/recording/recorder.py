@@ -79,6 +79,7 @@ class Recorder(gym.Wrapper):
         base = self.env.unwrapped
         s, b = base.scenario, self._buf
         n = s.n_humans
+        n_states = len(b["robot_pos"])  # states recorded (explicit: -1 cannot size an empty crowd)
         steps = [np.full(len(c), t) for t, c in self._pairs]
         return Trajectory(
             env_name=base.cfg.name,
@@ -94,9 +95,9 @@ class Recorder(gym.Wrapper):
             human_models=np.array(s.human_models),
             robot_pos=np.array(b["robot_pos"]),
             robot_vel=np.array(b["robot_vel"]),
-            human_pos=np.array(b["human_pos"]).reshape(-1, n, 2),
-            human_vel=np.array(b["human_vel"]).reshape(-1, n, 2),
-            standing=np.array(b["standing"]).reshape(-1, n),
+            human_pos=np.array(b["human_pos"]).reshape(n_states, n, 2),
+            human_vel=np.array(b["human_vel"]).reshape(n_states, n, 2),
+            standing=np.array(b["standing"]).reshape(n_states, n),
             actions=np.array(b["actions"]),
             rewards=np.array(b["rewards"]),
             d_min=np.array(b["d_min"]),
