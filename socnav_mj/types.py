@@ -37,6 +37,22 @@ class Outcome(StrEnum):
     TIMEOUT = "timeout"
 
 
+class FarLayout(StrEnum):
+    """How a far training episode (a far demonstration, or a far RL episode) is drawn from
+    its stage's scenario, with a factor f from ``train.il_goal_scale``.
+
+    ``endpoints``: the robot's start and goal move apart on their axis by f, the crowd is
+    the stage's own draw (the crowd stays compact near the middle). ``scaled``: the whole
+    scenario grows by f (circle radius, square side, the robot's ends), the same number of
+    humans spread over it. ``scaled_sparse``: as ``scaled`` with 1 to n humans (uniform),
+    so far goals also meet sparse crowds (docs/generalization.md, H10).
+    """
+
+    ENDPOINTS = "endpoints"
+    SCALED = "scaled"
+    SCALED_SPARSE = "scaled_sparse"
+
+
 class CollisionTest(StrEnum):
     """What counts as a robot-human collision.
 

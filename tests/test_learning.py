@@ -495,6 +495,39 @@ def test_rl_episodes_can_include_far_goals_decided_by_seed_alone():
     assert all(rl_scenario(env, s, 1.0, (1.0, 2.0)) is not None for s in seeds[:20])
 
 
+def test_far_layouts_grow_the_ends_or_the_whole_scenario():
+    """One seed, one factor f: ``endpoints`` moves only the robot's ends (the crowd stays
+    on the 4 m circle), ``scaled`` puts the same crowd on the f x 4 m circle,
+    ``scaled_sparse`` keeps 1..n of them; each draw repeats under its seed."""
+    from socnav_mj.env import SocNavEnv
+    from socnav_mj.learning.explorer import far_scenario
+    from socnav_mj.types import FarLayout
+
+    env = SocNavEnv("SimpleCircle", human_model="orca")
+    counts = []
+    for seed in range(3000, 3040):
+        ends, grown, sparse = (
+            far_scenario(env, seed, (1.0, 2.0), lay)
+            for lay in (FarLayout.ENDPOINTS, FarLayout.SCALED, FarLayout.SCALED_SPARSE)
+        )
+        f = float(ends.robot_goal[1]) / 4.0
+        assert 1.0 <= f <= 2.0
+        for sc in (grown, sparse):  # the same factor, the robot on its axis
+            np.testing.assert_allclose(sc.robot_start, [0.0, -4.0 * f])
+            np.testing.assert_allclose(sc.robot_goal, [0.0, 4.0 * f])
+        # circle crossing: humans start on the circle, jittered by <= v_pref / 2 = 0.75 m per axis
+        r_ends, r_grown = (np.hypot(*s.human_starts.T) for s in (ends, grown))
+        jitter = 0.75 * np.sqrt(2)
+        assert np.all(np.abs(r_ends - 4.0) < jitter) and np.all(np.abs(r_grown - 4 * f) < jitter)
+        if f > 1.6:  # the crowds no longer overlap in distance from the centre
+            assert r_grown.min() > r_ends.max()
+        assert ends.n_humans == grown.n_humans == 5 and 1 <= sparse.n_humans <= 5
+        counts.append(sparse.n_humans)
+        again = far_scenario(env, seed, (1.0, 2.0), FarLayout.SCALED_SPARSE)
+        np.testing.assert_array_equal(again.human_starts, sparse.human_starts)
+    assert set(counts) == {1, 2, 3, 4, 5}
+
+
 def test_far_rl_episodes_are_the_same_in_the_overlapped_sampler(tmp_path):
     """Episode 0 is explored with the same weights and RNG in both loops: with every RL
     episode far, both must have played the same far episode (and learned the same from it)."""

@@ -18,7 +18,7 @@ from socnav_mj.policies.planner import Planner
 from socnav_mj.policies.value_policy import ValuePolicy
 from socnav_mj.rollout import Policy, run_episode
 from socnav_mj.scenarios import Scenario, robot_endpoints, sample
-from socnav_mj.types import Outcome
+from socnav_mj.types import FarLayout, Outcome
 
 
 @dataclass(frozen=True)
@@ -61,34 +61,55 @@ def explore_episode(
     return Episode(x[:-1], m[:-1], x[-1:], m[-1:], ro.rewards, ro.outcome, ro.time)
 
 
-def far_scenario(env, seed: int, scale: tuple[float, float]) -> Scenario | None:
-    """The env's scenario with the robot's start and goal moved apart on their own axis by
-    a factor drawn from ``scale`` (the crowd is the env's own draw); None in a scene with
-    obstacles, where moved ends could land in a wall (the env then draws its own)."""
+def far_scenario(
+    env, seed: int, scale: tuple[float, float], layout: FarLayout = FarLayout.ENDPOINTS
+) -> Scenario | None:
+    """The env's scenario drawn for a far episode (``layout``, types.FarLayout) with a
+    factor drawn from ``scale``; None in a scene with obstacles, where moved ends could land
+    in a wall (the env then draws its own)."""
     if env.unwrapped.obstacles:
         return None
     rng = np.random.default_rng(seed)
     base = env.unwrapped.cfg.scenario
     start, goal = robot_endpoints(base)
-    d0 = float(np.linalg.norm(goal - start))
-    axis = (goal - start) / d0
-    half = rng.uniform(d0 * scale[0], d0 * scale[1]) / 2
-    mid = (start + goal) / 2
-    moved = replace(base, robot_start=tuple(mid - half * axis), robot_goal=tuple(mid + half * axis))
-    return sample(rng, moved, env.unwrapped.obstacles)
+    if layout == FarLayout.ENDPOINTS:  # the robot's ends apart, the crowd the env's own
+        d0 = float(np.linalg.norm(goal - start))
+        axis = (goal - start) / d0
+        half = rng.uniform(d0 * scale[0], d0 * scale[1]) / 2
+        mid = (start + goal) / 2
+        moved = replace(
+            base, robot_start=tuple(mid - half * axis), robot_goal=tuple(mid + half * axis)
+        )
+        return sample(rng, moved, env.unwrapped.obstacles)
+    f = float(rng.uniform(scale[0], scale[1]))
+    grown = replace(
+        base,
+        circle_radius=base.circle_radius * f,
+        square_width=base.square_width * f,
+        robot_start=None if base.robot_start is None else tuple(start * f),
+        robot_goal=None if base.robot_goal is None else tuple(goal * f),
+    )
+    if layout == FarLayout.SCALED_SPARSE and base.n_humans > 1:
+        grown = replace(grown, n_humans=int(rng.integers(1, base.n_humans + 1)))
+    return sample(rng, grown, env.unwrapped.obstacles)
 
 
 def rl_scenario(
-    env, seed: int, far_share: float, scale: tuple[float, float] | None
+    env,
+    seed: int,
+    far_share: float,
+    scale: tuple[float, float] | None,
+    layout: FarLayout = FarLayout.ENDPOINTS,
 ) -> Scenario | None:
     """RL episode ``seed``'s scenario: with probability ``far_share`` (decided from the
     seed alone, so a resumed or overlapped run draws the same) a far one as the
-    demonstrations draw (``scale``, default FAR_GOAL_SCALE), else None (the env's own draw)."""
+    demonstrations draw (``scale``, default FAR_GOAL_SCALE; ``layout``), else None (the
+    env's own draw)."""
     if far_share <= 0:
         return None
     if np.random.default_rng([seed, 1]).random() >= far_share:
         return None
-    return far_scenario(env, seed, scale or FAR_GOAL_SCALE)
+    return far_scenario(env, seed, scale or FAR_GOAL_SCALE, layout)
 
 
 VAL_SEED_BASE = 0  # validation case i uses seed i

@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from socnav_mj.robot import Kinematics
-from socnav_mj.types import CollisionTest, Prediction
+from socnav_mj.types import CollisionTest, FarLayout, Prediction
 
 FAR_GOAL_SCALE = (1.0, 2.0)
 """Default factor range of the far demonstrations' (and far RL episodes') goal distance."""
@@ -57,6 +57,11 @@ class TrainConfig:
     RL keeps seeing far goals after the demonstrations have left the replay memory
     (docs/generalization.md, "The retrain": D-LSTM-RL's far-goal heading decayed then).
     0: CrowdNav's RL episodes (the stage's own scenario). Experimental."""
+    far_layout: FarLayout = FarLayout.ENDPOINTS
+    """How the far demonstrations and far RL episodes are drawn (socnav_mj.types.FarLayout):
+    the robot's ends moved apart around the stage's crowd (the default), or the whole
+    scenario grown, optionally with a sparser crowd. Experimental (docs/generalization.md,
+    H10)."""
     il_epsilon: float = 0.0
     """Chance that the ORCA demonstrator takes a uniformly random action of the planner's
     action set at an imitation step instead of its own (0: CrowdNav's pure demonstrations)."""

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from socnav_mj.learning.explorer import Episode
-from socnav_mj.types import CollisionTest
+from socnav_mj.types import CollisionTest, FarLayout
 
 
 @dataclass(frozen=True)
@@ -37,6 +37,7 @@ class SamplerSpec:
     far_share: float = 0.0
     goal_scale: tuple[float, float] | None = None
     collision_test: CollisionTest = CollisionTest.CONTACT
+    far_layout: FarLayout = FarLayout.ENDPOINTS
 
 
 @dataclass(frozen=True)
@@ -97,7 +98,9 @@ def _serve(conn, spec: SamplerSpec) -> None:
             EpsilonRandom(greedy, eps, rng, planner.kinematics, planner.dt),
             seed,
             holonomic=spec.holonomic,
-            scenario=rl_scenario(envs[stage], seed, spec.far_share, spec.goal_scale),
+            scenario=rl_scenario(
+                envs[stage], seed, spec.far_share, spec.goal_scale, spec.far_layout
+            ),
         )
         conn.send(Sampled(ep, rng.bit_generator.state, time.process_time() - t0))
 

@@ -196,7 +196,7 @@ class Trainer:
         """With ``il_goal_scale``: a far scenario (explorer.far_scenario); None (the env
         draws) without it."""
         scale = self.cfg.il_goal_scale
-        return None if scale is None else far_scenario(env, seed, scale)
+        return None if scale is None else far_scenario(env, seed, scale, self.cfg.far_layout)
 
     def _probe(self, episode: int) -> None:
         """One goal-distance probe row (before RL episode ``episode``; -1: after imitation)."""
@@ -224,6 +224,7 @@ class Trainer:
             cfg.rl_far_share,
             cfg.il_goal_scale,
             cfg.collision_test,
+            cfg.far_layout,
         )
 
     def _start_sampler(self) -> Sampler | None:
@@ -240,13 +241,14 @@ class Trainer:
     def _explore(self, k: int, eps: float, sampler: Sampler | None) -> Episode:
         """Episode k: run here, or collected from the sampler (which then gets k + 1)."""
         if sampler is None:
-            env, seed = self.envs[self.stage_idx], TRAIN_SEED_BASE + self.cfg.il_episodes + k
+            c = self.cfg
+            env, seed = self.envs[self.stage_idx], TRAIN_SEED_BASE + c.il_episodes + k
             return explore_episode(
                 env,
                 EpsilonRandom(self.greedy, eps, self.rng, self.cfg.kinematics, self.planner.dt),
                 seed,
                 holonomic=self.holonomic,
-                scenario=rl_scenario(env, seed, self.cfg.rl_far_share, self.cfg.il_goal_scale),
+                scenario=rl_scenario(env, seed, c.rl_far_share, c.il_goal_scale, c.far_layout),
             )
         got = sampler.result()
         self.timing["cpu"] = self.timing.get("cpu", 0.0) + got.cpu_s
