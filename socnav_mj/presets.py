@@ -72,6 +72,26 @@ ENVIRONMENTS.update(
     }
 )
 
+# Beyond the study: the large environments' 12 m goals with a sparse crowd (2 humans). A
+# model that weighs its few far-off humans more than the goal wanders here (issue 14).
+ENVIRONMENTS.update(
+    {
+        "SparseCircle": {
+            "time_limit": 35.0,
+            "scenario": {"crossing": "circle", "n_humans": 2, "circle_radius": 6.0},
+        },
+        "SparseSquare": {
+            "time_limit": 35.0,
+            "scenario": {
+                "crossing": "square",
+                "n_humans": 2,
+                "square_width": 14.0,
+                "circle_radius": 6.0,
+            },
+        },
+    }
+)
+
 # Scenes with walls and obstacles (socnav_mj/assets/scenes); the robot's start and goal
 # come from the scene's robot_start / robot_goal sites where it has them.
 ENVIRONMENTS.update(
@@ -116,6 +136,8 @@ SUITES: dict[str, list[tuple[str, str]]] = {
     ],
     # an extension: does a model head for goals farther than any it was shown?
     "far": [("FarCircle", "diverse"), ("FarSquare", "diverse")],
+    # an extension: do far goals still win over a few distant humans?
+    "sparse": [("SparseCircle", "diverse"), ("SparseSquare", "diverse")],
 }
 
 

@@ -2,7 +2,7 @@ import pytest
 
 from socnav_mj.config import EnvConfig, PhysicsConfig, from_dict, merge, parse_overrides, to_dict
 from socnav_mj.errors import ConfigError, UnknownEnvError
-from socnav_mj.presets import ENVIRONMENTS, env_config
+from socnav_mj.presets import ENVIRONMENTS, SUITES, env_config
 from socnav_mj.types import Crossing, CrowdMix
 
 
@@ -68,6 +68,17 @@ def test_bad_values_are_one_line_errors():
         PhysicsConfig(timestep=0.03).validate()
 
 
+def test_sparse_envs_are_the_large_ones_with_two_humans():
+    from dataclasses import replace
+
+    assert SUITES["sparse"] == [("SparseCircle", "diverse"), ("SparseSquare", "diverse")]
+    for sparse, large in (("SparseCircle", "LargeCircle"), ("SparseSquare", "LargeSquare")):
+        a, b = env_config(sparse), env_config(large)
+        assert a.scenario.n_humans == 2 and b.scenario.n_humans > 10
+        assert replace(a.scenario, n_humans=b.scenario.n_humans) == b.scenario
+        assert a.time_limit == b.time_limit == 35.0
+
+
 def test_unknown_env_suggests():
     with pytest.raises(UnknownEnvError, match="SimpleCircle"):
         env_config("SimpleCircel")
@@ -80,6 +91,8 @@ def test_unknown_env_suggests():
         "DenseSquare",
         "FarCircle",
         "FarSquare",
+        "SparseCircle",
+        "SparseSquare",
         "Corridor",
         "Doorway",
         "Room",
