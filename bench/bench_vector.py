@@ -5,7 +5,10 @@ Side by side in alternating blocks, same env, same goal-seeking robot, whole epi
 step is one world's control step. Prints each block pair's ratio and the median; target
 (issue 17) >= 4x at N = 32 with 5 humans (SimpleCircle), >= 2x with 20 (DenseSquare).
 MuJoCo's own step timer gives its share of each side's time, and from the vector env's
-share the ceiling: the ratio were everything but ``mj_step`` free in the vector env.
+share the ceiling: the ratio were everything but ``mj_step`` free in the vector env. The
+vector env's ORCA solves (RVO2's setters, ``doStep`` and getters, one simulator per world)
+are timed too, in a separate block (timing them adds a clock read per world-step): the
+floor column is the ratio were everything but ``mj_step`` and the ORCA solves free.
 
     python bench/bench_vector.py                              # N = 1, 8, 32; both envs
     python bench/bench_vector.py --envs SimpleCircle --n 32 --blocks 7 --steps 200
@@ -73,6 +76,31 @@ def vector_block(venv: SocNavVectorEnv, state: dict, steps: int) -> tuple[float,
     return venv.num_envs * steps / spent, physics / spent
 
 
+def vector_orca_share(venv: SocNavVectorEnv, state: dict, steps: int) -> float:
+    """The ORCA solves' share of the vector env's time, from a separate block whose solvers
+    are wrapped in a timer (not used for the speed figures)."""
+    spent = [0.0]
+    originals = []
+    for crowd in venv.crowd.crowds:
+        solve = crowd.orca.solve_rows
+        originals.append((crowd.orca, solve))
+
+        def timed(rows, _solve=solve):
+            t0 = time.perf_counter()
+            out = _solve(rows)
+            spent[0] += time.perf_counter() - t0
+            return out
+
+        crowd.orca.solve_rows = timed
+    try:
+        start = time.perf_counter()
+        vector_block(venv, state, steps)
+        return spent[0] / (time.perf_counter() - start)
+    finally:
+        for orca, solve in originals:
+            orca.solve_rows = solve
+
+
 def compare(env_name: str, n: int, blocks: int, steps: int, options: dict) -> dict:
     envs = [SocNavEnv(env_name, **options) for _ in range(n)]
     obs = [env.reset(seed=k)[0] for k, env in enumerate(envs)]
@@ -92,6 +120,7 @@ def compare(env_name: str, n: int, blocks: int, steps: int, options: dict) -> di
         "ratios": ratios,
         "single_mujoco": single_mujoco_share(envs, obs, steps),
         "vector_mujoco": statistics.median(v[1] for v in vectors),
+        "vector_orca": vector_orca_share(venv, state, steps),
     }
 
 
@@ -107,7 +136,7 @@ def main() -> None:
     print(f"load average at start: {os.getloadavg()[0]:.2f}")
     print(
         "env           N   single env loop   vector env   vector / single (median; blocks)"
-        "   MuJoCo share single / vector   ceiling"
+        "   MuJoCo share single / vector   ceiling   ORCA share vector   floor"
     )
     for name in args.envs:
         for n in args.n:
@@ -116,10 +145,12 @@ def main() -> None:
             # were everything but mj_step free in the vector env, its rate would be
             # vector / vector_mujoco: that over the single env's rate bounds the ratio
             ceiling = r["vector"] / r["vector_mujoco"] / r["single"]
+            floor = r["vector"] / (r["vector_mujoco"] + r["vector_orca"]) / r["single"]
             print(
                 f"{name:<12} {n:>3}   {r['single']:>9.0f} st/s   {r['vector']:>7.0f} st/s"
                 f"   {r['ratio']:.2f}x  ({blocks})"
                 f"   {r['single_mujoco']:.0%} / {r['vector_mujoco']:.0%}   {ceiling:.1f}x"
+                f"   {r['vector_orca']:.0%}   {floor:.1f}x"
             )
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
