@@ -45,12 +45,15 @@ class FarLayout(StrEnum):
     the stage's own draw (the crowd stays compact near the middle). ``scaled``: the whole
     scenario grows by f (circle radius, square side, the robot's ends), the same number of
     humans spread over it. ``scaled_sparse``: as ``scaled`` with 1 to n humans (uniform),
-    so far goals also meet sparse crowds (docs/generalization.md, H10).
+    so far goals also meet sparse crowds. ``mixed``: one of the three per episode (uniform,
+    decided from the episode's seed), so far goals meet compact, spread and sparse crowds
+    (docs/generalization.md, H10).
     """
 
     ENDPOINTS = "endpoints"
     SCALED = "scaled"
     SCALED_SPARSE = "scaled_sparse"
+    MIXED = "mixed"
 
 
 class CollisionTest(StrEnum):

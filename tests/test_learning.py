@@ -526,6 +526,19 @@ def test_far_layouts_grow_the_ends_or_the_whole_scenario():
         again = far_scenario(env, seed, (1.0, 2.0), FarLayout.SCALED_SPARSE)
         np.testing.assert_array_equal(again.human_starts, sparse.human_starts)
     assert set(counts) == {1, 2, 3, 4, 5}
+    # mixed: each episode is one of the three layouts' own draws, all three occur
+    kinds = []
+    for seed in range(3000, 3030):
+        mixed = far_scenario(env, seed, (1.0, 2.0), FarLayout.MIXED)
+        same = [
+            lay
+            for lay in (FarLayout.ENDPOINTS, FarLayout.SCALED, FarLayout.SCALED_SPARSE)
+            if np.array_equal(far_scenario(env, seed, (1.0, 2.0), lay).human_starts,
+                              mixed.human_starts)
+        ]  # fmt: skip
+        assert len(same) >= 1
+        kinds.append(same[0])
+    assert len(set(kinds)) == 3
 
 
 def test_far_rl_episodes_are_the_same_in_the_overlapped_sampler(tmp_path):

@@ -61,6 +61,9 @@ def explore_episode(
     return Episode(x[:-1], m[:-1], x[-1:], m[-1:], ro.rewards, ro.outcome, ro.time)
 
 
+_MIXED = (FarLayout.ENDPOINTS, FarLayout.SCALED, FarLayout.SCALED_SPARSE)
+
+
 def far_scenario(
     env, seed: int, scale: tuple[float, float], layout: FarLayout = FarLayout.ENDPOINTS
 ) -> Scenario | None:
@@ -69,6 +72,8 @@ def far_scenario(
     in a wall (the env then draws its own)."""
     if env.unwrapped.obstacles:
         return None
+    if layout == FarLayout.MIXED:  # its own stream: each layout's draw stays as it is alone
+        layout = _MIXED[int(np.random.default_rng([seed, 2]).integers(len(_MIXED)))]
     rng = np.random.default_rng(seed)
     base = env.unwrapped.cfg.scenario
     start, goal = robot_endpoints(base)
