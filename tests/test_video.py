@@ -154,6 +154,26 @@ def test_trajectory_figure(tmp_path, traj):
     assert out.stat().st_size > 10_000
 
 
+def test_figure_cli_takes_env_overrides(tmp_path):
+    import subprocess
+    import sys
+
+    def figure(*extra):
+        args = ["trajectory", "--policy", "orca", "--env", "LargeSquare", *extra]
+        return subprocess.run(
+            [sys.executable, "-m", "socnav_mj.cli.figure", *args],
+            capture_output=True,
+            text=True,
+        )
+
+    ok = figure("--set", "scenario.n_humans=1", "--out", str(tmp_path / "one.png"))
+    assert ok.returncode == 0, ok.stderr
+    assert (tmp_path / "one.png").stat().st_size > 10_000
+    bad = figure("--set", "scenario.n_humanz=1", "--out", str(tmp_path / "bad.png"))
+    assert bad.returncode == 2 and "did you mean 'scenario.n_humans'" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1 and not (tmp_path / "bad.png").exists()
+
+
 def test_eval_saves_videos_of_collisions_and_every_nth(gl, tmp_path):
     from socnav_mj.evaluation import EvalTask, VideoPlan, evaluate
 

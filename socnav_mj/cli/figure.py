@@ -19,6 +19,7 @@ import sys
 import numpy as np
 
 from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
+from socnav_mj.config import parse_overrides
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import check_writable_file, write_json_atomic
 from socnav_mj.types import CrowdMix
@@ -41,6 +42,13 @@ def build_parser() -> argparse.ArgumentParser:
         q.add_argument("--human-model", choices=[m.value for m in CrowdMix])
         q.add_argument("--seed", type=int, default=1000)
         q.add_argument("--out", required=True, help="PNG path")
+        q.add_argument(
+            "--set",
+            metavar="KEY=VALUE",
+            action="append",
+            default=[],
+            help="override an env config value, e.g. scenario.n_humans=5",
+        )
         add_goal_horizon(q)
     return p
 
@@ -54,7 +62,7 @@ def heatmap(args: argparse.Namespace) -> int:
     labels = args.labels or [p.name for p in policies]
     if len(labels) != len(policies):
         raise ConfigError(f"--labels needs {len(policies)} names, got {len(labels)}")
-    task = EvalTask(env_name_from_id(args.env), args.human_model)
+    task = EvalTask(env_name_from_id(args.env), args.human_model, parse_overrides(args.set))
     task.validate()
     env = task.make_env().unwrapped
     obs, _ = env.reset(seed=args.seed)
@@ -102,7 +110,7 @@ def trajectory(args: argparse.Namespace) -> int:
         from socnav_mj.policies.factory import policy_factory
         from socnav_mj.recording import run_episode
 
-        task = EvalTask(env_name_from_id(args.env), args.human_model)
+        task = EvalTask(env_name_from_id(args.env), args.human_model, parse_overrides(args.set))
         task.validate()
         policy = policy_factory(args.policy, args.model, args.goal_horizon)()
         traj = run_episode(task.for_robot(policy.kinematics).make_env(), policy, args.seed)
