@@ -56,6 +56,16 @@ class FarLayout(StrEnum):
     MIXED = "mixed"
 
 
+class MemoryAtSwitch(StrEnum):
+    """The replay memory at a curriculum switch. ``keep``: the first stage's samples stay and
+    age out as new ones arrive (one process, our default). ``refill``: emptied and refilled
+    by ``train.refill_episodes`` episodes of the new stage at the final epsilon before SGD
+    goes on, as SNT's restarted second stage did (its train.py ``--resume``)."""
+
+    KEEP = "keep"
+    REFILL = "refill"
+
+
 class CollisionTest(StrEnum):
     """What counts as a robot-human collision.
 

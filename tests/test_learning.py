@@ -438,6 +438,57 @@ def test_a_resume_at_any_checkpoint_ends_bitwise_equal_to_an_uninterrupted_run(t
     assert strip[0] == strip[1] and len(strip[0]) == 1 + 1 + 8
 
 
+def test_memory_refill_at_the_switch_empties_it_as_snt_restarted(tmp_path):
+    """``train.memory_at_switch=refill``: at CD's switch (episode 4 of 8) the memory holds
+    only the refill episodes' and the new stage's samples; before it the run is the
+    default's; a run resumed exactly at the switch refills too (bitwise the whole run)."""
+    from socnav_mj.learning.run_config import make_run_config
+
+    sets = [
+        "train.val_episodes=2",
+        "train.checkpoint_interval=2",
+        "train.il_epochs=1",
+        "train.train_batches=3",
+        "train.probe_interval=0",
+        "train.store_timeouts=true",
+    ]  # fmt: skip  (every episode stored: exact counts)
+    keep, refill = (
+        make_run_config(
+            "sarl",
+            "curriculum_diverse",
+            episodes=8,
+            il_episodes=4,
+            overrides=[*sets, f"train.memory_at_switch={m}", "train.refill_episodes=2"],
+        )
+        for m in ("keep", "refill")
+    )
+    runs = {"keep": tmp_path / "keep", "refill": tmp_path / "refill", "cut": tmp_path / "cut"}
+    _train_in_process(runs["keep"], keep)
+    _train_in_process(runs["refill"], refill)
+    _train_in_process(runs["cut"], refill, kill_at=4)
+    _train_in_process(runs["cut"], refill)
+
+    def memory(run):
+        rows = list(csv.DictReader((run / "train.csv").open()))
+        return [
+            int(r["memory"]) for r in rows if r["stage"] != "imitation" and r["episode"] != "-1"
+        ]
+
+    k, r, c = memory(runs["keep"]), memory(runs["refill"]), memory(runs["cut"])
+    assert len(k) == len(r) == 8 and r == c
+    assert r[:4] == k[:4]  # the first stage is the default's
+    # episode 4: two refill episodes plus episode 4 itself, at most 100 steps each (25 s)
+    assert 3 <= r[4] <= 300 and r[4] < r[3] and k[4] > k[3]
+    a, b = (
+        torch.load(runs[n] / "model.pt", weights_only=False)["state_dict"]
+        for n in ("refill", "cut")
+    )
+    assert all(torch.equal(a[key], b[key]) for key in a)
+    with pytest.raises(ConfigError, match="does not combine with train.overlap_sampling"):
+        both = ["train.memory_at_switch=refill", "train.overlap_sampling=true"]
+        make_run_config("sarl", "curriculum", overrides=both)
+
+
 def test_a_run_forked_where_two_regimes_agree_is_bitwise_the_run_itself(tmp_path):
     """BL and CD share their first stage: CD started from BL's checkpoint there ends with
     the weights and logs of CD trained alone, although BL's replay memory is narrower

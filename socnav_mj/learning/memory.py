@@ -43,6 +43,11 @@ class ReplayMemory:
         self.head = int((self.head + b) % self.capacity)
         self.size = min(self.capacity, self.size + b)
 
+    def clear(self) -> None:
+        """Forget every sample (the buffers stay allocated)."""
+        self.size = 0
+        self.head = 0
+
     def sample(self, batch: int, generator: torch.Generator) -> tuple[torch.Tensor, ...]:
         """A uniform minibatch, trimmed to the largest crowd in it.
 

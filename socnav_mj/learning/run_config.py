@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from socnav_mj.robot import Kinematics
-from socnav_mj.types import CollisionTest, FarLayout, Prediction
+from socnav_mj.types import CollisionTest, FarLayout, MemoryAtSwitch, Prediction
 
 FAR_GOAL_SCALE = (1.0, 2.0)
 """Default factor range of the far demonstrations' (and far RL episodes') goal distance."""
@@ -41,6 +41,11 @@ class TrainConfig:
     checkpoint_interval: int = 250
     gamma: float = 0.9
     fresh_optimizer_at_switch: bool = True
+    memory_at_switch: MemoryAtSwitch = MemoryAtSwitch.KEEP
+    """The replay memory at a curriculum switch (socnav_mj.types.MemoryAtSwitch): kept, or
+    emptied and refilled with ``refill_episodes`` episodes at ``epsilon_end`` as SNT's
+    restarted second stage (docs/generalization.md, H9)."""
+    refill_episodes: int = 100
     prediction: Prediction = Prediction.QUERY
     kinematics: Kinematics = Kinematics.HOLONOMIC
     cadrl_humans: int = 1
@@ -172,6 +177,13 @@ def make_run_config(
         raise ConfigError(f"train.il_epsilon must be in [0, 1], got {train.il_epsilon}")
     if train.probe_interval < 0:
         raise ConfigError(f"train.probe_interval must be >= 0 (0: off), got {train.probe_interval}")
+    if train.refill_episodes < 0:
+        raise ConfigError(f"train.refill_episodes must be >= 0, got {train.refill_episodes}")
+    if train.memory_at_switch == MemoryAtSwitch.REFILL and train.overlap_sampling:
+        raise ConfigError(
+            "train.memory_at_switch=refill does not combine with train.overlap_sampling "
+            "(the sampler would already be exploring the switch episode)"
+        )
     if train.init_model:
         from socnav_mj.policies.checkpoint import load_model
 

@@ -43,7 +43,7 @@ from socnav_mj.policies.orca_robot import OrcaRobotPolicy
 from socnav_mj.policies.planner import Planner
 from socnav_mj.policies.value_policy import ValuePolicy
 from socnav_mj.robot import Kinematics
-from socnav_mj.types import Outcome, Prediction
+from socnav_mj.types import MemoryAtSwitch, Outcome, Prediction
 
 TERMINAL = (Outcome.SUCCESS, Outcome.COLLISION)  # the episodes CrowdNav stores
 
@@ -238,6 +238,28 @@ class Trainer:
         sampler.submit(first, stage_at(self.stages, first), self._epsilon(first), *pending)
         return sampler
 
+    def _refill_memory(self, stage: int) -> None:
+        """SNT's restart at a curriculum switch: an empty memory refilled with
+        ``refill_episodes`` episodes of the new stage at ``epsilon_end``, no SGD between
+        (its train.py ``--resume``). Seeds after every RL episode's, one block per stage."""
+        c = self.cfg
+        t0 = time.perf_counter()
+        self.memory.clear()
+        env = self.envs[stage]
+        first = TRAIN_SEED_BASE + c.il_episodes + c.rl_episodes + stage * c.refill_episodes
+        policy = EpsilonRandom(self.greedy, c.epsilon_end, self.rng, c.kinematics, self.planner.dt)
+        for seed in range(first, first + c.refill_episodes):
+            ep = explore_episode(
+                env,
+                policy,
+                seed,
+                holonomic=self.holonomic,
+                scenario=rl_scenario(env, seed, c.rl_far_share, c.il_goal_scale, c.far_layout),
+            )
+            if ep.outcome in TERMINAL or c.store_timeouts:
+                push_td(self.memory, ep, self.target, self.gamma_bar)
+        self.timing["rl_sampling"] += time.perf_counter() - t0
+
     def _explore(self, k: int, eps: float, sampler: Sampler | None) -> Episode:
         """Episode k: run here, or collected from the sampler (which then gets k + 1)."""
         if sampler is None:
@@ -332,6 +354,8 @@ class Trainer:
                     self.stage_idx = s
                     if cfg.fresh_optimizer_at_switch:
                         self.learner.reset_optimizer(cfg.rl_lr)
+                    if cfg.memory_at_switch == MemoryAtSwitch.REFILL:
+                        self._refill_memory(s)
                 stage = self.stages[self.stage_idx]
                 if k % cfg.val_interval == 0:
                     self._validate(k)
