@@ -206,8 +206,10 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
     # the goal-distance probe: after imitation, every 4 RL episodes and at the end
     probe = list(csv.DictReader((a / "probe.csv").open()))
     assert [int(r["episode"]) for r in probe] == [-1, 4, 8, 12]
-    assert {f"{k}_{d}" for k in ("value", "toward") for d in (8, 10, 12, 14)} < set(probe[0])
-    assert all(-1.0 - 1e-6 <= float(r["toward_12"]) <= 1.0 + 1e-6 for r in probe)
+    keys = {f"{k}_{d}" for k in ("value", "toward") for d in (8, 10, 12, 14, "sparse")}
+    assert keys < set(probe[0])
+    assert all(-1.0 - 1e-6 <= float(r[k]) <= 1.0 + 1e-6 for r in probe for k in
+               ("toward_12", "toward_sparse"))  # fmt: skip
     assert (a / "probe.csv").read_text() == (b / "probe.csv").read_text()
     # the trained model evaluates through socnav-eval --model
     r = subprocess.run(

@@ -10,6 +10,10 @@ line to each distance, and records per distance
 * ``toward_<d>``: the mean component, toward the goal, of the planner's greedy first
   velocity (m/s; +v_pref = straight at the goal, negative = away).
 
+and, from a second set of start states with a sparse crowd (SparseSquare: 2 humans, the
+goal 12 m away; docs/generalization.md, H10), ``value_sparse`` and ``toward_sparse`` at the
+env's own goal.
+
 The trainer logs one row every ``train.probe_interval`` RL episodes (probe.csv), so a
 run shows when and how turning away appears.
 """
@@ -40,6 +44,7 @@ class GoalDistanceProbe:
 
     states: list[tuple[dict, dict]]
     goals: tuple[float, ...] = PROBE_GOALS
+    sparse_states: list[tuple[dict, dict]] | None = None
 
     @classmethod
     def make(
@@ -49,26 +54,43 @@ class GoalDistanceProbe:
         n_states: int = 20,
         goals: tuple[float, ...] = PROBE_GOALS,
     ) -> GoalDistanceProbe:
-        from socnav_mj.env import SocNavEnv
-
-        env = SocNavEnv(env_name, human_model=human_model)
-        states = []
-        for i in range(n_states):
-            obs, _ = env.reset(seed=PROBE_SEED_BASE + i)
-            states.append((obs, env.predict_humans()))
-        env.close()
-        return cls(states, tuple(goals))
+        states = _start_states(env_name, human_model, n_states)
+        sparse = _start_states(SPARSE_ENV, human_model, n_states)
+        return cls(states, tuple(goals), sparse)
 
     def measure(self, planner: Planner) -> dict[str, float]:
         row: dict[str, float] = {}
         for d in self.goals:
-            values, toward = [], []
-            for obs, pred in self.states:
-                moved = with_goal_at(obs, d)
-                values.append(planner.state_value(moved))
-                direction = moved["robot"][5:7] - moved["robot"][0:2]
-                action = planner.decide(moved, pred).action
-                toward.append(float(action @ direction / np.linalg.norm(direction)))
-            row[f"value_{d:g}"] = float(np.mean(values))
-            row[f"toward_{d:g}"] = float(np.mean(toward))
+            moved = [(with_goal_at(obs, d), pred) for obs, pred in self.states]
+            row[f"value_{d:g}"], row[f"toward_{d:g}"] = _value_and_toward(planner, moved)
+        if self.sparse_states:
+            row["value_sparse"], row["toward_sparse"] = _value_and_toward(
+                planner, self.sparse_states
+            )
         return row
+
+
+SPARSE_ENV = "SparseSquare"
+
+
+def _start_states(env_name: str, human_model: str, n: int) -> list[tuple[dict, dict]]:
+    from socnav_mj.env import SocNavEnv
+
+    env = SocNavEnv(env_name, human_model=human_model)
+    states = []
+    for i in range(n):
+        obs, _ = env.reset(seed=PROBE_SEED_BASE + i)
+        states.append((obs, env.predict_humans()))
+    env.close()
+    return states
+
+
+def _value_and_toward(planner: Planner, states: list[tuple[dict, dict]]) -> tuple[float, float]:
+    """Mean V(s) and mean goal-ward component of the greedy first velocity over ``states``."""
+    values, toward = [], []
+    for obs, pred in states:
+        values.append(planner.state_value(obs))
+        direction = obs["robot"][5:7] - obs["robot"][0:2]
+        action = planner.decide(obs, pred).action
+        toward.append(float(action @ direction / np.linalg.norm(direction)))
+    return float(np.mean(values)), float(np.mean(toward))
