@@ -245,33 +245,29 @@ class Trainer:
         c = self.cfg
         t0 = time.perf_counter()
         self.memory.clear()
-        env = self.envs[stage]
         first = TRAIN_SEED_BASE + c.il_episodes + c.rl_episodes + stage * c.refill_episodes
-        policy = EpsilonRandom(self.greedy, c.epsilon_end, self.rng, c.kinematics, self.planner.dt)
         for seed in range(first, first + c.refill_episodes):
-            ep = explore_episode(
-                env,
-                policy,
-                seed,
-                holonomic=self.holonomic,
-                scenario=rl_scenario(env, seed, c.rl_far_share, c.il_goal_scale, c.far_layout),
-            )
+            ep = self._play(self.envs[stage], seed, c.epsilon_end)
             if ep.outcome in TERMINAL or c.store_timeouts:
                 push_td(self.memory, ep, self.target, self.gamma_bar)
         self.timing["rl_sampling"] += time.perf_counter() - t0
 
+    def _play(self, env, seed: int, eps: float) -> Episode:
+        """One epsilon-greedy RL episode of ``seed`` in this process (its far draw included)."""
+        c = self.cfg
+        return explore_episode(
+            env,
+            EpsilonRandom(self.greedy, eps, self.rng, c.kinematics, self.planner.dt),
+            seed,
+            holonomic=self.holonomic,
+            scenario=rl_scenario(env, seed, c.rl_far_share, c.il_goal_scale, c.far_layout),
+        )
+
     def _explore(self, k: int, eps: float, sampler: Sampler | None) -> Episode:
         """Episode k: run here, or collected from the sampler (which then gets k + 1)."""
         if sampler is None:
-            c = self.cfg
-            env, seed = self.envs[self.stage_idx], TRAIN_SEED_BASE + c.il_episodes + k
-            return explore_episode(
-                env,
-                EpsilonRandom(self.greedy, eps, self.rng, self.cfg.kinematics, self.planner.dt),
-                seed,
-                holonomic=self.holonomic,
-                scenario=rl_scenario(env, seed, c.rl_far_share, c.il_goal_scale, c.far_layout),
-            )
+            seed = TRAIN_SEED_BASE + self.cfg.il_episodes + k
+            return self._play(self.envs[self.stage_idx], seed, eps)
         got = sampler.result()
         self.timing["cpu"] = self.timing.get("cpu", 0.0) + got.cpu_s
         self.sampler_pending = None
