@@ -76,19 +76,11 @@ ENVIRONMENTS.update(
 # model that weighs its few far-off humans more than the goal wanders here (issue 14).
 ENVIRONMENTS.update(
     {
-        "SparseCircle": {
-            "time_limit": 35.0,
-            "scenario": {"crossing": "circle", "n_humans": 2, "circle_radius": 6.0},
-        },
-        "SparseSquare": {
-            "time_limit": 35.0,
-            "scenario": {
-                "crossing": "square",
-                "n_humans": 2,
-                "square_width": 14.0,
-                "circle_radius": 6.0,
-            },
-        },
+        f"Sparse{shape}": {
+            **ENVIRONMENTS[f"Large{shape}"],
+            "scenario": {**ENVIRONMENTS[f"Large{shape}"]["scenario"], "n_humans": 2},
+        }
+        for shape in ("Circle", "Square")
     }
 )
 
