@@ -40,6 +40,12 @@ class ScenarioConfig:
     human_model: CrowdMix = CrowdMix.ORCA
     sf_probability: float = 0.5
     """Per-human probability of Social Force in a diverse crowd."""
+    standing_share: float = 0.0
+    """Per-human probability of standing at its start the whole episode (its goal is its
+    start): people who wait or talk. Drawn after the placement, so the other draws of a
+    seed are unchanged. CrowdNav's ``mixed`` training rule has static humans, and
+    soc-nav-training's Social Force humans stalled near their starts
+    (docs/generalization.md, H11)."""
     randomize_attributes: bool = True
     human_radius_range: tuple[float, float] = (AGENT_RADIUS, 0.5)
     human_v_pref_range: tuple[float, float] = (0.5, 1.5)
@@ -52,6 +58,7 @@ class ScenarioConfig:
     max_tries: int = 1000
     """Rejection-sampling tries per human before the scene is started over."""
     max_restarts: int = 20
+    """Whole-scene restarts before giving up with a ScenarioError."""
     region_a: tuple[float, float, float, float] = (-6.0, -4.0, -1.0, 1.0)
     region_b: tuple[float, float, float, float] = (4.0, 6.0, -1.0, 1.0)
     """Flow crossing: (xmin, xmax, ymin, ymax) of the two ends; each human starts in one
@@ -59,7 +66,6 @@ class ScenarioConfig:
     robot_start: tuple[float, float] | None = None
     robot_goal: tuple[float, float] | None = None
     """Override the robot's (0, -R) -> (0, R); scenes may also set them with sites."""
-    """Whole-scene restarts before giving up with a ScenarioError."""
 
     def validate(self) -> None:
         if self.n_humans < 0:
@@ -76,6 +82,10 @@ class ScenarioConfig:
         if not 0.0 <= self.sf_probability <= 1.0:
             raise ConfigError(
                 f"scenario.sf_probability must be in [0, 1], got {self.sf_probability}"
+            )
+        if not 0.0 <= self.standing_share <= 1.0:
+            raise ConfigError(
+                f"scenario.standing_share must be in [0, 1], got {self.standing_share}"
             )
         if self.max_tries < 1 or self.max_restarts < 1:
             raise ConfigError("scenario.max_tries and scenario.max_restarts must be >= 1")

@@ -213,3 +213,24 @@ def test_crowdnav_collision_test_is_crowdnavs_check_of_the_state_before_the_step
             untouched += expected and info["d_min"] > 0
             done = terminated or truncated
     assert steps > 100 and flagged >= 3 and untouched >= 1
+
+
+def test_standing_humans_stand_from_the_first_step_while_the_others_walk():
+    env = SocNavEnv(
+        "SimpleCircle", human_model="diverse", config={"scenario": {"standing_share": 0.5}}
+    )
+    moved_any = False
+    stood = 0
+    for seed in range(6):
+        env.reset(seed=seed)
+        s = env.unwrapped.scenario
+        still = np.all(s.human_goals == s.human_starts, axis=1)
+        stood += int(still.sum())
+        for _ in range(8):
+            env.step([0.0, 0.0])
+        pos = env.unwrapped.agent_states()[0][1:]
+        shift = np.hypot(*(pos - s.human_starts).T)
+        assert np.all(shift[still] < 0.05), shift[still]  # no one comes close in 2 s
+        assert env.unwrapped.standing_humans()[still].all()
+        moved_any |= bool(np.any(shift[~still] > 1.0))
+    assert stood > 0 and moved_any

@@ -262,6 +262,7 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
         (["--policy", "sarl", "--set", "train.il_goal_scale=[2,1]"], "0 < low <= high"),
         (["--policy", "sarl", "--set", "train.il_epsilon=1.5"], "il_epsilon must be in"),
         (["--policy", "sarl", "--set", "train.rl_far_share=2"], "rl_far_share must be in"),
+        (["--policy", "sarl", "--set", "train.standing_share=-1"], "standing_share must be in"),
         (["--policy", "sarl", "--set", "train.rl_lr=-1"], "train.rl_lr must be > 0"),
         (["--policy", "sarl", "--set", "train.momentum=1"], "train.momentum must be in"),
     ],
@@ -634,3 +635,13 @@ def test_training_can_use_crowdnavs_collision_test(tmp_path):
                 "train.collision_test=exact")  # fmt: skip
     assert bad.returncode == 2 and "train.collision_test" in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1 and not (tmp_path / "bad").exists()
+
+
+def test_standing_share_reaches_the_training_envs_only_when_set():
+    from socnav_mj.learning.regimes import Stage, stage_env
+
+    stage = Stage("SimpleCircle", "diverse", 10)
+    assert stage_env(stage, "sarl").cfg.scenario.standing_share == 0.0
+    env = stage_env(stage, "cadrl", standing_share=0.25)
+    assert env.cfg.scenario.standing_share == 0.25
+    assert env.cfg.scenario.n_humans == 1  # CADRL's own option survives the merge

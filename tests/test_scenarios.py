@@ -91,3 +91,20 @@ def test_scenario_arrays_are_frozen():
     s, _ = scen("SimpleCircle", 0)
     with pytest.raises(ValueError):
         s.human_starts[0, 0] = 1.0
+
+
+def test_standing_humans_keep_their_start_and_change_no_other_draw():
+    stands = 0
+    for seed in range(40):
+        base, _ = scen("DenseSquare", seed, human_model="diverse")
+        s, _ = scen("DenseSquare", seed, human_model="diverse", standing_share=0.25)
+        for f in ("human_starts", "human_radii", "human_v_pref", "human_models"):
+            np.testing.assert_array_equal(getattr(s, f), getattr(base, f))
+        still = np.all(s.human_goals == s.human_starts, axis=1)
+        np.testing.assert_array_equal(s.human_goals[~still], base.human_goals[~still])
+        stands += int(still.sum())
+    assert 0.18 < stands / (40 * 20) < 0.32  # 800 coins at 0.25: +-0.03 at 95 %
+    none, _ = scen("DenseSquare", 0, standing_share=0.0)
+    assert not np.any(np.all(none.human_goals == none.human_starts, axis=1))
+    with pytest.raises(Exception, match=r"standing_share must be in \[0, 1\]"):
+        scen("DenseSquare", 0, standing_share=1.5)

@@ -58,9 +58,11 @@ def stage_options(
     cadrl_humans: int = 1,
     kinematics: Kinematics = Kinematics.HOLONOMIC,
     collision_test: CollisionTest = CollisionTest.CONTACT,
+    standing_share: float = 0.0,
 ) -> dict:
     """The env options of a stage. CADRL (pairwise) trains with ``cadrl_humans`` humans;
-    a unicycle policy drives a unicycle robot; ``collision_test`` is the env's."""
+    a unicycle policy drives a unicycle robot; ``collision_test`` and ``standing_share``
+    (scenario.standing_share) are the env's."""
     opts: dict = {"human_model": stage.human_model}
     if policy == PolicyKind.CADRL:
         opts["n_humans"] = cadrl_humans
@@ -69,6 +71,8 @@ def stage_options(
         config["robot"] = {"kinematics": Kinematics(kinematics).value}
     if CollisionTest(collision_test) != CollisionTest.CONTACT:
         config["collision_test"] = CollisionTest(collision_test).value
+    if standing_share:
+        config["scenario"] = {"standing_share": float(standing_share)}
     if config:
         opts["config"] = config
     return opts
@@ -80,11 +84,12 @@ def stage_env(
     cadrl_humans: int = 1,
     kinematics: Kinematics = Kinematics.HOLONOMIC,
     collision_test: CollisionTest = CollisionTest.CONTACT,
+    standing_share: float = 0.0,
 ):
     """The env a stage trains in."""
     from socnav_mj.env import SocNavEnv
 
-    options = stage_options(stage, policy, cadrl_humans, kinematics, collision_test)
+    options = stage_options(stage, policy, cadrl_humans, kinematics, collision_test, standing_share)
     return SocNavEnv(stage.env, **options)
 
 

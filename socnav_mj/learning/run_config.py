@@ -83,6 +83,10 @@ class TrainConfig:
     """The training envs' collision test (socnav_mj.types.CollisionTest): MuJoCo contacts,
     or ``crowdnav``, CrowdNav's test of the humans' previous velocities, which the study's
     models trained under (docs/generalization.md, H9). Validation uses it too."""
+    standing_share: float = 0.0
+    """The training envs' ``scenario.standing_share``: each human stands at its start the
+    whole episode with this probability, so the net also meets people who do not move out
+    of the way (docs/generalization.md, H11). Validation uses it too. 0: CrowdNav's."""
     overlap_sampling: bool = False
     """Explore the next episode in a second process while SGD runs (both cores busy; a
     one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler).
@@ -173,6 +177,8 @@ def make_run_config(
         )
     if not 0 <= train.rl_far_share <= 1:
         raise ConfigError(f"train.rl_far_share must be in [0, 1], got {train.rl_far_share}")
+    if not 0 <= train.standing_share <= 1:
+        raise ConfigError(f"train.standing_share must be in [0, 1], got {train.standing_share}")
     if not 0 <= train.il_epsilon <= 1:
         raise ConfigError(f"train.il_epsilon must be in [0, 1], got {train.il_epsilon}")
     if train.probe_interval < 0:

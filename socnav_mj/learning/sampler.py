@@ -38,6 +38,7 @@ class SamplerSpec:
     goal_scale: tuple[float, float] | None = None
     collision_test: CollisionTest = CollisionTest.CONTACT
     far_layout: FarLayout = FarLayout.ENDPOINTS
+    standing_share: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -67,7 +68,14 @@ def _serve(conn, spec: SamplerSpec) -> None:
     torch.set_num_threads(1)
     kinematics = spec.planner.get("kinematics", "holonomic")
     envs = [
-        stage_env(Stage(**s), spec.policy, spec.cadrl_humans, kinematics, spec.collision_test)
+        stage_env(
+            Stage(**s),
+            spec.policy,
+            spec.cadrl_humans,
+            kinematics,
+            spec.collision_test,
+            spec.standing_share,
+        )
         for s in spec.stages
     ]
     net = make_network(spec.policy).eval()

@@ -71,7 +71,14 @@ class Trainer:
         torch.manual_seed(run.seed)  # before the network: its initial weights
         self.stages = [Stage(**s) for s in run.stages]
         self.envs = [
-            stage_env(s, run.policy, cfg.cadrl_humans, cfg.kinematics, cfg.collision_test)
+            stage_env(
+                s,
+                run.policy,
+                cfg.cadrl_humans,
+                cfg.kinematics,
+                cfg.collision_test,
+                cfg.standing_share,
+            )
             for s in self.stages
         ]
         # ORCA demonstrates holonomically (as in CrowdNav), whatever robot RL drives
@@ -79,7 +86,11 @@ class Trainer:
             self.envs[0]
             if Kinematics(cfg.kinematics) == Kinematics.HOLONOMIC
             else stage_env(
-                self.stages[0], run.policy, cfg.cadrl_humans, collision_test=cfg.collision_test
+                self.stages[0],
+                run.policy,
+                cfg.cadrl_humans,
+                collision_test=cfg.collision_test,
+                standing_share=cfg.standing_share,
             )
         )
         dt = self.envs[0].dt
@@ -225,6 +236,7 @@ class Trainer:
             cfg.il_goal_scale,
             cfg.collision_test,
             cfg.far_layout,
+            cfg.standing_share,
         )
 
     def _start_sampler(self) -> Sampler | None:

@@ -7,6 +7,7 @@ package has no import cycle.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -46,7 +47,18 @@ def sample(
     # whole scene over, a bounded number of times, drawing on from the same generator.
     for _ in range(cfg.max_restarts - 1):
         try:
-            return sampler(rng, cfg, free)
+            return _standing(rng, cfg, sampler(rng, cfg, free))
         except ScenarioError:
             continue
-    return sampler(rng, cfg, free)
+    return _standing(rng, cfg, sampler(rng, cfg, free))
+
+
+def _standing(rng: np.random.Generator, cfg: ScenarioConfig, scenario: Scenario) -> Scenario:
+    """Give each human with probability ``standing_share`` its start as its goal (it then
+    stands from the first step). Nothing is drawn when the share is 0."""
+    if cfg.standing_share <= 0 or scenario.n_humans == 0:
+        return scenario
+    stand = rng.random(scenario.n_humans) < cfg.standing_share
+    goals = scenario.human_goals.copy()
+    goals[stand] = scenario.human_starts[stand]
+    return replace(scenario, human_goals=goals)
