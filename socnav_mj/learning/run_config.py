@@ -56,12 +56,12 @@ class TrainConfig:
     axis, the crowd is the stage's), so the value net learns how far goals compare instead
     of extrapolating past its training distance (docs/generalization.md, H7). Stages with
     obstacles keep their own draw. None: CrowdNav's demonstrations (the stage's scenario)."""
-    rl_far_share: float = 0.0
+    rl_far_share: float = 0.3
     """Share of RL episodes whose robot start and goal are drawn as the demonstrations'
     (``il_goal_scale``, default 1-2x the stage's distance; decided per episode seed), so
     RL keeps seeing far goals after the demonstrations have left the replay memory
-    (docs/generalization.md, "The retrain": D-LSTM-RL's far-goal heading decayed then).
-    0: CrowdNav's RL episodes (the stage's own scenario). Experimental."""
+    (docs/generalization.md, "The retrain" and H10-H11: D-LSTM-RL's far-goal heading
+    decayed then). 0: CrowdNav's RL episodes (the stage's own scenario)."""
     far_layout: FarLayout = FarLayout.ENDPOINTS
     """How the far demonstrations and far RL episodes are drawn (socnav_mj.types.FarLayout):
     the robot's ends moved apart around the stage's crowd (the default), or the whole
@@ -70,9 +70,10 @@ class TrainConfig:
     il_epsilon: float = 0.0
     """Chance that the ORCA demonstrator takes a uniformly random action of the planner's
     action set at an imitation step instead of its own (0: CrowdNav's pure demonstrations)."""
-    store_timeouts: bool = False
+    store_timeouts: bool = True
     """Also store RL episodes that hit the time limit, bootstrapping their last target
-    (a time limit truncates an episode, it does not end the task). CrowdNav drops them."""
+    (a time limit truncates an episode, it does not end the task), so wandering costs the
+    discount it takes (docs/generalization.md, H10). False: CrowdNav, which drops them."""
     probe_interval: int = 250
     """Log the goal-distance probe (socnav_mj.learning.probe) to probe.csv every this many
     RL episodes and at the end of imitation; 0 turns it off."""
@@ -83,10 +84,11 @@ class TrainConfig:
     """The training envs' collision test (socnav_mj.types.CollisionTest): MuJoCo contacts,
     or ``crowdnav``, CrowdNav's test of the humans' previous velocities, which the study's
     models trained under (docs/generalization.md, H9). Validation uses it too."""
-    standing_share: float = 0.0
+    standing_share: float = 0.25
     """The training envs' ``scenario.standing_share``: each human stands at its start the
     whole episode with this probability, so the net also meets people who do not move out
-    of the way (docs/generalization.md, H11). Validation uses it too. 0: CrowdNav's."""
+    of the way, as the study's diverse crowd had them (docs/generalization.md, H11).
+    Validation uses it too. 0: CrowdNav's."""
     overlap_sampling: bool = False
     """Explore the next episode in a second process while SGD runs (both cores busy; a
     one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler).
