@@ -397,3 +397,21 @@ def test_the_sweep_trains_the_shared_first_half_once_and_ships_the_same_models(t
         a, b = (torch.load(tmp_path / d / name / "model.pt", weights_only=False)["state_dict"]
                 for d in ("fork", "alone"))  # fmt: skip
         assert all(torch.equal(a[k], b[k]) for k in a), name
+
+
+def test_a_running_sweep_keeps_its_sitting_row_current(tmp_path):
+    """The sitting's row exists from the start and its wall seconds grow while the sweep
+    runs, so a sweep killed with its session still leaves its time; rows of other
+    sittings are untouched."""
+    import time
+
+    sweep.record_sitting(tmp_path, 1_000_000.0, 60.0, 2, ["bl-sarl-s0"])
+    before = (tmp_path / "sittings.csv").read_text().splitlines()
+    with sweep.SittingClock(tmp_path, 2, ["d-sarl-s0"], every=0.05):
+        time.sleep(0.3)
+        rows = (tmp_path / "sittings.csv").read_text().splitlines()
+        assert rows[:2] == before and rows[2].endswith(",2,d-sarl-s0")
+        assert 0.1 < float(rows[2].split(",")[1]) < 5.0  # a kill here keeps this much
+    rows = (tmp_path / "sittings.csv").read_text().splitlines()
+    assert len(rows) == 3 and float(rows[2].split(",")[1]) >= 0.3
+    assert sweep.sittings_wall_s(tmp_path) > 60.25  # both sittings (disjoint)

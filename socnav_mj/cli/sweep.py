@@ -23,7 +23,6 @@ import json
 import multiprocessing as mp
 import os
 import sys
-import time
 from dataclasses import asdict
 from pathlib import Path
 
@@ -315,24 +314,25 @@ def main(argv: list[str] | None = None) -> int:
     from tqdm import tqdm
 
     print(f"{len(trials)} trials -> {settings.out}", flush=True)
-    started, t0 = time.time(), time.perf_counter()
-    if args.backend == "ray":
-        failures = run_ray(trials, settings, args.workers, args.address)
-    elif args.eval_only:
+    if args.eval_only:
         failures = run_eval_only(trials, settings, args.workers, not args.no_progress)
     else:
-        total = len(trials) * (args.episodes or 10000)
-        with tqdm(
-            total=total, desc="RL episodes", disable=args.no_progress, dynamic_ncols=True
-        ) as bar:
-            failures = run_local(
-                trials, settings, min(args.workers, len(trials)), bar, fork=not args.no_fork
-            )
-    if not args.eval_only:
         names = [t.name for t in trials]
-        sweep.record_sitting(
-            Path(settings.out), started, time.perf_counter() - t0, args.workers, names
-        )
+        with sweep.SittingClock(Path(settings.out), args.workers, names):
+            if args.backend == "ray":
+                failures = run_ray(trials, settings, args.workers, args.address)
+            else:
+                total = len(trials) * (args.episodes or 10000)
+                with tqdm(
+                    total=total, desc="RL episodes", disable=args.no_progress, dynamic_ncols=True
+                ) as bar:
+                    failures = run_local(
+                        trials,
+                        settings,
+                        min(args.workers, len(trials)),
+                        bar,
+                        fork=not args.no_fork,
+                    )
     if refs:
         failures += run_references(refs, settings, args.workers, not args.no_progress)
     rows = sweep.collect(trials, settings)

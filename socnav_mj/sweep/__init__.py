@@ -26,6 +26,7 @@ from socnav_mj.sweep.plan import (
     trials,
 )
 from socnav_mj.sweep.report import (
+    SittingClock,
     collect,
     collect_references,
     generalization_markdown,
@@ -70,6 +71,7 @@ __all__ = [
     "outcome_string",
     "progress",
     "reference_eval_path",
+    "SittingClock",
     "record_sitting",
     "replay_check",
     "run_config",

@@ -255,6 +255,63 @@ def record_sitting(
     return path
 
 
+class SittingClock:
+    """Keeps this sweep invocation's row of ``OUT/sittings.csv`` current while it runs.
+
+    The row is appended at the start and its wall seconds rewritten every ``every`` s and
+    at the end, so a sweep killed with its session (the usual end of a sitting on a
+    machine that is lent for three hours) still leaves its time, to within ``every``.
+    """
+
+    def __init__(self, out: Path, workers: int, names: list[str], every: float = 60.0) -> None:
+        import threading
+
+        self.path = Path(out) / SITTINGS
+        self.workers, self.names, self.every = workers, names, every
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._beat, daemon=True)
+
+    def __enter__(self) -> SittingClock:
+        self.started, self._t0 = time.time(), time.perf_counter()
+        with self._locked():
+            record_sitting(self.path.parent, self.started, 0.0, self.workers, self.names)
+            self._row = len(self.path.read_text().splitlines()) - 1  # its line, header = 0
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join()
+        self.update()
+
+    def _beat(self) -> None:
+        while not self._stop.wait(self.every):
+            self.update()
+
+    def _locked(self):
+        import contextlib
+        import fcntl
+
+        @contextlib.contextmanager
+        def lock():
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            with open(self.path.with_suffix(".lock"), "w") as f:
+                fcntl.flock(f, fcntl.LOCK_EX)
+                yield
+
+        return lock()
+
+    def update(self) -> None:
+        """Rewrite this sitting's wall seconds (atomically; other rows untouched)."""
+        wall = time.perf_counter() - self._t0
+        with self._locked():
+            lines = self.path.read_text().splitlines()
+            cells = lines[self._row].split(",")
+            cells[1] = f"{wall:.1f}"
+            lines[self._row] = ",".join(cells)
+            write_text_atomic(self.path, "\n".join(lines) + "\n")
+
+
 def sittings_wall_s(out: Path) -> float:
     """The sweep's measured wall clock so far: the time during which any of its sittings
     ran (sittings of two sweeps sharing OUT side by side count their overlap once)."""
