@@ -645,3 +645,24 @@ def test_standing_share_reaches_the_training_envs_only_when_set():
     env = stage_env(stage, "cadrl", standing_share=0.25)
     assert env.cfg.scenario.standing_share == 0.25
     assert env.cfg.scenario.n_humans == 1  # CADRL's own option survives the merge
+
+
+def test_a_run_from_before_standing_humans_resumes_only_as_it_ran(tmp_path):
+    """A config.json without ``standing_share`` ran with none: resuming it under today's
+    default names the option in a one-line error; with the option set as it ran, it resumes."""
+    import json
+
+    from socnav_mj.errors import SocNavError
+    from socnav_mj.learning.run_config import make_run_config
+    from socnav_mj.learning.training import prepare_run_dir
+
+    out = tmp_path / "old"
+    prepare_run_dir(out, make_run_config("sarl", episodes=4), resume=False, overwrite=False)
+    cfg = json.loads((out / "config.json").read_text())
+    del cfg["train"]["standing_share"]
+    (out / "config.json").write_text(json.dumps(cfg))
+    (out / "checkpoint.pt").write_bytes(b"")
+    with pytest.raises(SocNavError, match=r"train\.standing_share=0\.0 there"):
+        prepare_run_dir(out, make_run_config("sarl", episodes=4), resume=True, overwrite=False)
+    same = make_run_config("sarl", episodes=4, overrides=["train.standing_share=0"])
+    assert prepare_run_dir(out, same, resume=True, overwrite=False) is True

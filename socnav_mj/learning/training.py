@@ -18,6 +18,10 @@ from socnav_mj.errors import SocNavError
 from socnav_mj.files import write_json_atomic
 from socnav_mj.learning.run_config import RunConfig, TrainConfig
 
+ADDED_LATER = {"standing_share": 0.0}
+"""Train options added with a default other than the behaviour before them: a run whose
+config.json predates the option ran with this value (so its resume needs it set)."""
+
 
 def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool) -> bool:
     """Check, create or clear the run directory and write config.json; True to resume
@@ -34,12 +38,22 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
     out.mkdir(parents=True, exist_ok=True)
     if resume and (out / "config.json").exists():
         saved = json.loads((out / "config.json").read_text())
-        # options added after a run started are at their defaults in that run
-        saved["train"] = {**asdict(TrainConfig()), **saved.get("train", {})}
-        if saved != json.loads(json.dumps(to_dict(run))):
+        # options added after a run started: that run behaved as before they existed
+        saved["train"] = {**asdict(TrainConfig()), **ADDED_LATER, **saved.get("train", {})}
+        now = json.loads(json.dumps(to_dict(run)))
+        if saved != now:
+            keys = sorted(
+                k for k in {**saved["train"], **now["train"]}
+                if saved["train"].get(k) != now["train"].get(k)
+            )  # fmt: skip
+            which = (
+                "; ".join(f"train.{k}={json.dumps(saved['train'].get(k))}" for k in keys)
+                if keys
+                else "policy, regime, seed, device or stages"
+            )
             raise SocNavError(
-                f"{out}/config.json differs from these arguments: resume with the "
-                "original ones (or start a new --out)"
+                f"{out}/config.json differs from these arguments ({which} there): resume "
+                "with the original ones (or start a new --out)"
             )
     write_json_atomic(out / "config.json", to_dict(run))
     return resume
