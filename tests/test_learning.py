@@ -639,10 +639,12 @@ def test_training_can_use_crowdnavs_collision_test(tmp_path):
 
 def test_standing_share_reaches_the_training_envs_only_when_set():
     from socnav_mj.learning.regimes import Stage, stage_env
+    from socnav_mj.learning.run_config import StageEnvSettings, TrainConfig
 
     stage = Stage("SimpleCircle", "diverse", 10)
-    assert stage_env(stage, "sarl").cfg.scenario.standing_share == 0.0
-    env = stage_env(stage, "cadrl", standing_share=0.25)
+    off = TrainConfig(standing_share=0.0).env_settings
+    assert stage_env(stage, "sarl", off).cfg.scenario.standing_share == 0.0
+    env = stage_env(stage, "cadrl", StageEnvSettings(standing_share=0.25))
     assert env.cfg.scenario.standing_share == 0.25
     assert env.cfg.scenario.n_humans == 1  # CADRL's own option survives the merge
 

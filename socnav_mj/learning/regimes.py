@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from socnav_mj.errors import ConfigError, suggest
+from socnav_mj.learning.run_config import StageEnvSettings
 from socnav_mj.presets import ENVIRONMENTS
 from socnav_mj.study import PolicyKind, Regime
 from socnav_mj.types import CollisionTest, CrowdMix, Kinematics
@@ -52,54 +53,40 @@ def parse_curriculum(text: str) -> list[Stage]:
     return stages
 
 
-def stage_options(
-    stage: Stage,
-    policy: str,
-    cadrl_humans: int = 1,
-    kinematics: Kinematics = Kinematics.HOLONOMIC,
-    collision_test: CollisionTest = CollisionTest.CONTACT,
-    standing_share: float = 0.0,
-) -> dict:
-    """The env options of a stage. CADRL (pairwise) trains with ``cadrl_humans`` humans;
-    a unicycle policy drives a unicycle robot; ``collision_test`` and ``standing_share``
-    (scenario.standing_share) are the env's."""
+def stage_options(stage: Stage, policy: str, settings: StageEnvSettings | None = None) -> dict:
+    """The env options of a stage under a run's ``settings``: CADRL (pairwise) trains with
+    ``cadrl_humans`` humans, a unicycle policy drives a unicycle robot, and the collision
+    test and standing share are the env's."""
+    settings = settings or StageEnvSettings()
     opts: dict = {"human_model": stage.human_model}
     if policy == PolicyKind.CADRL:
-        opts["n_humans"] = cadrl_humans
+        opts["n_humans"] = settings.cadrl_humans
     config: dict = {}
-    if Kinematics(kinematics) != Kinematics.HOLONOMIC:
-        config["robot"] = {"kinematics": Kinematics(kinematics).value}
-    if CollisionTest(collision_test) != CollisionTest.CONTACT:
-        config["collision_test"] = CollisionTest(collision_test).value
-    if standing_share:
-        config["scenario"] = {"standing_share": float(standing_share)}
+    if Kinematics(settings.kinematics) != Kinematics.HOLONOMIC:
+        config["robot"] = {"kinematics": Kinematics(settings.kinematics).value}
+    if CollisionTest(settings.collision_test) != CollisionTest.CONTACT:
+        config["collision_test"] = CollisionTest(settings.collision_test).value
+    if settings.standing_share:
+        config["scenario"] = {"standing_share": float(settings.standing_share)}
     if config:
         opts["config"] = config
     return opts
 
 
-def stage_env(
-    stage: Stage,
-    policy: str,
-    cadrl_humans: int = 1,
-    kinematics: Kinematics = Kinematics.HOLONOMIC,
-    collision_test: CollisionTest = CollisionTest.CONTACT,
-    standing_share: float = 0.0,
-):
+def stage_env(stage: Stage, policy: str, settings: StageEnvSettings | None = None):
     """The env a stage trains in."""
     from socnav_mj.env import SocNavEnv
 
-    options = stage_options(stage, policy, cadrl_humans, kinematics, collision_test, standing_share)
-    return SocNavEnv(stage.env, **options)
+    return SocNavEnv(stage.env, **stage_options(stage, policy, settings))
 
 
 def stage_capacity(stages: list[Stage], policy: str, cadrl_humans: int = 1) -> int:
     """The largest crowd any stage holds: the width of the run's replay memory."""
     from socnav_mj.env_setup import resolve_env
 
+    settings = StageEnvSettings(cadrl_humans=cadrl_humans)
     return max(
-        resolve_env(s.env, options=stage_options(s, policy, cadrl_humans))[0].capacity
-        for s in stages
+        resolve_env(s.env, options=stage_options(s, policy, settings))[0].capacity for s in stages
     )
 
 

@@ -20,6 +20,17 @@ TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
 
 
 @dataclass(frozen=True)
+class StageEnvSettings:
+    """What a run changes in every env it trains in (from its TrainConfig), carried as one
+    object to the trainer's, the sampler's and the capacity's envs."""
+
+    cadrl_humans: int = 1
+    kinematics: Kinematics = Kinematics.HOLONOMIC
+    collision_test: CollisionTest = CollisionTest.CONTACT
+    standing_share: float = 0.0
+
+
+@dataclass(frozen=True)
 class TrainConfig:
     """Hyper-parameters; defaults are CrowdNav's (SPEC section 6)."""
 
@@ -93,6 +104,13 @@ class TrainConfig:
     """Explore the next episode in a second process while SGD runs (both cores busy; a
     one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler).
     Validation then also runs in a process of its own (same weights, same rows)."""
+
+    @property
+    def env_settings(self) -> StageEnvSettings:
+        """The training envs' settings of this configuration."""
+        return StageEnvSettings(
+            self.cadrl_humans, self.kinematics, self.collision_test, self.standing_share
+        )
 
     def validate(self) -> None:
         """One-line errors for values the learner would only reject mid-run (or never)."""

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from socnav_mj.learning.explorer import Episode
-from socnav_mj.types import CollisionTest, FarLayout
+from socnav_mj.learning.run_config import StageEnvSettings
+from socnav_mj.types import FarLayout
 
 
 @dataclass(frozen=True)
@@ -31,14 +32,12 @@ class SamplerSpec:
     stages: list[dict[str, Any]]
     policy: str
     planner: dict[str, Any]
-    cadrl_humans: int
+    env: StageEnvSettings
     seed_base: int
     holonomic: bool
     far_share: float = 0.0
     goal_scale: tuple[float, float] | None = None
-    collision_test: CollisionTest = CollisionTest.CONTACT
     far_layout: FarLayout = FarLayout.ENDPOINTS
-    standing_share: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -66,18 +65,7 @@ def _serve(conn, spec: SamplerSpec) -> None:
     from socnav_mj.policies.value_policy import ValuePolicy
 
     torch.set_num_threads(1)
-    kinematics = spec.planner.get("kinematics", "holonomic")
-    envs = [
-        stage_env(
-            Stage(**s),
-            spec.policy,
-            spec.cadrl_humans,
-            kinematics,
-            spec.collision_test,
-            spec.standing_share,
-        )
-        for s in spec.stages
-    ]
+    envs = [stage_env(Stage(**s), spec.policy, spec.env) for s in spec.stages]
     net = make_network(spec.policy).eval()
     planner = Planner(net, **spec.planner)
     greedy = ValuePolicy(net, planner)

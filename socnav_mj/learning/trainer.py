@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -70,17 +71,7 @@ class Trainer:
         torch.set_num_threads(cfg.threads)
         torch.manual_seed(run.seed)  # before the network: its initial weights
         self.stages = [Stage(**s) for s in run.stages]
-        self.envs = [
-            stage_env(
-                s,
-                run.policy,
-                cfg.cadrl_humans,
-                cfg.kinematics,
-                cfg.collision_test,
-                cfg.standing_share,
-            )
-            for s in self.stages
-        ]
+        self.envs = [stage_env(s, run.policy, cfg.env_settings) for s in self.stages]
         # ORCA demonstrates holonomically (as in CrowdNav), whatever robot RL drives
         self.demo_env = (
             self.envs[0]
@@ -88,9 +79,7 @@ class Trainer:
             else stage_env(
                 self.stages[0],
                 run.policy,
-                cfg.cadrl_humans,
-                collision_test=cfg.collision_test,
-                standing_share=cfg.standing_share,
+                replace(cfg.env_settings, kinematics=Kinematics.HOLONOMIC),
             )
         )
         dt = self.envs[0].dt
@@ -229,14 +218,12 @@ class Trainer:
             self.run.stages,
             self.run.policy,
             self.planner_meta,
-            cfg.cadrl_humans,
+            cfg.env_settings,
             TRAIN_SEED_BASE + cfg.il_episodes,
             self.holonomic,
             cfg.rl_far_share,
             cfg.il_goal_scale,
-            cfg.collision_test,
             cfg.far_layout,
-            cfg.standing_share,
         )
 
     def _start_sampler(self) -> Sampler | None:

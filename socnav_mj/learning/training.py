@@ -42,12 +42,10 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
         saved["train"] = {**asdict(TrainConfig()), **ADDED_LATER, **saved.get("train", {})}
         now = json.loads(json.dumps(to_dict(run)))
         if saved != now:
-            keys = sorted(
-                k for k in {**saved["train"], **now["train"]}
-                if saved["train"].get(k) != now["train"].get(k)
-            )  # fmt: skip
+            old, new = saved["train"], now["train"]
+            keys = sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k))
             which = (
-                "; ".join(f"train.{k}={json.dumps(saved['train'].get(k))}" for k in keys)
+                "; ".join(f"train.{k}={json.dumps(old.get(k))}" for k in keys)
                 if keys
                 else "policy, regime, seed, device or stages"
             )

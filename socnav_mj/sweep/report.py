@@ -3,11 +3,12 @@ written as JSON, CSV, the study's Table 2 layout in markdown and its Figure 3.""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import time
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -288,18 +289,15 @@ class SittingClock:
         while not self._stop.wait(self.every):
             self.update()
 
-    def _locked(self):
-        import contextlib
+    @contextlib.contextmanager
+    def _locked(self) -> Iterator[None]:
+        """Hold OUT/sittings.lock: two sweeps sharing OUT rewrite the file in turn."""
         import fcntl
 
-        @contextlib.contextmanager
-        def lock():
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            with open(self.path.with_suffix(".lock"), "w") as f:
-                fcntl.flock(f, fcntl.LOCK_EX)
-                yield
-
-        return lock()
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with open(self.path.with_suffix(".lock"), "w") as f:
+            fcntl.flock(f, fcntl.LOCK_EX)
+            yield
 
     def update(self) -> None:
         """Rewrite this sitting's wall seconds (atomically; other rows untouched)."""
