@@ -625,7 +625,7 @@ def test_training_can_use_crowdnavs_collision_test(tmp_path):
     trainer = Trainer(run, tmp_path / "cn", progress=False)
     assert [e.cfg.collision_test for e in trainer.envs] == ["crowdnav", "crowdnav"]
     assert trainer.demo_env.cfg.collision_test == "crowdnav"
-    assert trainer._sampler_spec().collision_test == "crowdnav"
+    assert trainer._sampler_spec().env.collision_test == "crowdnav"
     default = Trainer(make_run_config("lstm_rl", episodes=4, il_episodes=2), tmp_path / "d")
     assert default.envs[0].cfg.collision_test == "contact"
     tiny = train("--policy", "cadrl", "--out", str(tmp_path / "tiny"), *TINY, "--set",
