@@ -288,6 +288,91 @@ def _kill_after_first_checkpoint(out, *args):
     assert proc.returncode == -9 and not (out / "model.pt").exists(), proc.returncode
 
 
+def _stop_once_rl_runs(out, sig, *args, group=False):
+    """Start socnav-train, send ``sig`` once two RL episodes are logged (to its whole
+    process group with ``group``: a terminal's Ctrl-C reaches the sampler too); the
+    finished process and the RL episodes it had logged."""
+    import os
+    import time
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "socnav_mj.cli.train", "--out", str(out), *args],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=group,
+    )
+    log = out / "train.csv"
+    while proc.poll() is None:
+        rows = list(csv.DictReader(log.open())) if log.exists() else []
+        if sum(int(r["episode"]) >= 0 for r in rows) >= 2:
+            break
+        time.sleep(0.02)
+    os.killpg(proc.pid, sig) if group else proc.send_signal(sig)
+    stderr = proc.communicate(timeout=120)[1]
+    assert not (out / "model.pt").exists(), "the run ended before the signal"
+    return proc.returncode, stderr
+
+
+@pytest.mark.parametrize("sig_name, overlap", [("SIGINT", True), ("SIGTERM", False)])
+def test_a_stop_request_checkpoints_the_running_episode_and_resumes_exactly(
+    tmp_path, sig_name, overlap
+):
+    """Ctrl-C (to the process group, sampler included) or SIGTERM: the run checkpoints
+    after the episode it is in, far from any periodic checkpoint, exits with 128 + the
+    signal and one line saying how to go on; resumed, it ends with the uninterrupted
+    run's weights and logs."""
+    import signal
+
+    sig = getattr(signal, sig_name)
+    sets = ["--set", "train.checkpoint_interval=1000", "--set", "train.probe_interval=0"]
+    sets += ["--set", f"train.overlap_sampling={str(overlap).lower()}"]
+    args = ["--policy", "sarl", *TINY, "--episodes", "60", *sets]
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert train("--out", str(a), *args).returncode == 0
+    code, stderr = _stop_once_rl_runs(b, sig, *args, group=overlap)
+    assert code == 128 + sig, stderr
+    line = stderr.strip().splitlines()[-1]
+    assert "stopped at RL episode" in line and "of 60" in line and "--resume" in line, line
+    episode = int(line.split("stopped at RL episode ")[1].split()[0])
+    assert 2 <= episode < 60
+    assert torch.load(b / "checkpoint.pt", weights_only=False)["episode"] == episode
+    rows = list(csv.DictReader((b / "train.csv").open()))
+    assert int(rows[-1]["episode"]) == episode - 1  # nothing logged past the checkpoint
+    r = train("--out", str(b), *args, "--resume")
+    assert r.returncode == 0, r.stderr
+    wa = torch.load(a / "model.pt")["state_dict"]
+    wb = torch.load(b / "model.pt")["state_dict"]
+    for k in wa:
+        torch.testing.assert_close(wa[k], wb[k], rtol=0, atol=0)
+
+    def rows_of(run, log):  # episodes_per_s is wall-clock
+        rows = csv.DictReader((run / log).open())
+        return [{k: v for k, v in r.items() if k != "episodes_per_s"} for r in rows]
+
+    for log in ("train.csv", "val.csv"):
+        assert rows_of(a, log) == rows_of(b, log), log
+
+
+def test_a_stop_during_imitation_ends_the_run_with_nothing_to_resume(tmp_path):
+    from socnav_mj.learning import stopping
+    from socnav_mj.learning.run_config import make_run_config
+    from socnav_mj.learning.trainer import Trainer
+
+    run = make_run_config("sarl", episodes=4, il_episodes=3, overrides=["train.il_epochs=2"])
+    trainer = Trainer(run, tmp_path, progress=False)
+    stopping.request_stop()
+    try:
+        with pytest.raises(stopping.TrainingStopped) as stop:
+            trainer.imitate()
+    finally:
+        stopping.clear()
+    assert stop.value.episode is None and "during imitation" in str(stop.value)
+    assert stop.value.exit_status == 130  # as a shell reports Ctrl-C
+    assert not (tmp_path / "il_model.pt").exists() and not (tmp_path / "checkpoint.pt").exists()
+    assert not stopping.stop_requested()
+
+
 def test_overlap_sampling_lags_one_episode_and_resumes_exactly(tmp_path):
     """Episode 0 is the sequential loop's (same weights, same RNG); later episodes are
     explored one update behind. A killed overlapped run resumes to identical weights and

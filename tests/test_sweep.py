@@ -235,6 +235,49 @@ def test_replay_check_counts_differing_outcome_letters(tmp_path):
     assert sweep.replay_check(t, settings) == (1, [])
 
 
+def test_sigterm_stops_the_sweep_cleanly_and_the_same_command_resumes(tmp_path):
+    """SIGTERM to the sweep alone: no trial starts after it, the running one checkpoints
+    after its current episode (its worker hears it through the sweep), the sitting's
+    wall clock is recorded, and the exit says how to go on; the same command resumes."""
+    import csv
+    import signal
+
+    out = tmp_path / "sweep"
+    args = ["--out", str(out), "--policies", "cadrl", "--regimes", "baseline", "diverse",
+            "--workers", "1", *TINY, "--episodes", "80",
+            "--set", "train.checkpoint_interval=1000"]  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "socnav_mj.cli.sweep", *args],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    log = out / "bl-cadrl-s0" / "train.csv"
+    while proc.poll() is None:
+        rows = list(csv.DictReader(log.open())) if log.exists() else []
+        if sum(int(r["episode"]) >= 0 for r in rows) >= 2:
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    stderr = proc.communicate(timeout=300)[1]
+    assert proc.returncode == 128 + signal.SIGTERM, stderr
+    line = stderr.strip().splitlines()[-1]
+    assert line.startswith("stopped on request (bl-cadrl-s0 stopped at RL episode "), line
+    assert line.endswith("of 80, checkpoint written); run the same command to resume"), line
+    episode = int(line.split("RL episode ")[1].split()[0])
+    assert 2 <= episode < 80
+    assert not (out / "bl-cadrl-s0" / "model.pt").exists()
+    assert not (out / "d-cadrl-s0").exists()  # the second trial never started
+    sitting = (out / "sittings.csv").read_text().splitlines()[1].split(",")
+    assert float(sitting[1]) > 0 and sitting[3] == "bl-cadrl-s0 d-cadrl-s0"
+    r = cli(*args)
+    assert r.returncode == 0, r.stderr
+    said = r.stdout + r.stderr
+    assert "bl-cadrl-s0: resumed" in said and "d-cadrl-s0: trained" in said
+    assert f"stopped at RL episode {episode} of 80" in (out / "bl-cadrl-s0.log").read_text()
+    assert all((out / name / "model.pt").exists() for name in ("bl-cadrl-s0", "d-cadrl-s0"))
+
+
 def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
     out = tmp_path / "sweep"
     args = ["--out", str(out), "--policies", "cadrl", "--regimes", "baseline", "diverse"]

@@ -9,7 +9,9 @@
     socnav-sweep --out runs/sweep --backend ray --address auto # the same trials on Ray Tune
 
 Run it again after a kill: finished models are skipped, interrupted ones resume from
-their checkpoints, finished evaluations are kept. Writes OUT/results.json,
+their checkpoints, finished evaluations are kept. Ctrl-C or SIGTERM stops it cleanly:
+no new trial starts, running ones checkpoint after their current episode (or stop
+between evaluation suites), and the sitting's wall clock is recorded. Writes OUT/results.json,
 OUT/results.csv, OUT/table.md (the study's Table 2 layout) and OUT/figure3.png.
 """
 
@@ -22,6 +24,7 @@ import hashlib
 import json
 import multiprocessing as mp
 import os
+import signal
 import sys
 from dataclasses import asdict
 from pathlib import Path
@@ -30,6 +33,7 @@ from socnav_mj import sweep
 from socnav_mj.cli.common import one_line_errors
 from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.files import check_writable_dir
+from socnav_mj.learning import stopping
 from socnav_mj.presets import SUITES
 
 
@@ -137,29 +141,41 @@ def _settings(args: argparse.Namespace) -> sweep.Settings:
     )
 
 
-def _worker_init() -> None:
+def _worker_init(stop_event) -> None:
     import torch
 
     torch.set_num_threads(1)
+    stopping.attach(stop_event)  # the sweep's stop request reaches every trial
+    stopping.install_handlers()  # and a Ctrl-C at the terminal asks rather than kills
 
 
 def run_local(
     trials: list[sweep.Trial], settings: sweep.Settings, workers: int, bar, *, fork: bool = True
-) -> list:
+) -> tuple[list[str], list[str]]:
     """A process pool; the bar counts RL episodes of all trials (polled from their logs).
     With ``fork``, a trial sharing its first episodes with an earlier one (sweep.fork_plan)
-    waits until that one kept its checkpoint there, and starts from it."""
+    waits until that one kept its checkpoint there, and starts from it. A stop request
+    (Ctrl-C, SIGTERM; socnav_mj.learning.stopping) starts no more trials and lets the
+    running ones checkpoint after their current episode. Returns (failures, stopped)."""
     plan = sweep.fork_plan(trials, settings) if fork else {}
     keep: dict[sweep.Trial, set[int]] = {}
     for donor, at in plan.values():
         keep.setdefault(donor, set()).add(at)
-    failures = []
+    failures: list[str] = []
+    stopped: list[str] = []
     waiting = list(trials)
     settled: set[sweep.Trial] = set()  # finished or failed: their recipients stop waiting
     ctx = mp.get_context("spawn")
-    with cf.ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init) as pool:
+    stop_event = ctx.Event()
+    stopping.attach(stop_event)
+    pool = cf.ProcessPoolExecutor(
+        workers, mp_context=ctx, initializer=_worker_init, initargs=(stop_event,)
+    )
+    with stopping.stop_on_signals(), pool:
         futs: dict[cf.Future, sweep.Trial] = {}
         while waiting or futs:
+            if stopping.stop_requested():
+                waiting.clear()
             for t in list(waiting):
                 if len(futs) >= workers:
                     break
@@ -174,7 +190,14 @@ def run_local(
                 settled.add(t)
                 try:
                     res = fut.result()
-                    bar.write(f"{t.name}: {res['state']}, evaluated")
+                    if res["state"].startswith("stopped"):
+                        stopped.append(f"{t.name} {res['state']}")
+                        bar.write(f"{t.name}: {res['state']}")
+                    else:
+                        bar.write(f"{t.name}: {res['state']}, evaluated")
+                except stopping.TrainingStopped as stop:
+                    stopped.append(f"{t.name} {stop}")
+                    bar.write(f"{t.name}: {stop}")
                 except Exception as exc:  # one failed trial must not stop the others
                     msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
                     failures.append(f"{t.name}: {msg}")
@@ -182,7 +205,7 @@ def run_local(
             bar.n = sum(sweep.progress(t, settings) for t in trials)
             bar.set_postfix_str(f"{len(settled)}/{len(trials)} trials")
             bar.refresh()
-    return failures
+    return failures, stopped
 
 
 def references(args: argparse.Namespace) -> list[sweep.Reference]:
@@ -326,13 +349,20 @@ def main(argv: list[str] | None = None) -> int:
                 with tqdm(
                     total=total, desc="RL episodes", disable=args.no_progress, dynamic_ncols=True
                 ) as bar:
-                    failures = run_local(
+                    failures, stopped = run_local(
                         trials,
                         settings,
                         min(args.workers, len(trials)),
                         bar,
                         fork=not args.no_fork,
                     )
+                if stopping.stop_requested():
+                    listed = "; ".join(stopped) or "no trial was running"
+                    print(
+                        f"stopped on request ({listed}); run the same command to resume",
+                        file=sys.stderr,
+                    )
+                    return 128 + (stopping.requested_signal() or signal.SIGINT)
     if refs:
         failures += run_references(refs, settings, args.workers, not args.no_progress)
     rows = sweep.collect(trials, settings)

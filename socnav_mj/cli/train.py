@@ -4,7 +4,8 @@ Arguments -> resolved RunConfig -> run directory -> ``socnav_mj.learning.trainer
 (imitation, RL loop, final model). In --out: config.json, il_model.pt, checkpoint.pt
 (resumable: model, target, optimizer, replay memory, RNG states) and model.pt, each
 written atomically, and the append-only logs train.csv / val.csv / probe.csv, whose rows
-after the checkpoint are dropped on resume.
+after the checkpoint are dropped on resume. Ctrl-C or SIGTERM stops after the current
+RL episode with a checkpoint there (a second one stops at once).
 
     socnav-train --policy sarl --regime curriculum_diverse --out runs/cd-sarl
 """
@@ -72,9 +73,16 @@ def main(argv: list[str] | None = None) -> int:
     out = check_writable_dir(args.out, "--out")
     resume = prepare_run_dir(out, run, resume=args.resume, overwrite=args.overwrite)
 
+    from socnav_mj.learning.stopping import TrainingStopped, stop_on_signals
     from socnav_mj.learning.training import train  # torch: only once the arguments are good
 
-    final = train(run, out, resume=resume, progress=not args.no_progress)
+    try:
+        with stop_on_signals():
+            final = train(run, out, resume=resume, progress=not args.no_progress)
+    except TrainingStopped as stop:
+        again = "--resume" if stop.episode is not None else "--overwrite"
+        print(f"{stop}; continue with the same arguments and {again}", file=sys.stderr)
+        return stop.exit_status
     print(
         f"wrote {out / 'model.pt'}; final validation: success {final['success']:.2f}, "
         f"collision {final['collision']:.2f}, timeout {final['timeout']:.2f}"

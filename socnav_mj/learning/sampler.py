@@ -22,6 +22,7 @@ from typing import Any
 
 from socnav_mj.learning.explorer import Episode
 from socnav_mj.learning.run_config import StageEnvSettings
+from socnav_mj.learning.stopping import ignore_signals
 from socnav_mj.types import FarLayout
 
 
@@ -64,6 +65,7 @@ def _serve(conn, spec: SamplerSpec) -> None:
     from socnav_mj.policies.planner import Planner
     from socnav_mj.policies.value_policy import ValuePolicy
 
+    ignore_signals()  # a stop is the learner's to answer (socnav_mj.learning.stopping)
     torch.set_num_threads(1)
     envs = [stage_env(Stage(**s), spec.policy, spec.env) for s in spec.stages]
     net = make_network(spec.policy).eval()

@@ -5,7 +5,9 @@ run and writes into its run directory: il_model.pt, checkpoint.pt (model,
 target, optimizer, replay memory, RNG states, timing) and model.pt, each
 atomically, and the append-only logs train.csv / val.csv / probe.csv, whose rows
 after the checkpoint are dropped on resume. A run killed at any point resumes
-from its last checkpoint and ends with the same weights as an uninterrupted one.
+from its last checkpoint and ends with the same weights as an uninterrupted one;
+a run asked to stop (socnav_mj.learning.stopping: Ctrl-C, SIGTERM) checkpoints
+after the episode it is in, so it loses nothing.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from socnav_mj.learning.run_config import TRAIN_SEED_BASE, RunConfig
 from socnav_mj.learning.run_log import TIMING_PHASES, Logger, cpu_tick
 from socnav_mj.learning.sampler import Sampler, SamplerSpec
 from socnav_mj.learning.schedule import epsilon
+from socnav_mj.learning.stopping import TrainingStopped, requested_signal, stop_requested
 from socnav_mj.learning.value_learning import ValueLearner, push_imitation, push_td
 from socnav_mj.policies.checkpoint import load_model, save_model, save_torch_atomic
 from socnav_mj.policies.networks import make_network
@@ -162,6 +165,7 @@ class Trainer:
             if ep.outcome in TERMINAL:
                 push_imitation(self.memory, ep, self.gamma_bar)
                 kept += 1
+            self._stop_during_imitation()
         timing["il_sampling"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         if cfg.init_model:  # given weights replace imitation SGD (the memory stays filled)
@@ -169,7 +173,13 @@ class Trainer:
             self.net.load_state_dict(net.state_dict())
             il_loss = 0.0
         elif len(self.memory):
-            il_loss = self.learner.epochs(self.memory, cfg.il_epochs, cfg.batch_size, self.gen)
+            il_loss = self.learner.epochs(
+                self.memory,
+                cfg.il_epochs,
+                cfg.batch_size,
+                self.gen,
+                before_epoch=self._stop_during_imitation,
+            )
         else:
             il_loss = 0.0
         timing["il_sgd"] = time.perf_counter() - t0
@@ -191,6 +201,10 @@ class Trainer:
         self._probe(-1)
         self.target.load_state_dict(self.net.state_dict())
         self.learner.reset_optimizer(cfg.rl_lr)
+
+    def _stop_during_imitation(self) -> None:
+        if stop_requested():
+            raise TrainingStopped(None, self.cfg.rl_episodes, requested_signal())
 
     def _demo_scenario(self, env, seed: int):
         """With ``il_goal_scale``: a far scenario (explorer.far_scenario); None (the env
@@ -392,8 +406,13 @@ class Trainer:
                 bar.set_postfix(
                     success=f"{recent.count('success') / len(recent):.2f}", eps=f"{eps:.2f}"
                 )
-                if (k + 1) % cfg.checkpoint_interval == 0 or k + 1 == cfg.rl_episodes:
+                periodic = (k + 1) % cfg.checkpoint_interval == 0 or k + 1 == cfg.rl_episodes
+                if periodic:
                     self._checkpoint(k + 1)
+                if stop_requested() and k + 1 < cfg.rl_episodes:
+                    if not periodic:
+                        self._checkpoint(k + 1)
+                    raise TrainingStopped(k + 1, cfg.rl_episodes, requested_signal())
             self._collect_validation()
         finally:
             bar.close()

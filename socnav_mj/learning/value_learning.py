@@ -8,6 +8,8 @@ gamma_bar = gamma^(dt v_pref).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import torch
 from torch import nn
@@ -103,12 +105,20 @@ class ValueLearner:
         return total / max(n_batches, 1)
 
     def epochs(
-        self, memory: ReplayMemory, n_epochs: int, batch: int, generator: torch.Generator
+        self,
+        memory: ReplayMemory,
+        n_epochs: int,
+        batch: int,
+        generator: torch.Generator,
+        before_epoch: Callable[[], None] | None = None,
     ) -> float:
-        """Imitation: full passes over the memory in shuffled minibatches."""
+        """Imitation: full passes over the memory in shuffled minibatches;
+        ``before_epoch`` runs before each pass (the trainer's stop check)."""
         self.net.train()
         loss = 0.0
         for _ in range(n_epochs):
+            if before_epoch is not None:
+                before_epoch()
             perm = torch.randperm(len(memory), generator=generator)
             total, count = 0.0, 0
             for i in range(0, len(perm), batch):

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 from socnav_mj.errors import SocNavError
 from socnav_mj.files import write_json_atomic
+from socnav_mj.learning.stopping import TrainingStopped, stop_requested
 from socnav_mj.sweep.plan import (
     Reference,
     Settings,
@@ -126,6 +127,9 @@ def train_trial(
                     keep_checkpoint(run_dir, episode)
 
             final = train(run, run_dir, resume=resume, progress=False, on_checkpoint=on_checkpoint)
+        except TrainingStopped as stop:
+            print(f"{stop}", flush=True)
+            raise
         except Exception as exc:
             traceback.print_exc(file=f)
             line = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
@@ -161,14 +165,28 @@ def evaluate_trial(
     from socnav_mj.policies.value_policy import load_value_policy
 
     written = []
-    for horizon in settings.goal_horizons:
+    for horizon, paths, head in _trial_summaries(trial, settings):
         factory = functools.partial(
             load_value_policy, str(model_dir(trial, settings)), goal_horizon=horizon
         )
-        paths = {s: eval_path(trial, settings, s, horizon) for s in suites_for(settings, horizon)}
-        head = {"trial": asdict(trial), "goal_horizon": horizon}
         written += _evaluate_suites(factory, paths, head, settings, executor, progress)
     return written
+
+
+def _trial_summaries(trial: Trial, settings: Settings):
+    """Per goal horizon: the summary path of each suite and the head that marks it."""
+    for horizon in settings.goal_horizons:
+        paths = {s: eval_path(trial, settings, s, horizon) for s in suites_for(settings, horizon)}
+        yield horizon, paths, {"trial": asdict(trial), "goal_horizon": horizon}
+
+
+def is_evaluated(trial: Trial, settings: Settings) -> bool:
+    """Every suite's summary of the trial's model is current."""
+    return all(
+        _eval_is_current(path, settings, head)
+        for _, paths, head in _trial_summaries(trial, settings)
+        for path in paths.values()
+    )
 
 
 def evaluate_reference(
@@ -199,6 +217,8 @@ def _evaluate_suites(
     for suite, path in paths.items():
         if _eval_is_current(path, settings, head):
             continue
+        if stop_requested():  # a suite is not resumable: stop between them
+            break
         tasks = [evaluation.EvalTask(e, m) for e, m in presets.suite(suite)]
         t0 = time.perf_counter()
         res = evaluation.evaluate(
@@ -242,6 +262,8 @@ def run_trial(
     else:
         state = train_trial(trial, settings, fork, keep)
     evaluate_trial(trial, settings)
+    if stop_requested() and not is_evaluated(trial, settings):  # stopped between suites
+        state = f"stopped before its evaluation was done (training {state})"
     return {"trial": trial.name, "state": state}
 
 

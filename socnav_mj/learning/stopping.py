@@ -1,0 +1,124 @@
+"""Stopping a long training cleanly: a signal asks, the trainer answers between episodes.
+
+A training killed outright loses everything since its last periodic checkpoint (up to
+``train.checkpoint_interval`` episodes). Under ``stop_on_signals()`` SIGINT (Ctrl-C) and
+SIGTERM only set a flag; the trainer checks it after every RL episode, writes its
+checkpoint there and raises ``TrainingStopped``, so ``--resume`` continues from that very
+episode and ends with the same weights as an uninterrupted run. Imitation has no
+checkpoint: a stop there ends the run at the next demonstration or epoch. A second signal
+while the first is being honoured stops at once, as without the handler.
+
+Processes that train for another one (the sweep's workers) share the request through a
+``multiprocessing`` event: ``attach(event)``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import threading
+from collections.abc import Iterator
+from typing import Any
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+_requested = threading.Event()
+_shared: Any = None  # a multiprocessing Event set by the process that started this one
+_signal: int | None = None
+
+
+class TrainingStopped(Exception):
+    """A training stopped on request. ``episode``: the RL episode its checkpoint resumes
+    at, or None when it stopped during imitation (nothing to resume)."""
+
+    def __init__(self, episode: int | None, total: int, signum: int | None = None) -> None:
+        self.episode, self.total, self.signum = episode, total, signum
+        where = (
+            "during imitation, before the first checkpoint"
+            if episode is None
+            else f"at RL episode {episode} of {total}, checkpoint written"
+        )
+        super().__init__(episode, total, signum)
+        self.message = f"stopped {where}"
+
+    def __str__(self) -> str:
+        return self.message
+
+    @property
+    def exit_status(self) -> int:
+        """128 + the signal's number, as a shell reports a process the signal ended."""
+        return 128 + (self.signum or signal.SIGINT)
+
+
+def request_stop(signum: int = signal.SIGINT) -> None:
+    """Ask the training in this process (and those attached to its event) to stop."""
+    global _signal
+    _signal = _signal or int(signum)
+    _requested.set()
+    if _shared is not None:
+        _shared.set()
+
+
+def stop_requested() -> bool:
+    return _requested.is_set() or (_shared is not None and _shared.is_set())
+
+
+def requested_signal() -> int | None:
+    """The signal that asked to stop (None: no signal, or asked through the event)."""
+    return _signal
+
+
+def attach(event: Any) -> None:
+    """Share stop requests with the process holding ``event`` (a multiprocessing Event)."""
+    global _shared
+    _shared = event
+
+
+def clear() -> None:
+    """Forget a request (a new run in the same process starts unstopped)."""
+    global _signal
+    _requested.clear()
+    _signal = None
+    if _shared is not None:
+        _shared.clear()
+
+
+def _handle(signum: int, frame: Any) -> None:
+    if stop_requested():  # the second signal: stop now, as without the handler
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        signal.signal(signum, signal.SIG_DFL)
+        os.kill(os.getpid(), signum)
+        return
+    request_stop(signum)
+
+
+def install_handlers() -> None:
+    """SIGINT and SIGTERM set the stop flag from now on (a worker process's lifetime)."""
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, _handle)
+
+
+@contextlib.contextmanager
+def stop_on_signals() -> Iterator[None]:
+    """SIGINT and SIGTERM ask for a stop while the block runs; the previous handlers are
+    restored after it. Outside the main thread (where signals cannot be caught) it does
+    nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {sig: signal.getsignal(sig) for sig in STOP_SIGNALS}
+    install_handlers()
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def ignore_signals() -> None:
+    """For helper processes (samplers, validators): the signal is their parent's to
+    answer; they end when its pipe closes."""
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
