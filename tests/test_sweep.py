@@ -278,6 +278,25 @@ def test_sigterm_stops_the_sweep_cleanly_and_the_same_command_resumes(tmp_path):
     assert all((out / name / "model.pt").exists() for name in ("bl-cadrl-s0", "d-cadrl-s0"))
 
 
+def test_a_stop_request_leaves_a_trained_models_evaluation_for_the_next_run(tmp_path):
+    """Evaluation suites are not resumable: a stop request ends a trial between them, and
+    the trial says its evaluation is not done (nothing half-written)."""
+    from socnav_mj.learning import stopping
+
+    settings = sweep.Settings(out=str(tmp_path), suites=("original", "simple"))
+    trial = sweep.Trial("cadrl", "baseline")
+    sweep.model_dir(trial, settings).mkdir(parents=True)
+    (sweep.model_dir(trial, settings) / "model.pt").write_bytes(b"")  # trained: not loaded
+    stopping.request_stop()
+    try:
+        res = sweep.run_trial(trial, settings)
+    finally:
+        stopping.clear()
+    assert res["state"] == "stopped before its evaluation was done (the model is trained)"
+    assert not list(tmp_path.rglob("eval_*.json"))
+    assert not sweep.is_evaluated(trial, settings)
+
+
 def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
     out = tmp_path / "sweep"
     args = ["--out", str(out), "--policies", "cadrl", "--regimes", "baseline", "diverse"]

@@ -263,7 +263,7 @@ def run_trial(
         state = train_trial(trial, settings, fork, keep)
     evaluate_trial(trial, settings)
     if stop_requested() and not is_evaluated(trial, settings):  # stopped between suites
-        state = f"stopped before its evaluation was done (training {state})"
+        state = "stopped before its evaluation was done (the model is trained)"
     return {"trial": trial.name, "state": state}
 
 
