@@ -406,12 +406,10 @@ class Trainer:
                 bar.set_postfix(
                     success=f"{recent.count('success') / len(recent):.2f}", eps=f"{eps:.2f}"
                 )
-                periodic = (k + 1) % cfg.checkpoint_interval == 0 or k + 1 == cfg.rl_episodes
-                if periodic:
+                stop = stop_requested() and k + 1 < cfg.rl_episodes  # the last one finishes
+                if stop or (k + 1) % cfg.checkpoint_interval == 0 or k + 1 == cfg.rl_episodes:
                     self._checkpoint(k + 1)
-                if stop_requested() and k + 1 < cfg.rl_episodes:
-                    if not periodic:
-                        self._checkpoint(k + 1)
+                if stop:
                     raise TrainingStopped(k + 1, cfg.rl_episodes, requested_signal())
             self._collect_validation()
         finally:
