@@ -723,8 +723,8 @@ def test_training_can_use_crowdnavs_collision_test(tmp_path):
 
 
 def test_standing_share_reaches_the_training_envs_only_when_set():
-    from socnav_mj.learning.regimes import Stage, stage_env
-    from socnav_mj.learning.run_config import StageEnvSettings, TrainConfig
+    from socnav_mj.learning.regimes import Stage, StageEnvSettings, stage_env
+    from socnav_mj.learning.run_config import TrainConfig
 
     stage = Stage("SimpleCircle", "diverse", 10)
     off = TrainConfig(standing_share=0.0).env_settings

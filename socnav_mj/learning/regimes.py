@@ -8,10 +8,20 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from socnav_mj.errors import ConfigError, suggest
-from socnav_mj.learning.run_config import StageEnvSettings
 from socnav_mj.presets import ENVIRONMENTS
 from socnav_mj.study import PolicyKind, Regime
 from socnav_mj.types import CollisionTest, CrowdMix, Kinematics
+
+
+@dataclass(frozen=True)
+class StageEnvSettings:
+    """What a run changes in every env it trains in (from its TrainConfig), carried as one
+    object to the trainer's, the sampler's and the capacity's envs."""
+
+    cadrl_humans: int = 1
+    kinematics: Kinematics = Kinematics.HOLONOMIC
+    collision_test: CollisionTest = CollisionTest.CONTACT
+    standing_share: float = 0.0
 
 
 @dataclass(frozen=True)

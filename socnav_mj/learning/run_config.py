@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
+from socnav_mj.learning.regimes import StageEnvSettings, parse_curriculum, regime_stages
 from socnav_mj.robot import Kinematics
 from socnav_mj.types import CollisionTest, FarLayout, MemoryAtSwitch, Prediction
 
@@ -17,17 +18,6 @@ FAR_GOAL_SCALE = (1.0, 2.0)
 """Default factor range of the far demonstrations' (and far RL episodes') goal distance."""
 
 TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
-
-
-@dataclass(frozen=True)
-class StageEnvSettings:
-    """What a run changes in every env it trains in (from its TrainConfig), carried as one
-    object to the trainer's, the sampler's and the capacity's envs."""
-
-    cadrl_humans: int = 1
-    kinematics: Kinematics = Kinematics.HOLONOMIC
-    collision_test: CollisionTest = CollisionTest.CONTACT
-    standing_share: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -168,7 +158,6 @@ def make_run_config(
     ``train.KEY=VALUE`` strings; ``curriculum`` replaces the regime's stages)."""
     from socnav_mj.config import from_dict, parse_overrides
     from socnav_mj.errors import ConfigError, suggest
-    from socnav_mj.learning.regimes import parse_curriculum, regime_stages
     from socnav_mj.study import PolicyKind
 
     kinds = [k.value for k in PolicyKind]

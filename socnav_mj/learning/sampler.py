@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from socnav_mj.learning.explorer import Episode
-from socnav_mj.learning.run_config import StageEnvSettings
+from socnav_mj.learning.regimes import StageEnvSettings
 from socnav_mj.learning.stopping import ignore_signals
 from socnav_mj.types import FarLayout
 
