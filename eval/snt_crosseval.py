@@ -34,6 +34,10 @@ Usage (from the repository root, with the project's venv):
     python eval/snt_crosseval.py --model ../shared/reference/snt_sarl_curr_div/rl_model.pth
     python eval/snt_crosseval.py --policy orca --envs LargeCircle DenseSquare
 
+Episodes the study's simulator cannot finish (outcome ``E``: its ``np.seterr(all="raise")``
+meets its own Social Force square root of a rounded-negative number) are listed with their
+seeds and left out of the rates, which are over the episodes that ended.
+
 Episodes: for episode k of an env, Python's ``random`` and numpy are seeded with
 ``--seed`` + k before ``reset(phase="test")`` (SNT commented its per-case seeding out, so
 its own test runs are not repeatable; seeding from outside changes nothing else). One env
@@ -61,6 +65,8 @@ SNT_CONFIGS = {
 }
 DIVERSE_4 = ("LargeCircle", "LargeSquare", "DenseCircle", "DenseSquare")
 OUTCOMES = {"ReachGoal": "S", "Collision": "C", "Timeout": "T"}
+SIM_ERROR = "E"
+"""Outcome letter of an episode the study's simulator could not finish (its own numpy error)."""
 SETUP_HINT = "see the set-up steps in the docstring of eval/snt_crosseval.py"
 
 
@@ -181,17 +187,25 @@ def worker(repo: Path) -> None:
         random.seed(request["seed"])
         np.random.seed(request["seed"])
         ob = env.reset(phase="test")
-        done, steps, info, contacts = False, 0, None, []
-        while not done:
-            action = robot.act(ob)
-            contacts.append(moved_contact(env, robot, action))
-            ob, _, done, info = env.step(action)
-            steps += 1
+        done, steps, info, contacts, error = False, 0, None, [], None
+        try:
+            while not done:
+                action = robot.act(ob)
+                contacts.append(moved_contact(env, robot, action))
+                ob, _, done, info = env.step(action)
+                steps += 1
+        except FloatingPointError as exc:
+            # crowd_sim sets np.seterr(all="raise"), and its Social Force potential takes
+            # the square root of a difference that rounds below zero when an agent moves
+            # straight along the line to one within a metre: the study's own runs would
+            # stop here too. The episode has no outcome; the next reset starts afresh.
+            error = f"{type(exc).__name__}: {exc} (step {steps})"
         name = type(info).__name__
         send(
             {
                 "done": {
-                    "outcome": OUTCOMES.get(name, name),
+                    "outcome": SIM_ERROR if error else OUTCOMES.get(name, name),
+                    "error": error,
                     "time": env.global_time,
                     "steps": steps,
                     "moved_contact_steps": [k for k, c in enumerate(contacts) if c],
@@ -251,6 +265,8 @@ def moved_outcome(done: dict[str, Any]) -> str:
     touched (at the last step or, missed by SNT's test, earlier); X where SNT ended the
     episode with a collision that the real motion does not have (its continuation is
     unknown); otherwise SNT's outcome."""
+    if done["outcome"] == SIM_ERROR:
+        return SIM_ERROR
     last = done["steps"] - 1
     contact = done["moved_contact_steps"]
     if any(k < last for k in contact) or (done["outcome"] == "C" and last in contact):
@@ -259,8 +275,20 @@ def moved_outcome(done: dict[str, Any]) -> str:
 
 
 def summarise(outcomes: str, times: list[float], moved: str | None = None) -> dict[str, Any]:
+    """Rates over the episodes that ended (S, C or T); episodes the study's simulator could
+    not finish (E) are counted apart, not as any outcome."""
     from socnav_mj.metrics import wilson_interval
 
+    errors = outcomes.count(SIM_ERROR)
+    if errors:
+        kept = [i for i, o in enumerate(outcomes) if o != SIM_ERROR]
+        times = [times[i] for i in kept]
+        finished = "".join(outcomes[i] for i in kept)
+        moved = None if moved is None else "".join(moved[i] for i in kept)
+        return summarise(finished, times, moved) | {
+            "simulator_errors": errors,
+            "outcomes_with_errors": outcomes,
+        }
     n = len(outcomes)
     s, c, t = (outcomes.count(x) for x in "SCT")
     success_times = [tm for o, tm in zip(outcomes, times, strict=True) if o == "S"]
@@ -286,6 +314,11 @@ def moved_summary(outcomes: str, moved: str) -> dict[str, Any]:
         "collisions_without_contact": spurious / snt_c if snt_c else None,
         "contacts_missed": missed / n,
     }
+
+
+def errors_note(summary: dict[str, Any]) -> str:
+    n = summary.get("simulator_errors", 0)
+    return f", {n} stopped by the study's simulator's numpy error, not counted" if n else ""
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -384,19 +417,24 @@ def main(argv: list[str] | None = None) -> int:
     started = time.perf_counter()
     try:
         for env_name in args.envs:
-            outcomes, moved, times = "", "", []
+            outcomes, moved, times, errors = "", "", [], []
             for k in range(args.episodes):
                 done = snt.episode(SNT_CONFIGS[env_name], robot, args.humans, args.seed + k, act)
                 outcomes += done["outcome"]
                 moved += moved_outcome(done)
                 times.append(done["time"])
+                if done.get("error"):
+                    errors.append({"seed": args.seed + k, "error": done["error"]})
             results[env_name] = r = summarise(outcomes, times, moved)
+            if errors:
+                r["simulator_error_episodes"] = errors
             spurious = r["collisions_without_contact"]
             print(
                 f"{env_name:13s} success {r['success']:.2f} collision {r['collision']:.2f}"
                 f" timeout {r['timeout']:.2f} | collisions without contact"
                 f" {'-' if spurious is None else f'{spurious:.2f}'}, contacts missed"
-                f" {r['contacts_missed']:.2f}  ({args.episodes} episodes,"
+                f" {r['contacts_missed']:.2f}  ({args.episodes} episodes"
+                f"{errors_note(r)},"
                 f" {time.perf_counter() - started:.0f} s)",
                 flush=True,
             )

@@ -60,6 +60,18 @@ def test_summary_is_the_hand_computed_one(script):
     assert (s["success"], s["collision"], s["timeout"]) == (0.5, 0.25, 0.25)
     assert s["time_to_goal"] == 11.0 and s["episodes"] == 4 and s["outcomes"] == "SSCT"
     assert 0 < s["success_ci95"][0] < 0.5 < s["success_ci95"][1] < 1
+    assert "simulator_errors" not in s
+
+
+def test_episodes_the_study_simulator_could_not_finish_are_counted_apart(script):
+    s = script.summarise("SESCT", [10.0, 4.0, 12.0, 3.0, 34.0], moved="SESXT")
+    assert (s["success"], s["collision"], s["timeout"]) == (0.5, 0.25, 0.25)
+    assert s["episodes"] == 4 and s["simulator_errors"] == 1 and s["time_to_goal"] == 11.0
+    assert s["outcomes"] == "SSCT" and s["outcomes_with_errors"] == "SESCT"
+    assert s["moved_outcomes"] == "SSXT" and s["collisions_without_contact"] == 1.0
+    error = {"outcome": "E", "steps": 7, "moved_contact_steps": [2], "time": 1.75}
+    assert script.moved_outcome(error) == "E"
+    assert "1 stopped" in script.errors_note(s) and script.errors_note({}) == ""
 
 
 @pytest.mark.parametrize(
