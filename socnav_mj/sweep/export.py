@@ -25,8 +25,9 @@ def outcome_string(episodes: list[dict[str, Any]]) -> str:
 
 
 def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path) -> list[Path]:
-    """Copy finished models with their config, timing and evaluation summaries (per-episode
-    lists reduced to outcome letters) to ``dest/<cell>`` (a cell's first seed) or
+    """Copy finished models with their config, timing, training curves (validation and
+    goal-distance probe) and evaluation summaries (per-episode lists reduced to outcome
+    letters) to ``dest/<cell>`` (a cell's first seed) or
     ``dest/<cell>-s<seed>`` (plan.shipped_dir). A model still being evaluated on one of
     ``settings.suites`` is not finished: skipped."""
     written = []
@@ -40,7 +41,7 @@ def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path)
             continue
         dst = shipped_dir(t, Path(dest), seeds[t.cell])
         dst.mkdir(parents=True, exist_ok=True)
-        for name in ("model.pt", "config.json", "timing.json", "fork.json"):
+        for name in ("model.pt", "config.json", "timing.json", "fork.json", "val.csv", "probe.csv"):
             if (src / name).exists():
                 copy_atomic(src / name, dst / name)
         for path in sorted(eval_dir(t, settings).glob("eval_*.json")):
