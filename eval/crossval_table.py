@@ -9,12 +9,17 @@ part (our model and the study's, both in the study's simulator). Run from the re
 root:
 
     python eval/crossval_table.py          # prints the markdown table
+    python eval/crossval_table.py --models docs/results/retrain2 --snt docs/results/retrain2/snt
+
+(the second: models staged elsewhere, with their own cross-evaluations; the two reference
+rows always come from docs/results/crossval/snt).
 
 tests/test_results_page.py checks that docs/generalization.md shows this output.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -35,7 +40,10 @@ def fmt(values: tuple[float, ...]) -> str:
     return " / ".join(f"{v:.2f}" for v in values)
 
 
-def rows() -> list[str]:
+def rows(models: Path | None = None, snt_dir: Path = SNT_DIR) -> list[str]:
+    """One row per cell that has a cross-evaluation in ``snt_dir``; its model (and our
+    Diverse-4 summary) in ``models`` (default: the shipped ones)."""
+    models = shipped_models_dir() if models is None else models
     out = [
         "| cell | ours, our simulator | ours, study's simulator | study (Table 2) "
         "| success gap | of it: simulator | of it: model |",
@@ -45,11 +53,11 @@ def rows() -> list[str]:
     for regime in Regime:
         for policy in PolicyKind:
             cell = model_label(regime, policy)
-            snt_path = SNT_DIR / f"{cell.lower()}.json"
+            snt_path = snt_dir / f"{cell.lower()}.json"
             if not snt_path.exists():
                 continue
             found += 1
-            here = rates(json.loads((shipped_models_dir() / cell.lower() / "eval_diverse-4.json")
+            here = rates(json.loads((models / cell.lower() / "eval_diverse-4.json")
                                     .read_text()), "aggregate")  # fmt: skip
             there = rates(json.loads(snt_path.read_text()), "mean")
             study = STUDY_TABLE2[(regime, policy)][:3]
@@ -59,7 +67,7 @@ def rows() -> list[str]:
                 f"| {gap:+.2f} | {sim:+.2f} | {model:+.2f} |"
             )
     if not found:
-        raise SystemExit(f"no cross-simulator results in {SNT_DIR}")
+        raise SystemExit(f"error: no cross-simulator results in {snt_dir}")
     return out
 
 
@@ -77,10 +85,18 @@ def references() -> list[str]:
     return out
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--models", type=Path, help="model directories (default: the shipped ones)")
+    p.add_argument("--snt", type=Path, default=SNT_DIR, help="snt_crosseval.py JSONs per cell")
+    args = p.parse_args(argv)
+    for path in (args.models, args.snt):
+        if path is not None and not path.is_dir():
+            print(f"error: {path} is not a directory", file=sys.stderr)
+            return 2
     print("\n".join(references()))
     print()
-    print("\n".join(rows()))
+    print("\n".join(rows(args.models, args.snt)))
     return 0
 
 

@@ -138,3 +138,27 @@ def test_generalization_page_shows_the_cross_simulator_table():
         for env in doc["envs"].values():
             n, letters = env["episodes"], env["outcomes"]
             assert len(letters) == n and env["success"] == letters.count("S") / n
+
+
+def test_cross_simulator_rows_of_models_staged_elsewhere(tmp_path):
+    """``--models``/``--snt``: a staged cell's row, gaps hand-computed against the study's
+    BL-SARL (0.83 / 0.17 / 0.00); cells without a cross-evaluation are left out."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "eval" / "crossval_table.py"
+    spec = importlib.util.spec_from_file_location("crossval_table", path)
+    table = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(table)
+    models, snt = tmp_path / "models", tmp_path / "snt"
+    (models / "bl-sarl").mkdir(parents=True)
+    snt.mkdir()
+    here = {"aggregate": {"success": 0.9, "collision": 0.1, "timeout": 0.0}}
+    (models / "bl-sarl" / "eval_diverse-4.json").write_text(json.dumps(here))
+    there = {"mean": {"success": 0.8, "collision": 0.15, "timeout": 0.05}}
+    (snt / "bl-sarl.json").write_text(json.dumps(there))
+    rows = table.rows(models, snt)
+    assert rows[2:] == [
+        "| BL-SARL | 0.90 / 0.10 / 0.00 | 0.80 / 0.15 / 0.05 | 0.83 / 0.17 / 0.00 "
+        "| +0.07 | +0.10 | -0.03 |"
+    ]
+    assert table.main(["--snt", str(tmp_path / "missing")]) == 2
