@@ -162,3 +162,29 @@ def test_cross_simulator_rows_of_models_staged_elsewhere(tmp_path):
         "| +0.07 | +0.10 | -0.03 |"
     ]
     assert table.main(["--snt", str(tmp_path / "missing")]) == 2
+
+
+def test_beyond_diverse4_table_rows_are_the_suites_aggregates(tmp_path):
+    """eval/general_table.py: a cell's sparse and far aggregates beside its Diverse-4 row,
+    the far suite's worst environment named; cells with neither suite are left out."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "eval" / "general_table.py"
+    spec = importlib.util.spec_from_file_location("general_table", path)
+    table = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(table)
+    models, general = tmp_path / "models", tmp_path / "general"
+    for cell in ("d-sarl", "bl-cadrl"):
+        (models / cell).mkdir(parents=True)
+        agg = {"success": 0.9, "collision": 0.05, "timeout": 0.05}
+        (models / cell / "eval_diverse-4.json").write_text(json.dumps({"aggregate": agg}))
+    general.mkdir()
+    far = {
+        "aggregate": {"success": 0.75, "collision": 0.2, "timeout": 0.05},
+        "envs": {"FarCircle/diverse": {"success": 0.9}, "FarSquare/diverse": {"success": 0.6}},
+    }
+    (general / "d-sarl_far.json").write_text(json.dumps(far))
+    assert table.rows(models, general)[2:] == [
+        "| D-SARL | 0.90 / 0.05 / 0.05 |  | 0.75 / 0.20 / 0.05 | FarSquare 0.60 |"
+    ]
+    assert table.main(["--models", str(models), "--general", str(models)]) == 2  # no suites
