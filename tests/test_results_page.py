@@ -67,14 +67,19 @@ def test_reference_rows_are_the_committed_reference_evaluations():
             assert r[key] == pytest.approx(doc["aggregate"][key]), (r["suite"], key)
 
 
-def _wall_clock_script():
+def _script(relative: str):
+    """A script of the repository (not a package module) loaded as a module."""
     import importlib.util
 
-    path = Path(__file__).resolve().parents[1] / "bench" / "sweep_wall_clock.py"
-    spec = importlib.util.spec_from_file_location("sweep_wall_clock", path)
+    path = Path(__file__).resolve().parents[1] / relative
+    spec = importlib.util.spec_from_file_location(path.stem, path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def _wall_clock_script():
+    return _script("bench/sweep_wall_clock.py")
 
 
 def test_wall_clock_replay_hands_each_trial_to_the_first_free_worker():
@@ -120,12 +125,7 @@ def test_readme_headline_is_the_committed_diverse4_rows():
 def test_generalization_page_shows_the_cross_simulator_table():
     """docs/generalization.md (H9) quotes eval/crossval_table.py's output of the committed
     JSONs, whose runs played the shipped models (same seeds, episodes and planner rule)."""
-    import importlib.util
-
-    path = Path(__file__).resolve().parents[1] / "eval" / "crossval_table.py"
-    spec = importlib.util.spec_from_file_location("crossval_table", path)
-    table = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(table)
+    table = _script("eval/crossval_table.py")
     page = (DOCS / "generalization.md").read_text()
     rows, refs = table.rows(), table.references()
     assert len(rows) >= 2 + 6 and len(refs) == 4  # the six cells > 0.10 off, at least
@@ -143,12 +143,7 @@ def test_generalization_page_shows_the_cross_simulator_table():
 def test_cross_simulator_rows_of_models_staged_elsewhere(tmp_path):
     """``--models``/``--snt``: a staged cell's row, gaps hand-computed against the study's
     BL-SARL (0.83 / 0.17 / 0.00); cells without a cross-evaluation are left out."""
-    import importlib.util
-
-    path = Path(__file__).resolve().parents[1] / "eval" / "crossval_table.py"
-    spec = importlib.util.spec_from_file_location("crossval_table", path)
-    table = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(table)
+    table = _script("eval/crossval_table.py")
     models, snt = tmp_path / "models", tmp_path / "snt"
     (models / "bl-sarl").mkdir(parents=True)
     snt.mkdir()
@@ -167,12 +162,7 @@ def test_cross_simulator_rows_of_models_staged_elsewhere(tmp_path):
 def test_beyond_diverse4_table_rows_are_the_suites_aggregates(tmp_path):
     """eval/general_table.py: a cell's sparse and far aggregates beside its Diverse-4 row,
     the far suite's worst environment named; cells with neither suite are left out."""
-    import importlib.util
-
-    path = Path(__file__).resolve().parents[1] / "eval" / "general_table.py"
-    spec = importlib.util.spec_from_file_location("general_table", path)
-    table = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(table)
+    table = _script("eval/general_table.py")
     models, general = tmp_path / "models", tmp_path / "general"
     for cell in ("d-sarl", "bl-cadrl"):
         (models / cell).mkdir(parents=True)
