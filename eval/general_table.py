@@ -28,8 +28,8 @@ def fmt(aggregate: dict) -> str:
 
 
 def rows(models: Path, general: Path) -> list[str]:
-    """One row per cell with at least one suite in ``general`` (S / C / T, the suite's
-    episodes pooled over its environments)."""
+    """One row per cell with at least one suite in ``general`` (S / C / T: each suite's
+    ``aggregate``, its environments' mean, as socnav-eval writes it)."""
     out = [
         "| cell | Diverse-4 | sparse | far | far: worst env (success) |",
         "|---|---|---|---|---|",
