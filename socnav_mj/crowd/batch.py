@@ -46,6 +46,7 @@ class CrowdBatch:
         self._present = np.zeros((n_worlds, n_max), dtype=bool)
         self._layout_stale = True
         self._parts: list[tuple[np.ndarray, ...] | None] = [None] * n_worlds
+        self._sf_parts: list[dict[str, np.ndarray] | None] = [None] * n_worlds
         self._restarted: set[int] = set()
 
     def start(self, k: int, scenario: Scenario) -> None:
@@ -87,6 +88,7 @@ class CrowdBatch:
         rebuilt after resets from each world's cached part."""
         for k in self._restarted:
             self._parts[k] = self._world_layout(k, n_agents)
+            self._sf_parts[k] = self._world_sf_part(k, n_agents)
         self._restarted.clear()
         parts = [(k, p) for k, p in enumerate(self._parts) if p is not None]
         self._spans, start, offsets = [], 0, []
@@ -107,42 +109,45 @@ class CrowdBatch:
         self._sf_groups = self._social_force_groups(n_agents)
         self._layout_stale = False
 
+    def _world_sf_part(self, k: int, n_agents: int) -> dict[str, np.ndarray] | None:
+        """World k's part of its Social Force group (None without SF humans): the
+        flattened-state rows of the agents its humans see, their rows in the standing mask,
+        the SF humans among them and their output rows (the robot last, never standing)."""
+        c = self.crowds[k]
+        if not len(c.sf_idx):
+            return None
+        seen = np.arange(k * n_agents + 1, k * n_agents + 1 + c.n)
+        hum = np.arange(k * (self.n_max + 1), k * (self.n_max + 1) + c.n)
+        if self.cfg.robot_visible:
+            seen = np.append(seen, k * n_agents)
+            hum = np.append(hum, k * (self.n_max + 1) + self.n_max)
+        return {"rows": seen, "reached": hum, "ti": c.sf_idx, "out": k * self.n_max + c.sf_idx}
+
     def _social_force_groups(self, n_agents: int) -> list[dict[str, np.ndarray]]:
         """The worlds with Social Force humans, grouped by how many agents those humans
         see (K), so that each group is one stack of (G, K) arrays."""
         by_k: dict[int, list[int]] = {}
-        for k, c in enumerate(self.crowds):
-            if len(c.sf_idx):
-                by_k.setdefault(len(c._radii), []).append(k)
+        for k, part in enumerate(self._sf_parts):
+            if part is not None:
+                by_k.setdefault(len(part["rows"]), []).append(k)
         groups = []
-        visible = self.cfg.robot_visible
         v0 = self.cfg.social_force.v0
+        cat = np.concatenate
         for worlds in by_k.values():
             cs = [self.crowds[k] for k in worlds]
-            rows, reached, tg, ti, out = [], [], [], [], []
-            for g, (k, c) in enumerate(zip(worlds, cs, strict=True)):
-                seen = list(range(k * n_agents + 1, k * n_agents + 1 + c.n))
-                hum = [k * (self.n_max + 1) + j for j in range(c.n)]
-                if visible:  # the robot last, never standing at a goal
-                    seen.append(k * n_agents)
-                    hum.append(k * (self.n_max + 1) + self.n_max)
-                rows += seen
-                reached += hum
-                tg += [g] * len(c.sf_idx)
-                ti += c.sf_idx.tolist()
-                out += (k * self.n_max + c.sf_idx).tolist()
+            parts = [self._sf_parts[k] for k in worlds]
             v_pref = np.stack([c._v_pref for c in cs])
             groups.append(
                 {
-                    "rows": np.array(rows),
-                    "reached": np.array(reached),
+                    "rows": cat([p["rows"] for p in parts]),
+                    "reached": cat([p["reached"] for p in parts]),
                     "radii": np.stack([c._radii for c in cs]),
                     "goals": np.stack([c._goals for c in cs]),
                     "v_pref": v_pref,
                     "strengths": v_pref if v0 is None else np.full(v_pref.shape, v0),
-                    "tg": np.array(tg),
-                    "ti": np.array(ti),
-                    "out": np.array(out),
+                    "tg": np.repeat(np.arange(len(parts)), [len(p["ti"]) for p in parts]),
+                    "ti": cat([p["ti"] for p in parts]),
+                    "out": cat([p["out"] for p in parts]),
                 }
             )
         return groups
