@@ -67,7 +67,8 @@ def rows(models: Path | None = None, snt_dir: Path = SNT_DIR) -> list[str]:
                 f"| {gap:+.2f} | {sim:+.2f} | {model:+.2f} |"
             )
     if not found:
-        raise SystemExit(f"error: no cross-simulator results in {snt_dir}")
+        print(f"error: no cross-simulator results in {snt_dir}", file=sys.stderr)
+        raise SystemExit(2)
     return out
 
 

@@ -157,6 +157,10 @@ def test_cross_simulator_rows_of_models_staged_elsewhere(tmp_path):
         "| +0.07 | +0.10 | -0.03 |"
     ]
     assert table.main(["--snt", str(tmp_path / "missing")]) == 2
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(SystemExit) as empty:
+        table.main(["--models", str(models), "--snt", str(tmp_path / "empty")])
+    assert empty.value.code == 2
 
 
 def test_beyond_diverse4_table_rows_are_the_suites_aggregates(tmp_path):

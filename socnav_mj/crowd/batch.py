@@ -106,7 +106,7 @@ class CrowdBatch:
         else:
             self._rows = self._orca_rows = self._orca_out = np.zeros(0, dtype=np.int64)
             self._orca_goals, self._orca_v_pref = np.zeros((0, 2)), np.zeros(0)
-        self._sf_groups = self._social_force_groups(n_agents)
+        self._sf_groups = self._social_force_groups()
         self._layout_stale = False
 
     def _world_sf_part(self, k: int, n_agents: int) -> dict[str, np.ndarray] | None:
@@ -123,7 +123,7 @@ class CrowdBatch:
             hum = np.append(hum, k * (self.n_max + 1) + self.n_max)
         return {"rows": seen, "reached": hum, "ti": c.sf_idx, "out": k * self.n_max + c.sf_idx}
 
-    def _social_force_groups(self, n_agents: int) -> list[dict[str, np.ndarray]]:
+    def _social_force_groups(self) -> list[dict[str, np.ndarray]]:
         """The worlds with Social Force humans, grouped by how many agents those humans
         see (K), so that each group is one stack of (G, K) arrays."""
         by_k: dict[int, list[int]] = {}
