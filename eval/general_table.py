@@ -3,7 +3,7 @@
 Diverse-4 is the study's test; the models are also checked where no one tuned them:
 ``sparse`` (12 m goals among few humans) and ``far`` (18 m goals among 25-40 humans).
 Each ``<cell>_<suite>.json`` is ``socnav-eval --model ... --suite sparse|far --episodes
-100 --json ...`` reduced to outcome letters; the table puts each beside the cell's
+100 --json ... --outcomes-only``; the table puts each beside the cell's
 Diverse-4 row (its ``eval_diverse-4.json``). Run from the repository root:
 
     python eval/general_table.py --models docs/results/retrain2 \\

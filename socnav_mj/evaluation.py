@@ -205,6 +205,22 @@ def evaluate(
     }
 
 
+def outcome_string(episodes: list[dict[str, Any]]) -> str:
+    """Episode outcomes in seed order as letters (S success, C collision, T timeout): a
+    summary stays small and a test can replay any episode against it."""
+    return "".join(e["outcome"][0].upper() for e in episodes)
+
+
+def with_outcome_letters(doc: dict[str, Any]) -> dict[str, Any]:
+    """An evaluation JSON with its ``per_episode`` lists replaced by ``outcomes``, one
+    letter string per environment (the shipped summaries' form, a few kB for thousands
+    of episodes); every aggregate metric is kept."""
+    out = {k: v for k, v in doc.items() if k != "per_episode"}
+    episodes = doc.get("per_episode") or {}
+    out["outcomes"] = {env: outcome_string(eps) for env, eps in episodes.items()}
+    return out
+
+
 def default_workers() -> int:
     return max(1, min(os.cpu_count() or 1, 8))
 

@@ -103,6 +103,19 @@ def test_socnav_eval_cli_writes_table_and_json(tmp_path):
     assert [e["seed"] for e in doc["per_episode"]["DenseCircle/diverse"]] == [1000, 1001, 1002]
 
 
+def test_socnav_eval_outcomes_only_keeps_the_metrics_and_one_letter_per_episode(tmp_path):
+    args = ["--policy", "orca", "--env", "socnav_mj/DenseCircle-v0", "--human-model", "diverse"]
+    args += ["--episodes", "3", "--workers", "1", "--no-progress", "--json"]
+    full, compact = tmp_path / "full.json", tmp_path / "compact.json"
+    for r in (cli(*args, str(full)), cli(*args, str(compact), "--outcomes-only")):
+        assert r.returncode == 0, r.stderr
+    a, b = json.loads(full.read_text()), json.loads(compact.read_text())
+    letters = "".join(e["outcome"][0].upper() for e in a["per_episode"]["DenseCircle/diverse"])
+    assert "per_episode" not in b and b["outcomes"] == {"DenseCircle/diverse": letters}
+    assert len(letters) == 3 and set(letters) <= set("SCT")
+    assert b["envs"] == a["envs"] and b["aggregate"] == a["aggregate"]
+
+
 @pytest.mark.parametrize(
     "args,message",
     [
@@ -115,6 +128,7 @@ def test_socnav_eval_cli_writes_table_and_json(tmp_path):
             "could not place human",
         ),
         (["--episodes", "0"], "--episodes must be >= 1"),
+        (["--outcomes-only"], "--outcomes-only needs --json PATH"),
         (["--goal-horizon", "8"], "--goal-horizon applies to trained models"),
         # output paths are checked before any episode runs (README is a file, not a folder)
         (["--json", f"{README}/x.json"], f"--json {README}/x.json: cannot write into"),

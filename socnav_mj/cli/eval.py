@@ -1,7 +1,9 @@
 """``socnav-eval``: evaluate a robot policy on a suite or one environment.
 
 Prints a Table-2-style markdown table and optionally writes the metrics as JSON:
-``{"policy", "suite", "episodes", "seed", "envs": {env: metrics}, "aggregate": metrics}``.
+``{"policy", "suite", "episodes", "seed", "envs": {env: metrics}, "aggregate": metrics,
+"per_episode": {env: [records]}}`` (``--outcomes-only``: ``"outcomes": {env: "SSCT..."}``
+instead of the records).
 """
 
 from __future__ import annotations
@@ -52,6 +54,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", metavar="PATH", help="write the metrics as JSON (atomically)")
     p.add_argument(
+        "--outcomes-only",
+        action="store_true",
+        help="with --json, keep each episode only as its outcome letter (S/C/T, in seed "
+        "order, under 'outcomes') instead of its full record under 'per_episode': the "
+        "compact form the shipped summaries use",
+    )
+    p.add_argument(
         "--metrics",
         choices=["study", "social"],
         default="study",
@@ -91,6 +100,8 @@ def main(argv: list[str] | None = None) -> int:
         raise ConfigError(f"--video-every must be >= 0, got {args.video_every}")
     if args.video_every and not args.video:
         raise ConfigError("--video-every needs --video DIR")
+    if args.outcomes_only and not args.json:
+        raise ConfigError("--outcomes-only needs --json PATH")
     if args.episodes < 1:
         raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
     if args.workers < 1:
@@ -148,7 +159,9 @@ def main(argv: list[str] | None = None) -> int:
             "aggregate": result["aggregate"],
             "per_episode": result["episodes"],
         }
-        write_json_atomic(args.json, doc)
+        write_json_atomic(
+            args.json, evaluation.with_outcome_letters(doc) if args.outcomes_only else doc
+        )
         print(f"\nwrote {args.json}")
     return 0
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
 
+from socnav_mj.evaluation import outcome_string, with_outcome_letters
 from socnav_mj.files import copy_atomic, write_json_atomic
 from socnav_mj.sweep.plan import (
     Settings,
@@ -16,12 +16,6 @@ from socnav_mj.sweep.plan import (
     model_dir,
     shipped_dir,
 )
-
-
-def outcome_string(episodes: list[dict[str, Any]]) -> str:
-    """Episode outcomes in seed order as letters (S success, C collision, T timeout): the
-    shipped summaries stay small and a test can replay any episode against them."""
-    return "".join(e["outcome"][0].upper() for e in episodes)
 
 
 def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path) -> list[Path]:
@@ -45,10 +39,7 @@ def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path)
             if (src / name).exists():
                 copy_atomic(src / name, dst / name)
         for path in sorted(eval_dir(t, settings).glob("eval_*.json")):
-            doc = json.loads(path.read_text())
-            episodes = doc.pop("per_episode", None) or {}
-            doc["outcomes"] = {env: outcome_string(eps) for env, eps in episodes.items()}
-            write_json_atomic(dst / path.name, doc)
+            write_json_atomic(dst / path.name, with_outcome_letters(json.loads(path.read_text())))
         written.append(dst)
     return written
 
