@@ -3,6 +3,7 @@ import math
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -239,22 +240,22 @@ def test_replay_check_counts_differing_outcome_letters(tmp_path):
     assert sweep.replay_check(t, settings) == (1, [])
 
 
-def test_sigterm_stops_the_sweep_cleanly_and_the_same_command_resumes(tmp_path):
-    """SIGTERM to the sweep alone: no trial starts after it, the running one checkpoints
-    after its current episode (its worker hears it through the sweep), the sitting's
-    wall clock is recorded, and the exit says how to go on; the same command resumes."""
-    import csv
-    import signal
-
-    out = tmp_path / "sweep"
-    args = ["--out", str(out), "--policies", "cadrl", "--regimes", "baseline", "diverse",
+def _stoppable_sweep_args(out: Path) -> list[str]:
+    return ["--out", str(out), "--policies", "cadrl", "--regimes", "baseline", "diverse",
             "--workers", "1", *TINY, "--episodes", "80",
             "--set", "train.checkpoint_interval=1000"]  # fmt: skip
+
+
+def _sweep_running_rl(out: Path, args: list[str], *, new_session: bool) -> subprocess.Popen:
+    """The sweep of ``args``, returned once its first trial has logged two RL episodes."""
+    import csv
+
     proc = subprocess.Popen(
         [sys.executable, "-m", "socnav_mj.cli.sweep", *args],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=new_session,
     )
     log = out / "bl-cadrl-s0" / "train.csv"
     while proc.poll() is None:
@@ -262,7 +263,13 @@ def test_sigterm_stops_the_sweep_cleanly_and_the_same_command_resumes(tmp_path):
         if sum(int(r["episode"]) >= 0 for r in rows) >= 2:
             break
         time.sleep(0.05)
-    proc.send_signal(signal.SIGTERM)
+    return proc
+
+
+def _stopped_cleanly(proc: subprocess.Popen) -> int:
+    """The RL episode the stopped sweep's one-line exit names (exit status checked)."""
+    import signal
+
     stderr = proc.communicate(timeout=300)[1]
     assert proc.returncode == 128 + signal.SIGTERM, stderr
     line = stderr.strip().splitlines()[-1]
@@ -270,6 +277,39 @@ def test_sigterm_stops_the_sweep_cleanly_and_the_same_command_resumes(tmp_path):
     assert line.endswith("of 80, checkpoint written); run the same command to resume"), line
     episode = int(line.split("RL episode ")[1].split()[0])
     assert 2 <= episode < 80
+    return episode
+
+
+def test_sigterm_as_gnu_timeout_sends_it_stops_the_sweep_and_its_worker_cleanly(tmp_path):
+    """``timeout -s TERM`` signals the sweep, then its whole process group (the worker
+    too) within microseconds: one request, not a second "stop now" (which had killed the
+    sweep and a worker that had already heard the request from it, with no checkpoint)."""
+    import os
+    import signal
+
+    import torch
+
+    out = tmp_path / "sweep"
+    proc = _sweep_running_rl(out, _stoppable_sweep_args(out), new_session=True)
+    os.kill(proc.pid, signal.SIGTERM)
+    os.killpg(proc.pid, signal.SIGTERM)
+    episode = _stopped_cleanly(proc)
+    checkpoint = torch.load(out / "bl-cadrl-s0" / "checkpoint.pt", weights_only=False)
+    assert checkpoint["episode"] == episode
+    assert f"stopped at RL episode {episode} of 80" in (out / "bl-cadrl-s0.log").read_text()
+
+
+def test_sigterm_stops_the_sweep_cleanly_and_the_same_command_resumes(tmp_path):
+    """SIGTERM to the sweep alone: no trial starts after it, the running one checkpoints
+    after its current episode (its worker hears it through the sweep), the sitting's
+    wall clock is recorded, and the exit says how to go on; the same command resumes."""
+    import signal
+
+    out = tmp_path / "sweep"
+    args = _stoppable_sweep_args(out)
+    proc = _sweep_running_rl(out, args, new_session=False)
+    proc.send_signal(signal.SIGTERM)
+    episode = _stopped_cleanly(proc)
     assert not (out / "bl-cadrl-s0" / "model.pt").exists()
     assert not (out / "d-cadrl-s0").exists()  # the second trial never started
     sitting = (out / "sittings.csv").read_text().splitlines()[1].split(",")

@@ -6,7 +6,11 @@ SIGTERM only set a flag; the trainer checks it after every RL episode, writes it
 checkpoint there and raises ``TrainingStopped``, so ``--resume`` continues from that very
 episode and ends with the same weights as an uninterrupted run. Imitation has no
 checkpoint: a stop there ends the run at the next demonstration or epoch. A second signal
-while the first is being honoured stops at once, as without the handler.
+to this process while the first is being honoured stops at once, as without the handler;
+"second" means one second or more after the first: GNU ``timeout`` sends its signal to
+the process and then to its process group (a terminal's Ctrl-C reaches every process of
+the group too), so one request can arrive twice within microseconds, and a request a
+worker has already heard through its parent's event is not a first signal of its own.
 
 Processes that train for another one (the sweep's workers) share the request through a
 ``multiprocessing`` event: ``attach(event)``.
@@ -18,6 +22,7 @@ import contextlib
 import os
 import signal
 import threading
+import time
 from collections.abc import Iterator
 from typing import Any
 
@@ -26,6 +31,8 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _requested = threading.Event()
 _shared: Any = None  # a multiprocessing Event set by the process that started this one
 _signal: int | None = None
+_signalled_at: float | None = None  # monotonic time of the first signal this process caught
+DUPLICATE_WINDOW_S = 1.0  # a repeat sooner than this is the same request delivered twice
 
 
 class TrainingStopped(Exception):
@@ -77,20 +84,26 @@ def attach(event: Any) -> None:
 
 def clear() -> None:
     """Forget a request (a new run in the same process starts unstopped)."""
-    global _signal
+    global _signal, _signalled_at
     _requested.clear()
-    _signal = None
+    _signal = _signalled_at = None
     if _shared is not None:
         _shared.clear()
 
 
 def _handle(signum: int, frame: Any) -> None:
-    if stop_requested():  # the second signal: stop now, as without the handler
+    global _signalled_at
+    now = time.monotonic()
+    if _signalled_at is not None:
+        if now - _signalled_at < DUPLICATE_WINDOW_S:
+            return  # the first request again (to the process and to its group)
+        # the second signal: stop now, as without the handler
         if signum == signal.SIGINT:
             raise KeyboardInterrupt
         signal.signal(signum, signal.SIG_DFL)
         os.kill(os.getpid(), signum)
         return
+    _signalled_at = now
     request_stop(signum)
 
 
