@@ -182,3 +182,23 @@ def test_beyond_diverse4_table_rows_are_the_suites_aggregates(tmp_path):
         "| D-SARL | 0.90 / 0.05 / 0.05 |  | 0.75 / 0.20 / 0.05 | FarSquare 0.60 |"
     ]
     assert table.main(["--models", str(models), "--general", str(models)]) == 2  # no suites
+
+
+def test_lstm_nearest_k_diagnostic_replays_the_model_when_k_covers_the_crowd(capsys):
+    """eval/lstm_nearest_k.py: K at least the crowd's size changes nothing (SimpleCircle's
+    5 humans), the patched network is restored, and a non-LSTM model is refused."""
+    from socnav_mj.policies import networks
+
+    script = _script("eval/lstm_nearest_k.py")
+    model = str(shipped_models_dir() / "bl-lstm-rl")
+    args = ["--model", model, "--env", "SimpleCircle", "--human-model", "orca"]
+    assert script.main([*args, "--episodes", "2", "--k", "5", "1"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert [line.split(":")[0].split()[-2:] for line in lines] == [
+        ["all", "humans"], ["nearest", "5"], ["nearest", "1"]
+    ]  # fmt: skip
+    assert lines[0].split(":")[1] == lines[1].split(":")[1]
+    assert networks.LSTMRL.forward is script._forward
+    with pytest.raises(SystemExit) as exit_:
+        script.main(["--model", str(shipped_models_dir() / "bl-sarl"), "--episodes", "1"])
+    assert exit_.value.code == 2 and "is not an LSTM-RL model" in capsys.readouterr().err
