@@ -354,6 +354,37 @@ def test_a_stop_request_checkpoints_the_running_episode_and_resumes_exactly(
         assert rows_of(a, log) == rows_of(b, log), log
 
 
+def test_a_group_signal_while_the_sampler_imports_is_the_learners_to_answer(tmp_path):
+    """Ctrl-C reaches the whole group, a just-started sampler too, which needs seconds of
+    imports before it can ignore it (CI: the validator died mid-import, the learner's
+    checkpoint failed). Held until the sampler ignores it, the signal is the learner's
+    stop request and the sampler still answers."""
+    script = f"""
+import os, signal
+from pathlib import Path
+from socnav_mj.learning import stopping
+from socnav_mj.learning.run_config import make_run_config
+from socnav_mj.learning.sampler import Sampler
+from socnav_mj.learning.trainer import Trainer
+
+run = make_run_config("sarl", episodes=2, il_episodes=1, overrides=["train.il_epochs=1"])
+trainer = Trainer(run, Path({str(tmp_path / "run")!r}), progress=False)
+with stopping.stop_on_signals():
+    sampler = Sampler(trainer._sampler_spec())
+    os.killpg(0, signal.SIGINT)  # the group, while the sampler process imports
+    sampler.submit_validation(0, trainer.net.state_dict(), 1)
+    got = sampler.result()
+    sampler.close()
+print(type(got).__name__, sorted(got.metrics), stopping.stop_requested())
+"""
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                       timeout=300, start_new_session=True)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    name, *_, stopped = r.stdout.split()
+    assert (name, stopped) == ("Validated", "True"), r.stdout
+    assert "success" in r.stdout, r.stdout
+
+
 def test_a_stop_during_imitation_ends_the_run_with_nothing_to_resume(tmp_path):
     from socnav_mj.learning import stopping
     from socnav_mj.learning.run_config import make_run_config

@@ -299,6 +299,49 @@ def test_sigterm_as_gnu_timeout_sends_it_stops_the_sweep_and_its_worker_cleanly(
     assert f"stopped at RL episode {episode} of 80" in (out / "bl-cadrl-s0.log").read_text()
 
 
+def _spawned_worker_of(pid: int, proc: subprocess.Popen) -> int | None:
+    """The pid of the first pool worker ``pid`` spawns (not its resource tracker), polled
+    from /proc; None if the process ends first."""
+    while proc.poll() is None:
+        for stat in Path("/proc").glob("[0-9]*/stat"):
+            try:
+                ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+                cmdline = (stat.parent / "cmdline").read_bytes()
+            except (OSError, ValueError, IndexError):
+                continue  # gone meanwhile
+            if ppid == pid and b"spawn_main" in cmdline:
+                return int(stat.parent.name)
+        time.sleep(0.005)
+    return None
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="finds the worker in /proc")
+def test_a_group_signal_while_the_sweeps_worker_imports_is_a_clean_stop(tmp_path):
+    """A worker needs seconds of imports before it can catch a signal; a Ctrl-C or TERM to
+    the group in that window had killed it (a broken pool, the sweep's traceback). Held
+    until the worker installs its handler, it is the sweep's one stop request."""
+    import os
+    import signal
+
+    out = tmp_path / "sweep"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "socnav_mj.cli.sweep", *_stoppable_sweep_args(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    worker = _spawned_worker_of(proc.pid, proc)
+    assert worker is not None, proc.communicate()[1]
+    os.killpg(proc.pid, signal.SIGTERM)  # the worker is still importing
+    stderr = proc.communicate(timeout=300)[1]
+    assert proc.returncode == 128 + signal.SIGTERM, stderr
+    assert "Traceback" not in stderr and "BrokenProcessPool" not in stderr, stderr
+    line = stderr.strip().splitlines()[-1]
+    assert line.startswith("stopped on request (bl-cadrl-s0 stopped "), line
+    assert not (out / "d-cadrl-s0").exists()  # the second trial never started
+
+
 def test_sigterm_stops_the_sweep_cleanly_and_the_same_command_resumes(tmp_path):
     """SIGTERM to the sweep alone: no trial starts after it, the running one checkpoints
     after its current episode (its worker hears it through the sweep), the sitting's

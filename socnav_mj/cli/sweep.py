@@ -183,7 +183,8 @@ def run_local(
                 if donor in settled or sweep.fork_ready(t, settings, plan):
                     waiting.remove(t)
                     args = (plan.get(t), tuple(sorted(keep.get(t, ()))))
-                    futs[pool.submit(sweep.run_trial, t, settings, *args)] = t
+                    with stopping.signals_held():  # submit starts the workers
+                        futs[pool.submit(sweep.run_trial, t, settings, *args)] = t
             done, _ = cf.wait(list(futs), timeout=5.0, return_when=cf.FIRST_COMPLETED)
             for fut in done:
                 t = futs.pop(fut)

@@ -22,7 +22,7 @@ from typing import Any
 
 from socnav_mj.learning.explorer import Episode
 from socnav_mj.learning.regimes import StageEnvSettings
-from socnav_mj.learning.stopping import ignore_signals
+from socnav_mj.learning.stopping import ignore_signals, signals_held
 from socnav_mj.types import FarLayout
 
 
@@ -111,7 +111,8 @@ class Sampler:
         ctx = mp.get_context("spawn")
         self._conn, child = ctx.Pipe()
         self._proc = ctx.Process(target=_serve, args=(child, spec), daemon=True)
-        self._proc.start()
+        with signals_held():  # until _serve ignores them (a Ctrl-C is the learner's)
+            self._proc.start()
         child.close()
         self._pending = False
 
@@ -134,7 +135,7 @@ class Sampler:
             raise RuntimeError("no episode was submitted")
         try:
             out = self._conn.recv()
-        except EOFError:
+        except (EOFError, ConnectionResetError):
             raise RuntimeError("the sampling process died") from None
         self._pending = False
         return out

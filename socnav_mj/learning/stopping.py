@@ -13,7 +13,11 @@ the group too), so one request can arrive twice within microseconds, and a reque
 worker has already heard through its parent's event is not a first signal of its own.
 
 Processes that train for another one (the sweep's workers) share the request through a
-``multiprocessing`` event: ``attach(event)``.
+``multiprocessing`` event: ``attach(event)``. A child process takes seconds to import
+before it can install its own handling, and a signal to the group in that window would
+kill it (a validator dying mid-import under Ctrl-C); start children inside
+``signals_held()``: they inherit the signals blocked, and ``install_handlers()`` or
+``ignore_signals()`` releases them once the child answers them its own way.
 """
 
 from __future__ import annotations
@@ -108,9 +112,37 @@ def _handle(signum: int, frame: Any) -> None:
 
 
 def install_handlers() -> None:
-    """SIGINT and SIGTERM set the stop flag from now on (a worker process's lifetime)."""
+    """SIGINT and SIGTERM set the stop flag from now on (a worker process's lifetime); a
+    signal held since the process started is answered now."""
     for sig in STOP_SIGNALS:
         signal.signal(sig, _handle)
+    _release()
+
+
+def _release() -> None:
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """Block SIGINT and SIGTERM in this thread while it starts child processes: they
+    inherit the mask, so a signal to the group during their imports waits (pending, not
+    lost) until they install their handling; in this process it arrives after the block.
+    Where signal masks do not exist (Windows) it does nothing."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    # multiprocessing starts its resource tracker on the first spawn and unblocks these
+    # very signals after it (bpo-33613): have it running first, or the hold is undone
+    from multiprocessing import resource_tracker
+
+    resource_tracker.ensure_running()
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 @contextlib.contextmanager
@@ -132,6 +164,7 @@ def stop_on_signals() -> Iterator[None]:
 
 def ignore_signals() -> None:
     """For helper processes (samplers, validators): the signal is their parent's to
-    answer; they end when its pipe closes."""
+    answer; they end when its pipe closes. A signal held since the start is dropped."""
     for sig in STOP_SIGNALS:
         signal.signal(sig, signal.SIG_IGN)
+    _release()
