@@ -77,6 +77,61 @@ def test_memory_mixes_crowd_sizes_and_wraps():
     assert x.shape == (7, 4, 13)
 
 
+def test_pinned_samples_survive_the_ring_clears_and_checkpoints():
+    """Pinned demonstrations are never overwritten; the ring turns over the rest, oldest
+    first (also when the memory was already full and its head below the pinned ones)."""
+
+    def push(mem, values):
+        n = len(values)
+        mem.push(torch.ones(n, 1, 13), torch.ones(n, 1, dtype=torch.bool), torch.tensor(values))
+
+    mem = ReplayMemory(6, 1)
+    push(mem, [0.0, 1, 2, 3])
+    assert mem.pin(2) == 2 and mem.head == 4
+    push(mem, [10.0, 11, 12, 13, 14])
+    # 10, 11 fill slots 4, 5; 12, 13, 14 overwrite 2, 3 and 10 (the oldest unpinned)
+    np.testing.assert_array_equal(mem.y.numpy(), [0, 1, 12, 13, 14, 11])
+    assert len(mem) == 6 and mem.head == 5
+    again = ReplayMemory(6, 1)
+    again.load_state_dict(mem.state_dict())
+    push(again, [15.0])
+    np.testing.assert_array_equal(again.y.numpy(), [0, 1, 12, 13, 14, 15])
+    again.clear()
+    assert len(again) == 2 and again.head == 2
+    full = ReplayMemory(4, 1)
+    push(full, [0.0, 1, 2, 3, 4, 5])  # wrapped: [4, 5, 2, 3], oldest at index 2
+    assert full.pin(3) == 3  # keeps 4, 5, 2; the ring is index 3 alone
+    push(full, [6.0, 7])
+    np.testing.assert_array_equal(full.y.numpy(), [4, 5, 2, 7])
+    assert ReplayMemory(4, 1).pin(3) == 0  # nothing stored, nothing pinned
+    with pytest.raises(ValueError, match="can pin 0 to 3"):
+        full.pin(4)
+
+
+def test_pinned_demonstrations_keep_imitation_samples_through_rl(tmp_path):
+    """With ``train.pinned_demonstrations`` the first stored demonstrations stay in the
+    memory after RL has pushed more than its capacity; a bad share is a one-line error."""
+    from socnav_mj.learning.run_config import make_run_config
+    from socnav_mj.learning.trainer import Trainer
+
+    sets = ["train.il_epochs=1", "train.capacity=300", "train.pinned_demonstrations=0.5",
+            "train.train_batches=1", "train.probe_interval=0"]  # fmt: skip
+    run = make_run_config("cadrl", episodes=12, il_episodes=8, overrides=sets)
+    trainer = Trainer(run, tmp_path, progress=False)
+    trainer.imitate()
+    assert trainer.memory.pinned == 150 and len(trainer.memory) == 300
+    demos = trainer.memory.y[:150].clone()
+    trainer.reinforce()
+    rows = list(csv.DictReader((tmp_path / "train.csv").open()))
+    assert sum(int(r["episode"]) >= 0 for r in rows) == 12
+    assert trainer.memory.pinned == 150
+    torch.testing.assert_close(trainer.memory.y[:150], demos, rtol=0, atol=0)
+    bad = train("--policy", "sarl", "--out", str(tmp_path / "bad"), "--set",
+                "train.pinned_demonstrations=1")  # fmt: skip
+    assert bad.returncode == 2 and "train.pinned_demonstrations" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1
+
+
 def test_learner_steps_equal_a_plain_per_parameter_sgd_loop():
     """The learner's foreach SGD is a speed choice only: bitwise the same weights as the
     per-parameter SGD + momentum loop over 20 minibatches, across a checkpoint round trip

@@ -2,7 +2,8 @@
 
 Crowds of different sizes share one buffer: every state is padded to ``n_max``
 humans with a mask, so a curriculum can switch crowd sizes inside one process.
-Minibatches are drawn by index (no DataLoader rebuilt per batch).
+Minibatches are drawn by index (no DataLoader rebuilt per batch). ``pin`` keeps the
+first samples (the demonstrations) for good: the ring then turns over the rest.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from socnav_mj.policies.features import N_FEATURES
 
 
 class ReplayMemory:
-    """A ring buffer: once full, new samples overwrite the oldest."""
+    """A ring buffer: once full, new samples overwrite the oldest unpinned ones."""
 
     def __init__(self, capacity: int, n_max: int, *, device: str | torch.device = "cpu") -> None:
         self.capacity, self.n_max = capacity, n_max
@@ -25,6 +26,7 @@ class ReplayMemory:
         self.y = torch.zeros(capacity, device=self.device)
         self.size = 0
         self.head = 0
+        self.pinned = 0  # samples [0, pinned) are never overwritten
 
     def __len__(self) -> int:
         return self.size
@@ -34,19 +36,30 @@ class ReplayMemory:
         b, n = mask.shape
         if n > self.n_max:
             raise ValueError(f"state has {n} humans but the memory holds at most {self.n_max}")
-        idx = (self.head + torch.arange(b)) % self.capacity
+        ring = self.capacity - self.pinned
+        idx = self.pinned + (self.head - self.pinned + torch.arange(b)) % ring
         self.x[idx] = 0.0
         self.mask[idx] = False
         self.x[idx, :n] = x.to(self.device)
         self.mask[idx, :n] = mask.to(self.device)
         self.y[idx] = y.to(self.device)
-        self.head = int((self.head + b) % self.capacity)
+        self.head = int(self.pinned + (self.head - self.pinned + b) % ring)
         self.size = min(self.capacity, self.size + b)
 
+    def pin(self, count: int) -> int:
+        """Keep the samples at [0, count) (as many as are stored) for good; later pushes
+        cycle over the rest. Returns how many are pinned."""
+        if not 0 <= count < self.capacity:
+            raise ValueError(f"can pin 0 to {self.capacity - 1} samples, not {count}")
+        self.pinned = min(count, self.size)
+        # only a full ring can have its head below: [pinned, capacity) is then oldest first
+        self.head = max(self.head, self.pinned)
+        return self.pinned
+
     def clear(self) -> None:
-        """Forget every sample (the buffers stay allocated)."""
-        self.size = 0
-        self.head = 0
+        """Forget every sample but the pinned ones (the buffers stay allocated)."""
+        self.size = self.pinned
+        self.head = self.pinned
 
     def sample(self, batch: int, generator: torch.Generator) -> tuple[torch.Tensor, ...]:
         """A uniform minibatch, trimmed to the largest crowd in it.
@@ -70,6 +83,7 @@ class ReplayMemory:
             "n_max": self.n_max,
             "size": s,
             "head": self.head,
+            "pinned": self.pinned,
             "x": self.x[:s].cpu().clone(),
             "mask": self.mask[:s].cpu().clone(),
             "y": self.y[:s].cpu().clone(),
@@ -90,3 +104,4 @@ class ReplayMemory:
         self.mask[:s, :w] = state["mask"].to(self.device)
         self.y[:s] = state["y"].to(self.device)
         self.size, self.head = s, state["head"]
+        self.pinned = state.get("pinned", 0)  # checkpoints before pinning had none

@@ -90,6 +90,11 @@ class TrainConfig:
     whole episode with this probability, so the net also meets people who do not move out
     of the way, as the study's diverse crowd had them (docs/generalization.md, H11).
     Validation uses it too. 0: CrowdNav's."""
+    pinned_demonstrations: float = 0.0
+    """Share of the replay memory's capacity kept for demonstration samples that RL never
+    overwrites (as DQfD keeps its demonstrations), so the expert's values of far goals and
+    of passing near people stay in every minibatch after the ring has turned over
+    (docs/generalization.md, H13). 0: CrowdNav, whose RL samples replace them all."""
     overlap_sampling: bool = False
     """Explore the next episode in a second process while SGD runs (both cores busy; a
     one-episode policy lag, so not CrowdNav's exact loop; socnav_mj.learning.sampler).
@@ -186,6 +191,10 @@ def make_run_config(
         )
     if not 0 <= train.rl_far_share <= 1:
         raise ConfigError(f"train.rl_far_share must be in [0, 1], got {train.rl_far_share}")
+    if not 0 <= train.pinned_demonstrations < 1:
+        raise ConfigError(
+            f"train.pinned_demonstrations must be in [0, 1), got {train.pinned_demonstrations}"
+        )
     if not 0 <= train.standing_share <= 1:
         raise ConfigError(f"train.standing_share must be in [0, 1], got {train.standing_share}")
     if not 0 <= train.il_epsilon <= 1:

@@ -167,6 +167,7 @@ class Trainer:
                 kept += 1
             self._stop_during_imitation()
         timing["il_sampling"] = time.perf_counter() - t0
+        self.memory.pin(int(cfg.pinned_demonstrations * cfg.capacity))
         t0 = time.perf_counter()
         if cfg.init_model:  # given weights replace imitation SGD (the memory stays filled)
             net, _ = load_model(cfg.init_model, expected_kind=self.run.policy)
