@@ -202,3 +202,35 @@ def test_lstm_nearest_k_diagnostic_replays_the_model_when_k_covers_the_crowd(cap
     with pytest.raises(SystemExit) as exit_:
         script.main(["--model", str(shipped_models_dir() / "bl-sarl"), "--episodes", "1"])
     assert exit_.value.code == 2 and "is not an LSTM-RL model" in capsys.readouterr().err
+
+
+def test_lstm_diagnostic_hides_the_humans_who_stand(capsys):
+    """--hide-standing S: a human observed slower than S m/s is not read at all (the value
+    equals the network's on the moving human alone); S = 0 hides nobody."""
+    import torch
+
+    from socnav_mj.policies import networks
+
+    script = _script("eval/lstm_nearest_k.py")
+    torch.manual_seed(0)
+    net = networks.LSTMRL().eval()
+    x = torch.randn(3, 2, 13)
+    x[:, 1, :6] = x[:, 0, :6]  # every row carries the same robot state
+    x[:, 0, script.HUMAN_VELOCITY] = torch.tensor([0.03, -0.04])  # 0.05 m/s: standing
+    x[:, 1, script.HUMAN_VELOCITY] = torch.tensor([0.6, 0.8])
+    mask = torch.ones(3, 2, dtype=torch.bool)
+    try:
+        script._min_speed = 0.1
+        seen = script._forward_seen(net, x, mask)
+    finally:
+        script._min_speed = None
+    alone = net(x[:, 1:], mask[:, 1:])  # equal up to the float order of a masked step
+    torch.testing.assert_close(seen, alone, rtol=1e-5, atol=1e-6)
+    assert (seen - net(x, mask)).abs().min() > 1e-5  # reading the standing human differs
+    model = str(shipped_models_dir() / "bl-lstm-rl")
+    args = ["--model", model, "--env", "SimpleCircle", "--human-model", "orca", "--episodes", "2"]
+    assert script.main([*args, "--k", "--hide-standing", "0"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 2 and "moving >= 0 m/s" in lines[1]
+    assert lines[0].split(":")[1] == lines[1].split(":")[1]
+    assert networks.LSTMRL.forward is script._forward and script._min_speed is None
