@@ -1,4 +1,4 @@
-"""Diagnostic: an LSTM-RL model evaluated as if it saw only its K nearest humans.
+"""Diagnostic: an LSTM-RL model evaluated seeing only some humans (K nearest, or moving).
 
 Why: LSTM-RL reads the humans one by one (farthest first); trained among 5 humans, it may
 read a 20-human crowd out of its range and freeze there (docs/results/retrain2/README.md).
@@ -22,13 +22,14 @@ import torch
 from socnav_mj import evaluation
 from socnav_mj.policies import networks
 from socnav_mj.policies.factory import policy_factory
+from socnav_mj.policies.features import COL
 from socnav_mj.types import CrowdMix
 
 _nearest: int | None = None
 _min_speed: float | None = None
 _forward = networks.LSTMRL.forward
-HUMAN_VELOCITY = slice(8, 10)  # the human's vx, vy in a joint-state feature row
-DISTANCE = 11  # the robot-human distance, as the network's own sort reads it
+HUMAN_VELOCITY = slice(COL["vx_h"], COL["vy_h"] + 1)  # the human's velocity in a feature row
+DISTANCE = COL["da"]  # the robot-human distance, as the network's own sort reads it
 
 
 def _forward_seen(self: networks.LSTMRL, x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
