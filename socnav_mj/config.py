@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 from socnav_mj.errors import ConfigError, suggest
-from socnav_mj.types import CollisionTest, Crossing, CrowdMix, Kinematics
+from socnav_mj.types import CollisionTest, Crossing, CrowdMix, Kinematics, StandingPlace
 
 T = TypeVar("T")
 
@@ -46,6 +46,9 @@ class ScenarioConfig:
     seed are unchanged. CrowdNav's ``mixed`` training rule has static humans, and
     soc-nav-training's Social Force humans stalled near their starts
     (docs/generalization.md, H11)."""
+    standing_place: StandingPlace = StandingPlace.START
+    """Where those humans stand (socnav_mj.types.StandingPlace): at their start, or near the
+    robot's path. ``path`` draws after every other draw too."""
     randomize_attributes: bool = True
     human_radius_range: tuple[float, float] = (AGENT_RADIUS, 0.5)
     human_v_pref_range: tuple[float, float] = (0.5, 1.5)

@@ -56,6 +56,19 @@ class FarLayout(StrEnum):
     MIXED = "mixed"
 
 
+class StandingPlace(StrEnum):
+    """Where a human who stands the whole episode (``scenario.standing_share``) stands.
+
+    ``start``: at its own sampled start. ``path``: moved to a free point near the robot's
+    straight line from start to goal (between a quarter and three quarters of the way,
+    within ``STANDING_PATH_HALF_WIDTH`` m of the line), so the robot must pass it, as
+    it must pass the people who stand about a dense square (docs/generalization.md, H14).
+    """
+
+    START = "start"
+    PATH = "path"
+
+
 class MemoryAtSwitch(StrEnum):
     """The replay memory at a curriculum switch. ``keep``: the first stage's samples stay and
     age out as new ones arrive (one process, our default). ``refill``: emptied and refilled

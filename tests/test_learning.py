@@ -820,6 +820,19 @@ def test_standing_share_reaches_the_training_envs_only_when_set():
     assert env.cfg.scenario.n_humans == 1  # CADRL's own option survives the merge
 
 
+def test_standing_place_reaches_the_training_envs():
+    from socnav_mj.learning.regimes import Stage, stage_env
+    from socnav_mj.learning.run_config import make_run_config
+    from socnav_mj.types import StandingPlace
+
+    stage = Stage("SimpleCircle", "diverse", 10)
+    run = make_run_config("sarl", episodes=4, overrides=["train.standing_place=path"])
+    scenario = stage_env(stage, "sarl", run.train.env_settings).cfg.scenario
+    assert scenario.standing_place == StandingPlace.PATH and scenario.standing_share == 0.25
+    default = make_run_config("sarl", episodes=4).train.env_settings
+    assert stage_env(stage, "sarl", default).cfg.scenario.standing_place == StandingPlace.START
+
+
 def test_a_run_from_before_standing_humans_resumes_only_as_it_ran(tmp_path):
     """A config.json without ``standing_share`` ran with none: resuming it under today's
     default names the option in a one-line error; with the option set as it ran, it resumes."""

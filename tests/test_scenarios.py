@@ -108,3 +108,67 @@ def test_standing_humans_keep_their_start_and_change_no_other_draw():
     assert not np.any(np.all(none.human_goals == none.human_starts, axis=1))
     with pytest.raises(Exception, match=r"standing_share must be in \[0, 1\]"):
         scen("DenseSquare", 0, standing_share=1.5)
+
+
+def _standing_mask(s):
+    return np.all(s.human_goals == s.human_starts, axis=1)
+
+
+def test_standing_humans_on_the_path_stand_clear_near_the_robots_line_and_change_no_other_draw():
+    """``standing_place=path`` moves each standing human into the band around the robot's
+    start->goal line (x within 1.5 m, y a quarter to three quarters of the way), clear of
+    the robot's ends, every other start and the moving humans' goals; the coins, the
+    attributes and the moving humans are those of ``standing_place=start``."""
+    from socnav_mj.scenarios.sampling import STANDING_PATH_HALF_WIDTH
+
+    moved = 0
+    for seed in range(30):
+        at_start, _ = scen("SimpleCircle", seed, human_model="diverse", standing_share=0.5)
+        s, cfg = scen("SimpleCircle", seed, human_model="diverse", standing_share=0.5,
+                      standing_place="path")  # fmt: skip
+        again, _ = scen("SimpleCircle", seed, human_model="diverse", standing_share=0.5,
+                        standing_place="path")  # fmt: skip
+        np.testing.assert_array_equal(s.human_starts, again.human_starts)
+        for f in ("human_radii", "human_v_pref", "human_models"):
+            np.testing.assert_array_equal(getattr(s, f), getattr(at_start, f))
+        still = _standing_mask(s)
+        np.testing.assert_array_equal(still, _standing_mask(at_start))
+        np.testing.assert_array_equal(s.human_starts[~still], at_start.human_starts[~still])
+        np.testing.assert_array_equal(s.human_goals[~still], at_start.human_goals[~still])
+        r = s.human_radii
+        for i in np.flatnonzero(still):
+            p = s.human_starts[i]
+            moved += 1
+            # the robot goes (0, -4) -> (0, 4): a quarter to three quarters is y in [-2, 2]
+            assert abs(p[0]) <= STANDING_PATH_HALF_WIDTH + 1e-9 and -2 - 1e-9 <= p[1] <= 2 + 1e-9
+            for q, rq in ((s.robot_start, s.robot_radius), (s.robot_goal, s.robot_radius)):
+                assert np.hypot(*(p - q)) >= r[i] + rq + cfg.clearance
+            for j in range(s.n_humans):
+                if j != i:
+                    assert np.hypot(*(p - s.human_starts[j])) >= r[i] + r[j] + cfg.clearance
+                if j != i and not still[j]:
+                    assert np.hypot(*(p - s.human_goals[j])) >= r[i] + r[j] + cfg.clearance
+    assert moved > 40  # 150 coins at 0.5
+
+
+def test_standing_humans_on_the_path_keep_clear_of_obstacles_or_stay_at_their_start():
+    """An obstacle across the middle of the robot's line: no standing human is put inside
+    it or within its clearance; with the whole band blocked, each stays at its own start."""
+    from socnav_mj.obstacles import Obstacle, obstacle_distances
+    from socnav_mj.types import ObstacleKind
+
+    middle = Obstacle("mid", ObstacleKind.BOX, (0.0, 0.0), (0.8, 0.8))
+    band = Obstacle("band", ObstacleKind.BOX, (0.0, 0.0), (2.5, 2.4))
+    cfg = env_config("SimpleCircle", {"scenario": {"standing_share": 1.0,
+                                                   "standing_place": "path"}}).scenario  # fmt: skip
+    placed = 0
+    for seed in range(10):
+        s = sample(np.random.default_rng(seed), cfg, [middle])
+        d = obstacle_distances([middle], s.human_starts)
+        assert np.all(d >= s.human_radii + cfg.clearance - 1e-9)
+        placed += int(np.sum(np.abs(s.human_starts[:, 1]) <= 2.0))
+        blocked = sample(np.random.default_rng(seed), cfg, [band])
+        plain = sample(np.random.default_rng(seed), env_config("SimpleCircle", {"scenario": {
+            "standing_share": 1.0}}).scenario, [band])  # fmt: skip
+        np.testing.assert_array_equal(blocked.human_starts, plain.human_starts)
+    assert placed > 20  # most of the 50 found a place beside the obstacle

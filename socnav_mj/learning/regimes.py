@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from socnav_mj.errors import ConfigError, suggest
 from socnav_mj.presets import ENVIRONMENTS
 from socnav_mj.study import PolicyKind, Regime
-from socnav_mj.types import CollisionTest, CrowdMix, Kinematics
+from socnav_mj.types import CollisionTest, CrowdMix, Kinematics, StandingPlace
 
 
 @dataclass(frozen=True)
@@ -22,6 +22,7 @@ class StageEnvSettings:
     kinematics: Kinematics = Kinematics.HOLONOMIC
     collision_test: CollisionTest = CollisionTest.CONTACT
     standing_share: float = 0.0
+    standing_place: StandingPlace = StandingPlace.START
 
 
 @dataclass(frozen=True)
@@ -66,7 +67,7 @@ def parse_curriculum(text: str) -> list[Stage]:
 def stage_options(stage: Stage, policy: str, settings: StageEnvSettings | None = None) -> dict:
     """The env options of a stage under a run's ``settings``: CADRL (pairwise) trains with
     ``cadrl_humans`` humans, a unicycle policy drives a unicycle robot, and the collision
-    test and standing share are the env's."""
+    test and the standing humans' share and place are the env's."""
     settings = settings or StageEnvSettings()
     opts: dict = {"human_model": stage.human_model}
     if policy == PolicyKind.CADRL:
@@ -78,6 +79,8 @@ def stage_options(stage: Stage, policy: str, settings: StageEnvSettings | None =
         config["collision_test"] = CollisionTest(settings.collision_test).value
     if settings.standing_share:
         config["scenario"] = {"standing_share": float(settings.standing_share)}
+        if StandingPlace(settings.standing_place) != StandingPlace.START:
+            config["scenario"]["standing_place"] = StandingPlace(settings.standing_place).value
     if config:
         opts["config"] = config
     return opts

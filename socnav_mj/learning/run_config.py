@@ -12,7 +12,7 @@ from typing import Any
 
 from socnav_mj.learning.regimes import StageEnvSettings, parse_curriculum, regime_stages
 from socnav_mj.robot import Kinematics
-from socnav_mj.types import CollisionTest, FarLayout, MemoryAtSwitch, Prediction
+from socnav_mj.types import CollisionTest, FarLayout, MemoryAtSwitch, Prediction, StandingPlace
 
 FAR_GOAL_SCALE = (1.0, 2.0)
 """Default factor range of the far demonstrations' (and far RL episodes') goal distance."""
@@ -90,6 +90,10 @@ class TrainConfig:
     whole episode with this probability, so the net also meets people who do not move out
     of the way, as the study's diverse crowd had them (docs/generalization.md, H11).
     Validation uses it too. 0: CrowdNav's."""
+    standing_place: StandingPlace = StandingPlace.START
+    """Where those humans stand (``scenario.standing_place``): at their start (on a
+    circle's rim), or near the robot's path, where the robot must pass them, as in a dense
+    square (docs/generalization.md, H14)."""
     pinned_demonstrations: float = 0.0
     """Share of the replay memory's capacity kept for demonstration samples that RL never
     overwrites (as DQfD keeps its demonstrations), so the expert's values of far goals and
@@ -104,7 +108,11 @@ class TrainConfig:
     def env_settings(self) -> StageEnvSettings:
         """The training envs' settings of this configuration."""
         return StageEnvSettings(
-            self.cadrl_humans, self.kinematics, self.collision_test, self.standing_share
+            self.cadrl_humans,
+            self.kinematics,
+            self.collision_test,
+            self.standing_share,
+            self.standing_place,
         )
 
     def validate(self) -> None:

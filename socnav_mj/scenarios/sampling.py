@@ -15,8 +15,14 @@ from socnav_mj.config import ScenarioConfig
 from socnav_mj.errors import ScenarioError
 from socnav_mj.obstacles import Obstacle, clearance_check
 from socnav_mj.scenarios import circle, flow, square
-from socnav_mj.scenarios.base import Scenario, robot_endpoints
-from socnav_mj.types import Crossing
+from socnav_mj.scenarios.base import Free, Scenario, robot_endpoints, too_close
+from socnav_mj.types import Crossing, StandingPlace
+
+STANDING_PATH_SPAN = (0.25, 0.75)
+"""Where along the robot's start->goal line a ``path`` standing human stands (fractions)."""
+STANDING_PATH_HALF_WIDTH = 1.5
+"""m: how far to either side of that line it may stand (uniform), so the robot meets it
+head-on or passes it close by."""
 
 SAMPLERS = {
     Crossing.CIRCLE: circle.sample,
@@ -47,18 +53,59 @@ def sample(
     # whole scene over, a bounded number of times, drawing on from the same generator.
     for _ in range(cfg.max_restarts - 1):
         try:
-            return _standing(rng, cfg, sampler(rng, cfg, free))
+            return _standing(rng, cfg, sampler(rng, cfg, free), free)
         except ScenarioError:
             continue
-    return _standing(rng, cfg, sampler(rng, cfg, free))
+    return _standing(rng, cfg, sampler(rng, cfg, free), free)
 
 
-def _standing(rng: np.random.Generator, cfg: ScenarioConfig, scenario: Scenario) -> Scenario:
-    """Give each human with probability ``standing_share`` its start as its goal (it then
-    stands from the first step). Nothing is drawn when the share is 0."""
+def _standing(
+    rng: np.random.Generator, cfg: ScenarioConfig, scenario: Scenario, free: Free
+) -> Scenario:
+    """Make each human, with probability ``standing_share``, stand the whole episode (its
+    goal is where it starts): at its own start, or moved near the robot's path
+    (``standing_place``). Nothing is drawn when the share is 0."""
     if cfg.standing_share <= 0 or scenario.n_humans == 0:
         return scenario
     stand = rng.random(scenario.n_humans) < cfg.standing_share
+    starts = scenario.human_starts.copy()
+    if cfg.standing_place == StandingPlace.PATH:
+        for i in np.flatnonzero(stand):
+            starts[i] = _near_path(rng, cfg, scenario, starts, stand, int(i), free)
     goals = scenario.human_goals.copy()
-    goals[stand] = scenario.human_starts[stand]
-    return replace(scenario, human_goals=goals)
+    goals[stand] = starts[stand]
+    return replace(scenario, human_starts=starts, human_goals=goals)
+
+
+def _near_path(
+    rng: np.random.Generator,
+    cfg: ScenarioConfig,
+    scenario: Scenario,
+    starts: np.ndarray,
+    stand: np.ndarray,
+    i: int,
+    free: Free,
+) -> np.ndarray:
+    """A free point near the robot's start->goal line for standing human ``i``: clear by
+    the radii sum + clearance of the robot's start and goal, of every other human's start
+    (as placed so far) and of the moving humans' goals. Its own start if none is found in
+    ``max_tries`` draws."""
+    a, b = scenario.robot_start, scenario.robot_goal
+    length = float(np.hypot(*(b - a)))
+    if length == 0.0:
+        return starts[i]
+    along = (b - a) / length
+    across = np.array([-along[1], along[0]])
+    r = scenario.human_radii
+    others = np.arange(scenario.n_humans) != i
+    moving = others & ~stand
+    points = np.vstack([a, b, starts[others], scenario.human_goals[moving]])
+    owners = np.concatenate([[scenario.robot_radius] * 2, r[others], r[moving]])
+    min_dist = r[i] + owners + cfg.clearance
+    for _ in range(cfg.max_tries):
+        u = rng.uniform(*STANDING_PATH_SPAN)
+        v = rng.uniform(-STANDING_PATH_HALF_WIDTH, STANDING_PATH_HALF_WIDTH)
+        p = a + u * length * along + v * across
+        if not too_close(p, points, min_dist) and free(p, r[i]):
+            return p
+    return starts[i]
