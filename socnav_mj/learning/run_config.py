@@ -93,7 +93,7 @@ class TrainConfig:
     standing_place: StandingPlace = StandingPlace.START
     """Where those humans stand (``scenario.standing_place``): at their start (on a
     circle's rim), or near the robot's path, where the robot must pass them, as in a dense
-    square (docs/generalization.md, H14)."""
+    square. Experimental: it did not stop LSTM-RL's freeze (docs/generalization.md, H15)."""
     pinned_demonstrations: float = 0.0
     """Share of the replay memory's capacity kept for demonstration samples that RL never
     overwrites (as DQfD keeps its demonstrations), so the expert's values of far goals and
