@@ -61,8 +61,9 @@ class StandingPlace(StrEnum):
 
     ``start``: at its own sampled start. ``path``: moved to a free point near the robot's
     straight line from start to goal (between a quarter and three quarters of the way,
-    within ``scenarios.sampling.STANDING_PATH_HALF_WIDTH`` m of the line), so the robot must pass it, as
-    it must pass the people who stand about a dense square (docs/generalization.md, H14).
+    within ``scenarios.sampling.STANDING_PATH_HALF_WIDTH`` m of the line), so the robot
+    must pass it, as it must pass the people who stand about a dense square
+    (docs/generalization.md, H14-H15).
     """
 
     START = "start"
