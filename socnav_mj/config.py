@@ -41,11 +41,11 @@ class ScenarioConfig:
     sf_probability: float = 0.5
     """Per-human probability of Social Force in a diverse crowd."""
     standing_share: float = 0.0
-    """Per-human probability of standing at its start the whole episode (its goal is its
-    start): people who wait or talk. Drawn after the placement, so the other draws of a
-    seed are unchanged. CrowdNav's ``mixed`` training rule has static humans, and
-    soc-nav-training's Social Force humans stalled near their starts
-    (docs/generalization.md, H11)."""
+    """Per-human probability of standing the whole episode (its goal is where it starts:
+    its own start, or where ``standing_place`` puts it): people who wait or talk. Drawn
+    after the placement, so the other draws of a seed are unchanged. CrowdNav's ``mixed``
+    training rule has static humans, and soc-nav-training's Social Force humans stalled
+    near their starts (docs/generalization.md, H11)."""
     standing_place: StandingPlace = StandingPlace.START
     """Where those humans stand (socnav_mj.types.StandingPlace): at their start, or near the
     robot's path. ``path`` draws after every other draw too."""
