@@ -5,6 +5,7 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from socnav_mj import sweep
@@ -234,3 +235,86 @@ def test_lstm_diagnostic_hides_the_humans_who_stand(capsys):
     assert len(lines) == 2 and "moving >= 0 m/s" in lines[1]
     assert lines[0].split(":")[1] == lines[1].split(":")[1]
     assert networks.LSTMRL.forward is script._forward and script._min_speed is None
+
+
+def _timeout_traj(robot_path, human_path, human_vel):
+    """A 140-step (35 s) recorded timeout with one human, from per-step arrays."""
+    from socnav_mj.trajectory import Trajectory
+
+    t = len(robot_path) - 1
+    return Trajectory(
+        env_name="DenseSquare", seed=0, dt=0.25, time_limit=35.0, robot_radius=0.3,
+        robot_v_pref=1.0, robot_start=np.array([0.0, -4.0]), robot_goal=np.array([0.0, 4.0]),
+        human_radii=np.array([0.3]), human_goals=np.zeros((1, 2)),
+        human_models=np.zeros(1, np.int8), robot_pos=np.asarray(robot_path, float),
+        robot_vel=np.zeros((t + 1, 2)), human_pos=np.asarray(human_path, float)[:, None],
+        human_vel=np.asarray(human_vel, float)[:, None], standing=np.zeros((t + 1, 1), bool),
+        actions=np.zeros((t, 2)), rewards=np.zeros(t), d_min=np.zeros(t),
+        collision=np.zeros(t, bool), pair_steps=np.zeros(0, int), pair_codes=np.zeros(0, int),
+        outcome="timeout",
+    )  # fmt: skip
+
+
+def test_timeout_kinds_sorts_stalled_among_people_in_the_open_and_roaming():
+    """eval/timeout_kinds.py by hand: the robot's last 10 s (41 states at dt 0.25) decide."""
+    script = _script("eval/timeout_kinds.py")
+    n = 141
+    ys = np.concatenate([np.linspace(-4.0, 0.0, n - 41), np.zeros(41)])
+    stalled = np.stack([np.zeros(n), ys], axis=1)  # drives 4 m up (half way), then stops
+    stand = np.tile([0.0, 1.2], (n, 1))  # 1.2 m centre to centre: 0.6 m surface gap
+    kind, reach, nearest, standing = script.kind_of(
+        _timeout_traj(stalled, stand, np.zeros((n, 2))), 1.0
+    )
+    assert (kind, standing) == ("stalled among people", 1.0)
+    assert reach == pytest.approx(0.5) and nearest == pytest.approx(0.6)
+    walking = np.tile([0.0, 1.2], (n, 1)), np.tile([0.5, 0.0], (n, 1))  # 0.5 m/s: not standing
+    assert script.kind_of(_timeout_traj(stalled, *walking), 1.0)[3] == 0.0
+    far = np.tile([5.0, 5.0], (n, 1))
+    assert script.kind_of(_timeout_traj(stalled, far, np.zeros((n, 2))), 1.0)[0] == (
+        "stalled in the open"
+    )
+    circling = stalled.copy()
+    circling[-41:, 0] = np.linspace(0.0, 2.5, 41)  # 2.5 m sideways in the last 10 s
+    assert script.kind_of(_timeout_traj(circling, far, np.zeros((n, 2))), 1.0)[0] == "roaming"
+    assert script.kind_of(_timeout_traj(stalled, stand, np.zeros((n, 2))), 0.5)[0] == (
+        "stalled in the open"  # 0.6 m is not within --near 0.5
+    )
+
+
+def test_timeout_kinds_replays_each_timeout_of_an_evaluation(tmp_path, capsys):
+    """main: every 'T' of the JSON's letters is replayed under the JSON's overrides (a
+    replay that does not time out is an error), and the summary counts them."""
+    from socnav_mj import evaluation
+    from socnav_mj.policies.factory import policy_factory
+
+    script = _script("eval/timeout_kinds.py")
+    model = str(shipped_models_dir() / "bl-lstm-rl")
+    task = evaluation.EvalTask("SimpleCircle", "orca", {"time_limit": 4.0})
+    res = evaluation.evaluate(
+        [task], policy_factory(None, model, None), episodes=3, seed=1000, workers=1,
+        progress=False,
+    )  # fmt: skip
+    letters = "".join(e["outcome"][0].upper() for e in res["episodes"][task.label])
+    assert letters == "TTT"  # 4 s: no robot reaches a goal 8 m away
+    doc = {"seed": 1000, "overrides": {"time_limit": 4.0}, "outcomes": {task.label: letters}}
+    (tmp_path / "e.json").write_text(json.dumps(doc))
+    assert script.main(["--json", str(tmp_path / "e.json"), "--model", model]) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    assert "3 timeouts of 3 episodes" in out[0] and len(out) == 2 + 3 + 1
+    assert [row.split()[0] for row in out[2:5]] == ["1000", "1001", "1002"]
+    assert out[-1].startswith("stalled") or out[-1].startswith("roaming")
+    doc["outcomes"][task.label] = "STT"  # only the letters 'T' are replayed
+    (tmp_path / "e.json").write_text(json.dumps(doc))
+    assert script.main(["--json", str(tmp_path / "e.json"), "--model", model]) == 0
+    assert "2 timeouts of 3 episodes" in capsys.readouterr().out
+    task = evaluation.EvalTask("SimpleCircle", "orca")  # 25 s: most episodes end otherwise
+    res = evaluation.evaluate(
+        [task], policy_factory(None, model, None), episodes=3, seed=1000, workers=1,
+        progress=False,
+    )  # fmt: skip
+    ended = [(e["seed"], e["outcome"]) for e in res["episodes"][task.label]]
+    seed, outcome = next((s, o) for s, o in ended if o != "timeout")
+    doc["overrides"], doc["outcomes"][task.label] = {}, "TTT"  # a wrong 'T' at that seed
+    (tmp_path / "e.json").write_text(json.dumps(doc))
+    with pytest.raises(SystemExit, match=f"seed {seed} replayed as {outcome}"):
+        script.main(["--json", str(tmp_path / "e.json"), "--model", model])
