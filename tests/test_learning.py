@@ -852,3 +852,49 @@ def test_a_run_from_before_standing_humans_resumes_only_as_it_ran(tmp_path):
         prepare_run_dir(out, make_run_config("sarl", episodes=4), resume=True, overwrite=False)
     same = make_run_config("sarl", episodes=4, overrides=["train.standing_share=0"])
     assert prepare_run_dir(out, same, resume=True, overwrite=False) is True
+
+
+def test_a_finished_one_stage_run_carried_on_equals_a_run_started_longer(tmp_path, capsys):
+    """--resume with a larger --episodes: a finished BL run of 4 RL episodes carried on to 8
+    ends bitwise as the 8-episode run; a two-stage run, fewer episodes or another change
+    are refused before any work."""
+    from socnav_mj.learning.run_config import make_run_config
+    from socnav_mj.learning.training import prepare_run_dir
+
+    sets = ["train.val_episodes=2", "train.checkpoint_interval=3", "train.il_epochs=1",
+            "train.train_batches=3", "train.probe_interval=2", "train.val_interval=4"]  # fmt: skip
+    short, long = (
+        make_run_config("sarl", "baseline", episodes=n, il_episodes=4, overrides=sets)
+        for n in (4, 8)
+    )
+    whole, carried = tmp_path / "whole", tmp_path / "carried"
+    _train_in_process(whole, long)
+    _train_in_process(carried, short)
+    assert json.loads((carried / "config.json").read_text())["train"]["rl_episodes"] == 4
+    _train_in_process(carried, long)
+    assert "carrying the run on from 4 to 8 RL episodes" in capsys.readouterr().err
+    a = torch.load(whole / "model.pt", weights_only=False)["state_dict"]
+    b = torch.load(carried / "model.pt", weights_only=False)["state_dict"]
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    for log in ("train.csv", "val.csv", "probe.csv"):
+        rows = [(d / log).read_text().splitlines() for d in (whole, carried)]
+        if log == "train.csv":  # all but the speed column
+            rows = [[",".join(r.split(",")[:-1]) for r in rs] for rs in rows]
+        assert rows[0] == rows[1] and len(rows[0]) > 2, log
+    assert json.loads((carried / "config.json").read_text()) == json.loads(
+        (whole / "config.json").read_text()
+    )
+    c_short, c_long = (
+        make_run_config("sarl", "curriculum", episodes=n, il_episodes=4, overrides=sets)
+        for n in (4, 8)
+    )
+    _train_in_process(tmp_path / "c", c_short)  # stages of 2 + 2: the switch would move
+    with pytest.raises(SocNavError, match="only a run of one stage carries on"):
+        prepare_run_dir(tmp_path / "c", c_long, resume=True, overwrite=False)
+    for other, why in [
+        (short, "train.rl_episodes=8 there"),  # fewer episodes than it has
+        (make_run_config("sarl", "baseline", episodes=12, il_episodes=4,
+                         overrides=[*sets, "train.rl_lr=0.002"]), "train.rl_lr=0.001"),
+    ]:  # fmt: skip
+        with pytest.raises(SocNavError, match=why):
+            prepare_run_dir(carried, other, resume=True, overwrite=False)

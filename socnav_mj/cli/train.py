@@ -5,7 +5,9 @@ Arguments -> resolved RunConfig -> run directory -> ``socnav_mj.learning.trainer
 (resumable: model, target, optimizer, replay memory, RNG states) and model.pt, each
 written atomically, and the append-only logs train.csv / val.csv / probe.csv, whose rows
 after the checkpoint are dropped on resume. Ctrl-C or SIGTERM stops after the current
-RL episode with a checkpoint there (a second one stops at once).
+RL episode with a checkpoint there (a second one stops at once). ``--resume`` with a
+larger ``--episodes`` carries a run of one stage (baseline, diverse) on past its end,
+as if it had been started with that count.
 
     socnav-train --policy sarl --regime curriculum_diverse --out runs/cd-sarl
 """

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import json
 import shutil
+import sys
 from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 from socnav_mj.config import to_dict
 from socnav_mj.errors import SocNavError
@@ -41,7 +43,13 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
         # options added after a run started: that run behaved as before they existed
         saved["train"] = {**asdict(TrainConfig()), **ADDED_LATER, **saved.get("train", {})}
         now = json.loads(json.dumps(to_dict(run)))
-        if saved != now:
+        if saved != now and carries_on(saved, now):
+            print(
+                f"{out}: carrying the run on from {saved['train']['rl_episodes']} to "
+                f"{now['train']['rl_episodes']} RL episodes",
+                file=sys.stderr,
+            )
+        elif saved != now:
             old, new = saved["train"], now["train"]
             keys = sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k))
             which = (
@@ -49,12 +57,33 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
                 if keys
                 else "policy, regime, seed, device or stages"
             )
+            longer = " (only a run of one stage carries on to more episodes)"
             raise SocNavError(
                 f"{out}/config.json differs from these arguments ({which} there): resume "
                 "with the original ones (or start a new --out)"
+                + (longer if keys == ["rl_episodes"] else "")
             )
     write_json_atomic(out / "config.json", to_dict(run))
     return resume
+
+
+def carries_on(saved: dict[str, Any], now: dict[str, Any]) -> bool:
+    """True when ``now`` (a config as ``to_dict`` writes it) is the ``saved`` run with more RL
+    episodes in its one stage: nothing a run does before its last episode depends on its
+    episode count (epsilon schedule, episode seeds, validation, probes and checkpoints do
+    not; only a stage switch would move), so resuming it with the larger count equals a run
+    started with it (tests/test_learning.py). Not with ``train.overlap_sampling``, whose
+    last episode hands the sampler no next one."""
+    (a, *more_a), (b, *more_b) = saved["stages"] or [{}], now["stages"] or [{}]
+    if more_a or more_b or not a or now["train"].get("overlap_sampling"):
+        return False
+    same = {k: v for k, v in saved.items() if k not in ("stages", "train")} == {
+        k: v for k, v in now.items() if k not in ("stages", "train")
+    }
+    same_stage = {**a, "episodes": 0} == {**b, "episodes": 0}
+    same_train = {**saved["train"], "rl_episodes": 0} == {**now["train"], "rl_episodes": 0}
+    longer = now["train"]["rl_episodes"] > saved["train"]["rl_episodes"]
+    return same and same_stage and same_train and longer and b["episodes"] > a["episodes"]
 
 
 def train(
