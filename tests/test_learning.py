@@ -889,7 +889,7 @@ def test_a_finished_one_stage_run_carried_on_equals_a_run_started_longer(tmp_pat
         for n in (4, 8)
     )
     _train_in_process(tmp_path / "c", c_short)  # stages of 2 + 2: the switch would move
-    with pytest.raises(SocNavError, match="only a run of one stage carries on"):
+    with pytest.raises(SocNavError, match="carries on only to more episodes, in one stage"):
         prepare_run_dir(tmp_path / "c", c_long, resume=True, overwrite=False)
     for other, why in [
         (short, "train.rl_episodes=8 there"),  # fewer episodes than it has

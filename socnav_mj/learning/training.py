@@ -57,7 +57,9 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
                 if keys
                 else "policy, regime, seed, device or stages"
             )
-            longer = " (only a run of one stage carries on to more episodes)"
+            longer = (
+                " (a run carries on only to more episodes, in one stage, without overlap_sampling)"
+            )
             raise SocNavError(
                 f"{out}/config.json differs from these arguments ({which} there): resume "
                 "with the original ones (or start a new --out)"
