@@ -11,10 +11,10 @@ JSON (``socnav-eval --json``; its outcome letters name the episodes) is replayed
 * ``stalled in the open``: it stayed within 1 m of one spot with nobody that near;
 * ``roaming``: it moved farther than that.
 
-Each row also gives the share of the way to the goal the robot got at most (``reach``: the
-projection on its start->goal line; 1 = at the goal), its nearest human's median surface
-distance, the share of the humans within ``--near`` that stood (slower than 0.1 m/s), all
-over the last 10 s, and where it ended.
+Each row also gives the share of the way to the goal the robot got at most in the episode
+(``reach``: the projection on its start->goal line; 1 = at the goal), and over the last
+10 s its nearest human's median surface distance and the share of the humans within
+``--near`` who stood (slower than 0.1 m/s); then where it ended.
 
     python eval/timeout_kinds.py --json docs/results/retrain2/h12/bl_path10k_s0_densesquare.json \\
         --model docs/results/retrain2/h12/bl_path10k_s0_model.pt
@@ -72,7 +72,12 @@ def main(argv: list[str] | None = None) -> int:
     from socnav_mj.policies.factory import policy_factory
     from socnav_mj.recording import run_episode
 
-    report = json.loads(Path(args.json).read_text())
+    if not args.near > 0:
+        p.error(f"--near must be a distance > 0, got {args.near}")
+    try:
+        report = json.loads(Path(args.json).read_text())
+    except (OSError, ValueError) as err:
+        p.error(f"cannot read {args.json}: {err}")
     outcomes = report["outcomes"]
     label = args.env or next(iter(outcomes))
     if label not in outcomes or (args.env is None and len(outcomes) > 1):
