@@ -84,8 +84,7 @@ def carries_on(saved: dict[str, Any], now: dict[str, Any]) -> bool:
     }
     same_stage = {**a, "episodes": 0} == {**b, "episodes": 0}
     same_train = {**saved["train"], "rl_episodes": 0} == {**now["train"], "rl_episodes": 0}
-    longer = now["train"]["rl_episodes"] > saved["train"]["rl_episodes"]
-    return same and same_stage and same_train and longer and b["episodes"] > a["episodes"]
+    return same and same_stage and same_train and b["episodes"] > a["episodes"]
 
 
 def train(
