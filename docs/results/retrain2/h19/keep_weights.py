@@ -1,32 +1,42 @@
-"""Watch a run's checkpoint.pt and keep each checkpoint's weights as weights/ep{N}.pt
-(model.pt format: kind, state_dict, meta from il_model.pt), so every checkpoint of a run
-can be evaluated (H19: does the freeze swing between neighbouring checkpoints?)."""
-import sys, time, os
+"""Keep every checkpoint's weights of a running ``socnav-train`` run (H19).
+
+``python keep_weights.py RUN_DIR`` (started beside ``socnav-train --out RUN_DIR``) watches
+RUN_DIR/checkpoint.pt and, each time it is rewritten, saves its network weights as
+RUN_DIR/weights/ep{N}.pt in the model.pt format (kind and meta from il_model.pt), so that
+``socnav-eval --model RUN_DIR/weights/ep{N}.pt`` evaluates the run at every checkpoint.
+It stops once the run has written model.pt.
+"""
+
+import os
+import sys
+import time
 from pathlib import Path
+
 import torch
-run = Path(sys.argv[1]); out = run / "weights"
-while not (run / "config.json").exists():
+
+run = Path(sys.argv[1])
+out = run / "weights"
+while not (run / "config.json").exists():  # socnav-train refuses a directory made for it
     time.sleep(5)
 out.mkdir(exist_ok=True)
 last = None
 while True:
     ck = run / "checkpoint.pt"
     try:
-        m = ck.stat().st_mtime if ck.exists() else None
-        if m is not None and m != last:
+        mtime = ck.stat().st_mtime if ck.exists() else None
+        if mtime is not None and mtime != last:
             time.sleep(2)
             c = torch.load(ck, weights_only=False, map_location="cpu")
             il = torch.load(run / "il_model.pt", weights_only=False, map_location="cpu")
-            ep = c["episode"]
-            dst = out / f"ep{ep}.pt"
+            dst = out / f"ep{c['episode']}.pt"
             if not dst.exists():
-                tmp = out / f".ep{ep}.tmp"
+                tmp = out / f".ep{c['episode']}.tmp"
                 torch.save({"kind": il["kind"], "state_dict": c["net"], "meta": il["meta"]}, tmp)
                 os.replace(tmp, dst)
-                print("kept", ep, flush=True)
-            last = m
-    except Exception as e:  # a checkpoint caught mid-write: try again next round
-        print("retry:", e, flush=True)
+                print("kept", c["episode"], flush=True)
+            last = mtime
+    except Exception as exc:  # a checkpoint caught while it is replaced: next round
+        print("retry:", exc, flush=True)
     if (run / "model.pt").exists() and last is not None:
         break
     time.sleep(15)
