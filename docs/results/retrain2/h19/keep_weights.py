@@ -7,12 +7,13 @@ RUN_DIR/weights/ep{N}.pt in the model.pt format (kind and meta from il_model.pt)
 It stops once the run has written model.pt.
 """
 
-import os
 import sys
 import time
 from pathlib import Path
 
 import torch
+
+from socnav_mj.policies.checkpoint import save_torch_atomic
 
 run = Path(sys.argv[1])
 out = run / "weights"
@@ -30,9 +31,8 @@ while True:
             il = torch.load(run / "il_model.pt", weights_only=False, map_location="cpu")
             dst = out / f"ep{c['episode']}.pt"
             if not dst.exists():
-                tmp = out / f".ep{c['episode']}.tmp"
-                torch.save({"kind": il["kind"], "state_dict": c["net"], "meta": il["meta"]}, tmp)
-                os.replace(tmp, dst)
+                weights = {"kind": il["kind"], "state_dict": c["net"], "meta": il["meta"]}
+                save_torch_atomic(weights, dst)
                 print("kept", c["episode"], flush=True)
             last = mtime
     except Exception as exc:  # a checkpoint caught while it is replaced: next round
