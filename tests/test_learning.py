@@ -898,3 +898,21 @@ def test_a_finished_one_stage_run_carried_on_equals_a_run_started_longer(tmp_pat
     ]:  # fmt: skip
         with pytest.raises(SocNavError, match=why):
             prepare_run_dir(carried, other, resume=True, overwrite=False)
+
+
+def test_lstm_rl_explores_down_to_greedy_unless_set():
+    """LSTM-RL's own default (H19-H20): epsilon 0.5 -> 0 over the decay, greedy after it;
+    CADRL and SARL keep CrowdNav's lasting 0.1, and a ``--set`` wins over either."""
+    from socnav_mj.learning.run_config import make_run_config
+    from socnav_mj.learning.schedule import epsilon
+
+    ends = {k: make_run_config(k).train.epsilon_end for k in ("cadrl", "lstm_rl", "sarl")}
+    assert ends == {"cadrl": 0.1, "lstm_rl": 0.0, "sarl": 0.1}
+    lstm = make_run_config("lstm_rl").train
+    eps = [
+        epsilon(k, lstm.epsilon_start, lstm.epsilon_end, lstm.epsilon_decay)
+        for k in (0, 2000, 4000, 9000)
+    ]
+    assert eps == [0.5, 0.25, 0.0, 0.0]
+    kept = make_run_config("lstm_rl", overrides=["train.epsilon_end=0.1"]).train
+    assert kept.epsilon_end == 0.1 and kept.epsilon_start == 0.5

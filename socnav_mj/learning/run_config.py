@@ -19,6 +19,12 @@ FAR_GOAL_SCALE = (1.0, 2.0)
 
 TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
 
+POLICY_TRAIN_DEFAULTS: dict[str, dict[str, Any]] = {"lstm_rl": {"epsilon_end": 0.0}}
+"""Per-policy defaults over TrainConfig's (a ``--set`` still wins). LSTM-RL explores down to
+greedy instead of CrowdNav's lasting 0.1: with 0.1 kept, its V-learning values states beside
+people as the exploring robot's and it learns to freeze in square crossings
+(docs/generalization.md, H19-H20; docs/differences.md)."""
+
 
 @dataclass(frozen=True)
 class TrainConfig:
@@ -180,7 +186,8 @@ def make_run_config(
     extra = set(parsed) - {"train"}
     if extra:
         raise ConfigError(f"--set keys must start with 'train.' (got {sorted(extra)[0]!r})")
-    train = from_dict(TrainConfig, parsed.get("train", {}), prefix="train.")
+    given = {**POLICY_TRAIN_DEFAULTS.get(policy, {}), **parsed.get("train", {})}
+    train = from_dict(TrainConfig, given, prefix="train.")
     if episodes is not None:
         train = replace(train, rl_episodes=episodes)
     if il_episodes is not None:
