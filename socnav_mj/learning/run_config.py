@@ -42,6 +42,7 @@ class TrainConfig:
     target_update_interval: int = 50
     epsilon_start: float = 0.5
     epsilon_end: float = 0.1
+    """Epsilon after the decay; LSTM-RL's own default is 0 (POLICY_TRAIN_DEFAULTS)."""
     epsilon_decay: int = 4000
     val_interval: int = 1000
     val_episodes: int = 100
