@@ -12,6 +12,7 @@ from typing import Any
 
 from socnav_mj.learning.regimes import StageEnvSettings, parse_curriculum, regime_stages
 from socnav_mj.robot import Kinematics
+from socnav_mj.study import PolicyKind
 from socnav_mj.types import CollisionTest, FarLayout, MemoryAtSwitch, Prediction, StandingPlace
 
 FAR_GOAL_SCALE = (1.0, 2.0)
@@ -19,7 +20,7 @@ FAR_GOAL_SCALE = (1.0, 2.0)
 
 TRAIN_SEED_BASE = 2000  # CrowdNav: training episode k uses seed 2000 + k
 
-POLICY_TRAIN_DEFAULTS: dict[str, dict[str, Any]] = {"lstm_rl": {"epsilon_end": 0.0}}
+POLICY_TRAIN_DEFAULTS: dict[PolicyKind, dict[str, Any]] = {PolicyKind.LSTM_RL: {"epsilon_end": 0.0}}
 """Per-policy defaults over TrainConfig's (a ``--set`` still wins). LSTM-RL explores down to
 greedy instead of CrowdNav's lasting 0.1: with 0.1 kept, its V-learning values states beside
 people as the exploring robot's and it learns to freeze in square crossings
@@ -155,7 +156,7 @@ class RunConfig:
     @property
     def label(self) -> str:
         """``CD-SARL``; ``custom-SARL`` for a custom curriculum."""
-        from socnav_mj.study import PolicyKind, Regime, model_label
+        from socnav_mj.study import Regime, model_label
 
         if self.regime in {r.value for r in Regime}:
             return model_label(self.regime, self.policy)
@@ -178,7 +179,6 @@ def make_run_config(
     ``train.KEY=VALUE`` strings; ``curriculum`` replaces the regime's stages)."""
     from socnav_mj.config import from_dict, parse_overrides
     from socnav_mj.errors import ConfigError, suggest
-    from socnav_mj.study import PolicyKind
 
     kinds = [k.value for k in PolicyKind]
     if policy not in kinds:
@@ -187,7 +187,7 @@ def make_run_config(
     extra = set(parsed) - {"train"}
     if extra:
         raise ConfigError(f"--set keys must start with 'train.' (got {sorted(extra)[0]!r})")
-    given = {**POLICY_TRAIN_DEFAULTS.get(policy, {}), **parsed.get("train", {})}
+    given = {**POLICY_TRAIN_DEFAULTS.get(PolicyKind(policy), {}), **parsed.get("train", {})}
     train = from_dict(TrainConfig, given, prefix="train.")
     if episodes is not None:
         train = replace(train, rl_episodes=episodes)
