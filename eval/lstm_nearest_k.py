@@ -8,7 +8,7 @@ people who stand (a robot that sees nobody gets the LSTM's empty state). Hidden 
 masked in ``LSTMRL.forward`` (as padding is), so everything else (planner, env, seeds) is
 ``socnav-eval``'s; the first line is the model's own evaluation, episode for episode.
 
-    python eval/lstm_nearest_k.py --model docs/results/retrain2/bl-lstm-rl \\
+    python eval/lstm_nearest_k.py --model docs/results/retrain2/lstm-eps01/bl-lstm-rl \\
         --env DenseSquare --episodes 100 --k 5 10 --hide-standing 0.1
 """
 
