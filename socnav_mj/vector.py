@@ -212,7 +212,7 @@ class SocNavVectorEnv(VectorEnv):
                     self.dt,
                     self.cfg.robot,
                 )
-        else:
+        elif live:  # none live: every world only resets this step (next-step autoreset)
             acts, v_pref = actions.tolist(), self._v_pref.tolist()
             setpoints[live, 0] = [robot.holonomic_velocity(*acts[k], v_pref[k]) for k in live]
         setpoints[:, 1:] = self.crowd.setpoints(pos, vel, stepping)

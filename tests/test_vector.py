@@ -152,6 +152,13 @@ def test_next_step_autoreset_matches_too():
     assert assert_same(single, vector) >= 2
 
 
+def test_next_step_autoreset_when_every_world_resets_at_once():
+    """One world: the step after its episode ends only resets, with no world left to move."""
+    single = single_episodes("SimpleCircle", 1, 120, {})
+    vector, _ = vector_episodes("SimpleCircle", 1, 120, {}, mode="next_step")
+    assert assert_same(single, vector) >= 2
+
+
 def test_positions_agree_in_float64_through_contacts():
     venv = SocNavVectorEnv("DenseSquare", num_envs=3)
     venv.reset(seed=7)
