@@ -2,17 +2,17 @@
 
 Each cell's shipped model on our Diverse-4 (its ``eval_diverse-4.json``: 200 episodes per
 environment) beside the same model in the study's own simulator
-(``docs/results/crossval/snt/<cell>.json``, written by ``eval/snt_crosseval.py``: 100
+(``docs/results/retrain2/snt/<cell>.json``, written by ``eval/snt_crosseval.py``: 100
 episodes per environment, CrowdNav's planner rule) and the study's Table 2 row. The success
 gap to the study splits into a simulator part (the same model here and there) and a model
 part (our model and the study's, both in the study's simulator). Run from the repository
 root:
 
     python eval/crossval_table.py          # prints the markdown table
-    python eval/crossval_table.py --models docs/results/retrain2 --snt docs/results/retrain2/snt
+    python eval/crossval_table.py --models docs/results/retrain --snt docs/results/retrain/snt
 
-(the second: models staged elsewhere, with their own cross-evaluations; the two reference
-rows always come from docs/results/crossval/snt).
+(the second: models kept elsewhere, here the first retrain's, with their own
+cross-evaluations; the two reference rows always come from docs/results/crossval/snt).
 
 tests/test_results_page.py checks that docs/generalization.md shows this output.
 """
@@ -28,7 +28,8 @@ from socnav_mj.policies.checkpoint import shipped_models_dir
 from socnav_mj.study import STUDY_TABLE2, PolicyKind, Regime, model_label
 
 ROOT = Path(__file__).resolve().parents[1]
-SNT_DIR = ROOT / "docs" / "results" / "crossval" / "snt"
+SNT_DIR = ROOT / "docs" / "results" / "crossval" / "snt"  # the two reference policies
+CELLS_SNT_DIR = ROOT / "docs" / "results" / "retrain2" / "snt"  # the shipped models' runs
 RATES = ("success", "collision", "timeout")
 
 
@@ -40,7 +41,7 @@ def fmt(values: tuple[float, ...]) -> str:
     return " / ".join(f"{v:.2f}" for v in values)
 
 
-def rows(models: Path | None = None, snt_dir: Path = SNT_DIR) -> list[str]:
+def rows(models: Path | None = None, snt_dir: Path = CELLS_SNT_DIR) -> list[str]:
     """One row per cell that has a cross-evaluation in ``snt_dir``; its model (and our
     Diverse-4 summary) in ``models`` (default: the shipped ones)."""
     models = shipped_models_dir() if models is None else models
@@ -89,7 +90,9 @@ def references() -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--models", type=Path, help="model directories (default: the shipped ones)")
-    p.add_argument("--snt", type=Path, default=SNT_DIR, help="snt_crosseval.py JSONs per cell")
+    p.add_argument(
+        "--snt", type=Path, default=CELLS_SNT_DIR, help="snt_crosseval.py JSONs per cell"
+    )
     args = p.parse_args(argv)
     for path in (args.models, args.snt):
         if path is not None and not path.is_dir():

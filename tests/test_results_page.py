@@ -131,7 +131,9 @@ def test_generalization_page_shows_the_cross_simulator_table():
     rows, refs = table.rows(), table.references()
     assert len(rows) >= 2 + 6 and len(refs) == 4  # the six cells > 0.10 off, at least
     assert "\n".join(rows) in page and "\n".join(refs) in page
-    for path in sorted(table.SNT_DIR.glob("*.json")):
+    runs = sorted(table.SNT_DIR.glob("*.json")) + sorted(table.CELLS_SNT_DIR.glob("*.json"))
+    assert len(runs) >= 2 + 12
+    for path in runs:
         doc = json.loads(path.read_text())
         assert (doc["seed"], doc["humans"]) == (1000, "multi"), path.name
         assert doc["model"] is None or doc["planner_test"] == "crowdnav", path.name
@@ -161,6 +163,40 @@ def test_cross_simulator_rows_of_models_staged_elsewhere(tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(SystemExit) as empty:
         table.main(["--models", str(models), "--snt", str(tmp_path / "empty")])
+    assert empty.value.code == 2
+
+
+def test_generalization_page_shows_the_retrain_table():
+    """docs/generalization.md quotes eval/retrain_table.py's rows of the shipped models."""
+    table = _script("eval/retrain_table.py")
+    rows = table.rows()
+    assert len(rows) == 2 + 12
+    assert "\n".join(rows) in (DOCS / "generalization.md").read_text()
+
+
+def test_retrain_table_means_a_cells_seeds_and_splits_its_gap(tmp_path):
+    """eval/retrain_table.py: two seed folders of BL-SARL averaged, the gap to the study's
+    BL-SARL (0.83 / 0.17 / 0.00) split into collisions and timeouts by hand; a folder of
+    another cell's name (bl-sarl-old) is not a seed; no summaries at all exits 2."""
+    table = _script("eval/retrain_table.py")
+    models, before = tmp_path / "models", tmp_path / "before"
+    for folder, agg in (
+        (models / "bl-sarl", (0.9, 0.1, 0.0)),
+        (models / "bl-sarl-s1", (0.8, 0.1, 0.1)),
+        (models / "bl-sarl-old", (0.0, 1.0, 0.0)),
+        (before / "bl-sarl", (0.5, 0.0, 0.5)),
+    ):
+        folder.mkdir(parents=True)
+        doc = {"aggregate": dict(zip(("success", "collision", "timeout"), agg, strict=True))}
+        (folder / "eval_diverse-4.json").write_text(json.dumps(doc))
+    assert table.rows(models, before)[2:] == [
+        "| BL-SARL | 2 | 0.85 / 0.10 / 0.05 | 0.50 / 0.00 / 0.50 | 0.83 / 0.17 / 0.00 "
+        "| +0.02 | +0.07 | -0.05 |"
+    ]
+    (tmp_path / "empty").mkdir()
+    assert table.main(["--models", str(tmp_path / "missing")]) == 2
+    with pytest.raises(SystemExit) as empty:
+        table.main(["--models", str(tmp_path / "empty"), "--before", str(before)])
     assert empty.value.code == 2
 
 

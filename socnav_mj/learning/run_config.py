@@ -69,7 +69,7 @@ class TrainConfig:
     """Share of RL episodes whose robot start and goal are drawn as the demonstrations'
     (``il_goal_scale``, default 1-2x the stage's distance; decided per episode seed), so
     RL keeps seeing far goals after the demonstrations have left the replay memory
-    (docs/generalization.md, "The retrain" and H10-H11: D-LSTM-RL's far-goal heading
+    (docs/generalization.md, "The first retrain" and H10-H11: D-LSTM-RL's far-goal heading
     decayed then). 0: CrowdNav's RL episodes (the stage's own scenario)."""
     far_layout: FarLayout = FarLayout.ENDPOINTS
     """How the far demonstrations and far RL episodes are drawn (socnav_mj.types.FarLayout):
