@@ -354,3 +354,49 @@ def test_timeout_kinds_replays_each_timeout_of_an_evaluation(tmp_path, capsys):
     (tmp_path / "e.json").write_text(json.dumps(doc))
     with pytest.raises(SystemExit, match=f"seed {seed} replayed as {outcome}"):
         script.main(["--json", str(tmp_path / "e.json"), "--model", model])
+
+
+def _cell(folder: Path, net, letters: str, wall: float, sgd: float) -> Path:
+    from socnav_mj.policies.checkpoint import save_model
+
+    folder.mkdir(parents=True)
+    save_model(folder / "model.pt", net, {"name": folder.name})
+    train = {"rl_episodes": 10, "train_batches": 100}
+    (folder / "config.json").write_text(json.dumps({"train": train}))
+    timing = {"il_sampling": 30.0, "il_sgd": 30.0, "rl_sampling": 60.0, "rl_sgd": sgd}
+    (folder / "timing.json").write_text(json.dumps(timing))
+    summary = {"wall_s": wall, "outcomes": {"SimpleCircle": letters}}
+    (folder / "eval_original.json").write_text(json.dumps(summary))
+    return folder
+
+
+def test_clean_run_check_tells_the_shipped_model_from_another(tmp_path, capsys):
+    import torch
+
+    from socnav_mj.policies.networks import make_network
+
+    script = _script("bench/clean_run.py")
+    torch.manual_seed(0)
+    net = make_network("cadrl")
+    _cell(tmp_path / "models" / "bl-cadrl", net, "SSCT", 120.0, 1200.0)
+    _cell(tmp_path / "rerun" / "bl-cadrl", net, "SSCT", 60.0, 300.0)
+    sweep.record_sitting(tmp_path / "rerun", 0.0, 900.0, 2, ["bl-cadrl-s0"])
+    args = ["clean_run.py", str(tmp_path / "rerun"), "--models", str(tmp_path / "models")]
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr("sys.argv", args)
+        assert script.main() == 0
+        # (30 + 30 + 60 + 300) s = 7.0 min; 300 s / (10 x 100) minibatches = 300 ms
+        out = capsys.readouterr().out
+        assert "| bl-cadrl | yes | 7.0 | 22.0 | 300.00 / 1200.00 | 1.0 |" in out
+        assert "(union of its sittings): 15.0 min" in out
+        # one more letter off, and weights that differ in one element
+        _cell(tmp_path / "other" / "bl-cadrl", net, "SSCC", 60.0, 300.0)
+        with torch.no_grad():
+            net.value[0].bias[0] += 1.0
+        _cell(tmp_path / "other2" / "bl-cadrl", net, "SSCT", 60.0, 300.0)
+        for folder, what in (("other", "eval_original.json outcomes"), ("other2", "weights")):
+            mp.setattr("sys.argv", ["clean_run.py", str(tmp_path / folder), *args[2:]])
+            assert script.main() == 1
+            assert f"| bl-cadrl | NO: {what} |" in capsys.readouterr().out
+        mp.setattr("sys.argv", ["clean_run.py", str(tmp_path / "models" / "bl-cadrl"), *args[2:]])
+        assert script.main() == 2  # no cell folder inside

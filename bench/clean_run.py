@@ -1,0 +1,103 @@
+"""A clean re-run of shipped cells: the same bits, and how long each took (issue 14).
+
+    python bench/clean_run.py EXPORTED [--models models]
+
+EXPORTED is ``socnav-sweep --out OUT --export EXPORTED`` of a sweep that trained shipped
+cells again (e.g. docs/results/clean). For each cell folder in it, the script prints
+whether the re-run is the shipped model: bitwise equal weights (when ``model.pt`` was
+kept), equal ``val.csv``, ``probe.csv`` and ``config.json`` where both have them, and the
+same outcome letters in every evaluation summary. It also prints the two trainings'
+minutes (``sweep.train_seconds``) and RL SGD per minibatch, and the re-run's evaluation
+minutes, and, where EXPORTED holds the re-run's ``sittings.csv``, its measured wall clock
+(the sittings' union, ``sweep.sittings_wall_s``). It exits 1 when a cell differs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from socnav_mj import sweep
+from socnav_mj.policies.checkpoint import shipped_models_dir
+
+SAME_FILES = ("val.csv", "probe.csv", "config.json")
+
+
+def same_weights(a: Path, b: Path) -> bool:
+    import torch
+
+    x = torch.load(a, map_location="cpu", weights_only=True)["state_dict"]
+    y = torch.load(b, map_location="cpu", weights_only=True)["state_dict"]
+    return x.keys() == y.keys() and all(torch.equal(x[k], y[k]) for k in x)
+
+
+def differences(rerun: Path, shipped: Path) -> list[str]:
+    """What differs between a re-run cell and the shipped one (empty: the same model)."""
+    out = []
+    if (rerun / "model.pt").exists() and not same_weights(rerun / "model.pt", shipped / "model.pt"):
+        out.append("weights")
+    for name in SAME_FILES:
+        a, b = rerun / name, shipped / name
+        if a.exists() and b.exists() and a.read_bytes() != b.read_bytes():
+            out.append(name)
+    summaries = sorted(rerun.glob("eval_*.json"))
+    if not summaries:
+        out.append("no evaluation summaries")
+    for path in summaries:
+        ref = shipped / path.name
+        if not ref.exists():
+            out.append(f"{path.name} (not shipped)")
+            continue
+        ours, theirs = json.loads(path.read_text()), json.loads(ref.read_text())
+        if ours.get("outcomes") != theirs.get("outcomes"):
+            out.append(f"{path.name} outcomes")
+    return out
+
+
+def eval_minutes(run: Path) -> float:
+    return sum(json.loads(p.read_text())["wall_s"] for p in run.glob("eval_*.json")) / 60
+
+
+def sgd_ms(run: Path) -> float:
+    t = json.loads((run / "timing.json").read_text())
+    cfg = json.loads((run / "config.json").read_text())["train"]
+    return 1e3 * t["rl_sgd"] / (cfg["rl_episodes"] * cfg["train_batches"])
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("exported", type=Path)
+    ap.add_argument("--models", type=Path, default=shipped_models_dir())
+    args = ap.parse_args()
+    cells = sorted(p for p in args.exported.iterdir() if (p / "timing.json").exists())
+    if not cells:
+        print(f"error: no cell folder with a timing.json in {args.exported}", file=sys.stderr)
+        return 2
+    print(
+        "| cell | same as shipped | re-run training (min) | shipped training (min) | "
+        "RL SGD per minibatch, re-run / shipped (ms) | re-run evaluation (min) |"
+    )
+    print("|---|---|---|---|---|---|")
+    bad = 0
+    for run in cells:
+        shipped = args.models / run.name
+        if not (shipped / "timing.json").exists():
+            print(f"error: {run.name} is not a shipped cell in {args.models}", file=sys.stderr)
+            return 2
+        diff = differences(run, shipped)
+        bad += bool(diff)
+        print(
+            f"| {run.name} | {'yes' if not diff else 'NO: ' + ', '.join(diff)} | "
+            f"{sweep.train_seconds(run) / 60:.1f} | {sweep.train_seconds(shipped) / 60:.1f} | "
+            f"{sgd_ms(run):.2f} / {sgd_ms(shipped):.2f} | {eval_minutes(run):.1f} |"
+        )
+    if (args.exported / "sittings.csv").exists():
+        wall = sweep.sittings_wall_s(args.exported) / 60
+        print(f"\nmeasured wall clock of the re-run (union of its sittings): {wall:.1f} min")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
