@@ -400,3 +400,23 @@ def test_clean_run_check_tells_the_shipped_model_from_another(tmp_path, capsys):
             assert f"| bl-cadrl | NO: {what} |" in capsys.readouterr().out
         mp.setattr("sys.argv", ["clean_run.py", str(tmp_path / "models" / "bl-cadrl"), *args[2:]])
         assert script.main() == 2  # no cell folder inside
+
+
+def test_clean_run_page_is_what_the_check_prints_for_the_committed_cells(capsys):
+    """docs/results/clean/README.md quotes ``bench/clean_run.py docs/results/clean``: every
+    committed re-run cell is the shipped model, with the page's minutes."""
+    script = _script("bench/clean_run.py")
+    clean = DOCS / "results" / "clean"
+    cells = sorted(p.name for p in clean.iterdir() if (p / "timing.json").exists())
+    assert len(cells) >= 4
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr("sys.argv", ["clean_run.py", str(clean)])
+        assert script.main() == 0
+    out = capsys.readouterr().out
+    page = (clean / "README.md").read_text()
+    rows = [line for line in out.splitlines() if line.startswith("| ") and "---" not in line]
+    assert len(rows) == len(cells) + 1  # the header and one row per cell
+    for row in rows:
+        assert row in page, row
+    wall = float(re.search(r"union of its sittings\): ([\d.]+) min", out).group(1))
+    assert f"{wall:.1f} min" in page
