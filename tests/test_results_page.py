@@ -414,6 +414,8 @@ def test_clean_run_page_is_what_the_check_prints_for_the_committed_cells(capsys)
         code = script.main()
     out = capsys.readouterr().out
     assert code == (1 if "| NO: " in out else 0)
+    lstm = [c for c in cells if c.endswith("lstm-rl")]
+    assert len(lstm) == 4 and all(f"| {c} | yes |" in out for c in lstm)
     page = (clean / "README.md").read_text()
     rows = [line for line in out.splitlines() if line.startswith("| ") and "---" not in line]
     assert len(rows) == len(cells) + 1  # the header and one row per cell
