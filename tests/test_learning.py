@@ -1,5 +1,6 @@
 import csv
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -266,6 +267,12 @@ def test_train_then_eval_end_to_end_and_resume_equals_uninterrupted(tmp_path):
     assert all(-1.0 - 1e-6 <= float(r[k]) <= 1.0 + 1e-6 for r in probe for k in
                ("toward_12", "toward_sparse"))  # fmt: skip
     assert (a / "probe.csv").read_text() == (b / "probe.csv").read_text()
+    # each start or resume records the machine it ran on
+    machines = [json.loads((d / "machines.json").read_text()) for d in (a, b)]
+    assert [m["resumed"] for m in machines[0]] == [False]
+    assert [m["resumed"] for m in machines[1]] == [False, True]
+    assert machines[1][1]["versions"]["torch"] == torch.__version__
+    assert machines[1][0]["started"] <= machines[1][1]["started"]
     # the trained model evaluates through socnav-eval --model
     r = subprocess.run(
         [
@@ -668,6 +675,7 @@ def test_a_run_forked_where_two_regimes_agree_is_bitwise_the_run_itself(tmp_path
     the weights and logs of CD trained alone, although BL's replay memory is narrower
     (SimpleCircle holds 5 humans, CD's SimpleSquare 10)."""
     from socnav_mj.learning.run_config import make_run_config
+    from socnav_mj.learning.run_log import record_machine
     from socnav_mj.learning.training import fork_run, shared_prefix
 
     sets = ["train.val_episodes=2", "train.checkpoint_interval=2", "train.il_epochs=1",
@@ -687,9 +695,14 @@ def test_a_run_forked_where_two_regimes_agree_is_bitwise_the_run_itself(tmp_path
         fork_run(donor, forked, cd)
     shutil.rmtree(donor)
     _train_in_process(donor, bl, kill_at=4)
+    record_machine(donor, resumed=False)  # what train() writes (kill_at trains without it)
     assert fork_run(donor, forked, cd) == 4
+    donor_machines = json.loads((donor / "machines.json").read_text())
+    assert json.loads((forked / "machines.json").read_text()) == donor_machines
     assert json.loads((forked / "fork.json").read_text())["episode"] == 4
     _train_in_process(forked, cd)
+    machines = json.loads((forked / "machines.json").read_text())
+    assert machines[:1] == donor_machines and [m["resumed"] for m in machines] == [False, True]
     a = torch.load(alone / "model.pt", weights_only=False)
     b = torch.load(forked / "model.pt", weights_only=False)
     assert all(torch.equal(a["state_dict"][k], b["state_dict"][k]) for k in a["state_dict"])
@@ -916,3 +929,29 @@ def test_lstm_rl_explores_down_to_greedy_unless_set():
     assert eps == [0.5, 0.25, 0.0, 0.0]
     kept = make_run_config("lstm_rl", overrides=["train.epsilon_end=0.1"]).train
     assert kept.epsilon_end == 0.1 and kept.epsilon_start == 0.5
+
+
+def test_the_machine_record_names_what_decides_a_runs_bits(monkeypatch, tmp_path):
+    """CPU, kernel-picking environment, library versions and the code's commit: another CPU
+    or MKL_CBWR gives other weights from the same seed (docs/results/clean/README.md)."""
+    from pathlib import Path
+
+    from socnav_mj.learning.run_log import machine_record, record_machine
+
+    monkeypatch.setenv("MKL_CBWR", "COMPATIBLE")
+    monkeypatch.delenv("ATEN_CPU_CAPABILITY", raising=False)
+    rec = machine_record()
+    assert rec["kernel_env"] == {"MKL_CBWR": "COMPATIBLE"}
+    assert rec["versions"]["numpy"] == np.__version__ and rec["versions"]["mujoco"]
+    assert rec["torch_cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    assert rec["cpu"] and rec["cores"] >= 1
+    root = Path(__file__).resolve().parents[1]
+    if (root / ".git").exists():  # a checkout: its commit, marked when socnav_mj is edited
+        assert re.fullmatch(r"[0-9a-f]{40}(\+dirty)?", rec["commit"]), rec["commit"]
+    else:
+        assert rec["commit"] is None
+    record_machine(tmp_path, resumed=False)
+    record_machine(tmp_path, resumed=True)
+    entries = json.loads((tmp_path / "machines.json").read_text())
+    assert [e["resumed"] for e in entries] == [False, True]
+    assert {k: v for k, v in entries[1].items() if k not in ("started", "resumed")} == rec

@@ -175,12 +175,14 @@ def test_export_copies_models_without_per_episode_lists(tmp_path):
     (run / "model.pt").write_bytes(b"weights")
     (run / "config.json").write_text(json.dumps({"policy": "sarl", "regime": "baseline"}))
     (run / "val.csv").write_text("episode,success\n1000,0.9\n")
+    (run / "machines.json").write_text('[{"cpu": "x"}]\n')
     (run / "train.csv").write_text("episode,outcome\n")  # large and noisy: stays behind
     assert sweep.export_models([t], settings, tmp_path / "models") == []  # not evaluated yet
     _fake_eval(settings, t, 0.5)
     (dst,) = sweep.export_models([t], settings, tmp_path / "models")
     assert dst.name == "bl-sarl" and (dst / "model.pt").read_bytes() == b"weights"
     assert (dst / "val.csv").read_text() == (run / "val.csv").read_text()
+    assert (dst / "machines.json").read_text() == '[{"cpu": "x"}]\n'
     assert not (dst / "train.csv").exists() and not (dst / "probe.csv").exists()
     doc = json.loads((dst / "eval_diverse-4.json").read_text())
     assert "per_episode" not in doc and doc["aggregate"]["success"] == 0.5

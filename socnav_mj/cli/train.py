@@ -4,10 +4,11 @@ Arguments -> resolved RunConfig -> run directory -> ``socnav_mj.learning.trainer
 (imitation, RL loop, final model). In --out: config.json, il_model.pt, checkpoint.pt
 (resumable: model, target, optimizer, replay memory, RNG states) and model.pt, each
 written atomically, and the append-only logs train.csv / val.csv / probe.csv, whose rows
-after the checkpoint are dropped on resume. Ctrl-C or SIGTERM stops after the current
-RL episode with a checkpoint there (a second one stops at once). ``--resume`` with a
-larger ``--episodes`` carries a run of one stage (baseline, diverse) on past its end,
-as if it had been started with that count.
+after the checkpoint are dropped on resume, and machines.json (CPU, kernel environment,
+library versions and commit of each start or resume: what decides the bits). Ctrl-C or
+SIGTERM stops after the current RL episode with a checkpoint there (a second one stops
+at once). ``--resume`` with a larger ``--episodes`` carries a run of one stage
+(baseline, diverse) on past its end, as if it had been started with that count.
 
     socnav-train --policy sarl --regime curriculum_diverse --out runs/cd-sarl
 """

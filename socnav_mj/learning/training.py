@@ -98,8 +98,10 @@ def train(
     """Imitation (or the checkpoint), RL, model.pt in a prepared ``out``; the final
     validation's rates. ``on_checkpoint(episode)`` runs after each checkpoint is written
     (the sweep forks runs that share this one's first episodes there)."""
+    from socnav_mj.learning.run_log import record_machine
     from socnav_mj.learning.trainer import Trainer
 
+    record_machine(out, resumed=resume)
     trainer = Trainer(run, out, progress=progress, on_checkpoint=on_checkpoint)
     if resume:
         trainer.resume()
@@ -131,15 +133,15 @@ def fork_run(donor_dir: Path, out: Path, run: RunConfig, checkpoint: Path | None
     """Start ``run`` in ``out`` from the donor run's current checkpoint, which must lie
     within the episodes they share (``shared_prefix``): what the donor computed until
     there is, bitwise, what ``run`` would compute (tests/test_learning.py). Copies the
-    imitation model (relabelled), the logs and, last, the checkpoint; writes fork.json
-    (donor, episode, inherited seconds). ``checkpoint`` is a snapshot the donor kept
-    (``keep_checkpoint``) instead of its current one. Returns the episode;
-    ``train(resume=True)`` goes on."""
+    imitation model (relabelled), the logs, machines.json and, last, the checkpoint;
+    writes fork.json (donor, episode, inherited seconds). ``checkpoint`` is a snapshot
+    the donor kept (``keep_checkpoint``) instead of its current one. Returns the
+    episode; ``train(resume=True)`` goes on."""
     import torch
 
     from socnav_mj.config import from_dict
     from socnav_mj.files import copy_atomic
-    from socnav_mj.learning.run_log import TIMING_PHASES
+    from socnav_mj.learning.run_log import MACHINES_FILE, TIMING_PHASES
     from socnav_mj.policies.checkpoint import load_model, save_model, save_torch_atomic
 
     donor = from_dict(RunConfig, json.loads((donor_dir / "config.json").read_text()))
@@ -153,7 +155,7 @@ def fork_run(donor_dir: Path, out: Path, run: RunConfig, checkpoint: Path | None
     prepare_run_dir(out, run, resume=False, overwrite=True)
     net, meta = load_model(donor_dir / "il_model.pt")
     save_model(out / "il_model.pt", net, {**meta, "name": run.label, "config": to_dict(run)})
-    for name in ("train.csv", "val.csv", "probe.csv"):
+    for name in ("train.csv", "val.csv", "probe.csv", MACHINES_FILE):  # the shared part's
         if (donor_dir / name).exists():
             copy_atomic(donor_dir / name, out / name)
     inherited = sum(ck["timing"].get(k, 0.0) for k in TIMING_PHASES)

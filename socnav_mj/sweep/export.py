@@ -8,6 +8,7 @@ from pathlib import Path
 
 from socnav_mj.evaluation import outcome_string, with_outcome_letters
 from socnav_mj.files import copy_atomic, write_json_atomic
+from socnav_mj.learning.run_log import MACHINES_FILE
 from socnav_mj.sweep.plan import (
     Settings,
     Trial,
@@ -15,6 +16,12 @@ from socnav_mj.sweep.plan import (
     eval_path,
     model_dir,
     shipped_dir,
+)
+
+# a trained run's files that ship with its model (evaluation summaries are added apart)
+RUN_FILES = (
+    *("model.pt", "config.json", "timing.json", "fork.json", "val.csv", "probe.csv"),
+    MACHINES_FILE,
 )
 
 
@@ -35,7 +42,7 @@ def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path)
             continue
         dst = shipped_dir(t, Path(dest), seeds[t.cell])
         dst.mkdir(parents=True, exist_ok=True)
-        for name in ("model.pt", "config.json", "timing.json", "fork.json", "val.csv", "probe.csv"):
+        for name in RUN_FILES:
             if (src / name).exists():
                 copy_atomic(src / name, dst / name)
         for path in sorted(eval_dir(t, settings).glob("eval_*.json")):
