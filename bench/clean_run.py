@@ -6,10 +6,12 @@ EXPORTED is ``socnav-sweep --out OUT --export EXPORTED`` of a sweep that trained
 cells again (e.g. docs/results/clean). For each cell folder in it, the script prints
 whether the re-run is the shipped model: bitwise equal weights (when ``model.pt`` was
 kept), equal ``val.csv``, ``probe.csv`` and ``config.json`` where both have them, and the
-same outcome letters in every evaluation summary. It also prints the two trainings'
-minutes (``sweep.train_seconds``) and RL SGD per minibatch, and the re-run's evaluation
-minutes, and, where EXPORTED holds the re-run's ``sittings.csv``, its measured wall clock
-(the sittings' union, ``sweep.sittings_wall_s``). It exits 1 when a cell differs.
+same outcome letters in every evaluation summary; where a cell differs and both
+trainings recorded ``machines.json``, what differed between their machines. It also prints
+the two trainings' minutes (``sweep.train_seconds``) and RL SGD per minibatch, and the
+re-run's evaluation minutes, and, where EXPORTED holds the re-run's ``sittings.csv``, its
+measured wall clock (the sittings' union, ``sweep.sittings_wall_s``). It exits 1 when a
+cell differs.
 """
 
 from __future__ import annotations
@@ -56,6 +58,18 @@ def differences(rerun: Path, shipped: Path) -> list[str]:
     return out
 
 
+def machine_differences(rerun: Path, shipped: Path) -> list[str]:
+    """What differs between the machines of the two trainings' first starts (the CPU picks
+    torch's and MKL's float kernels, so another CPU trains other bits): the fields of
+    ``machines.json``, empty where either cell predates that record."""
+    a, b = rerun / "machines.json", shipped / "machines.json"
+    if not (a.exists() and b.exists()):
+        return []
+    x, y = json.loads(a.read_text())[0], json.loads(b.read_text())[0]
+    fields = ("cpu", "torch_cpu_capability", "numpy_simd", "kernel_env", "versions")
+    return [f for f in fields if x.get(f) != y.get(f)]
+
+
 def eval_minutes(run: Path) -> float:
     return sum(json.loads(p.read_text())["wall_s"] for p in run.glob("eval_*.json")) / 60
 
@@ -88,8 +102,11 @@ def main() -> int:
             return 2
         diff = differences(run, shipped)
         bad += bool(diff)
+        why = machine_differences(run, shipped) if diff else []
+        same = "yes" if not diff else "NO: " + ", ".join(diff)
+        same += f" (trained on another machine: {', '.join(why)})" if why else ""
         print(
-            f"| {run.name} | {'yes' if not diff else 'NO: ' + ', '.join(diff)} | "
+            f"| {run.name} | {same} | "
             f"{sweep.train_seconds(run) / 60:.1f} | {sweep.train_seconds(shipped) / 60:.1f} | "
             f"{sgd_ms(run):.2f} / {sgd_ms(shipped):.2f} | {eval_minutes(run):.1f} |"
         )

@@ -398,6 +398,14 @@ def test_clean_run_check_tells_the_shipped_model_from_another(tmp_path, capsys):
             mp.setattr("sys.argv", ["clean_run.py", str(tmp_path / folder), *args[2:]])
             assert script.main() == 1
             assert f"| bl-cadrl | NO: {what} |" in capsys.readouterr().out
+        # both recorded their machines: the row says what differed between them
+        for folder, cpu in (("models", "Intel Xeon"), ("other2", "AMD EPYC")):
+            rec = [{"cpu": cpu, "torch_cpu_capability": "AVX2", "versions": {"torch": "2.13.0"}}]
+            (tmp_path / folder / "bl-cadrl" / "machines.json").write_text(json.dumps(rec))
+        mp.setattr("sys.argv", ["clean_run.py", str(tmp_path / "other2"), *args[2:]])
+        assert script.main() == 1
+        out = capsys.readouterr().out
+        assert "| bl-cadrl | NO: weights (trained on another machine: cpu) |" in out
         mp.setattr("sys.argv", ["clean_run.py", str(tmp_path / "models" / "bl-cadrl"), *args[2:]])
         assert script.main() == 2  # no cell folder inside
 
@@ -423,3 +431,43 @@ def test_clean_run_page_is_what_the_check_prints_for_the_committed_cells(capsys)
         assert row in page, row
     wall = float(re.search(r"union of its sittings\): ([\d.]+) min", out).group(1))
     assert f"{wall:.1f} min" in page
+
+
+def test_kernel_bits_check_compares_each_kernel_settings_weights_with_the_default(
+    tmp_path, capsys, monkeypatch
+):
+    import torch
+
+    from socnav_mj.policies.checkpoint import save_model
+    from socnav_mj.policies.networks import make_network
+
+    script = _script("bench/kernel_bits.py")
+    torch.manual_seed(0)
+    net = make_network("sarl")
+    save_model(tmp_path / "a.pt", net, {"name": "a"})
+    save_model(tmp_path / "b.pt", net, {"name": "b"})  # other meta, same weights
+    with torch.no_grad():
+        next(net.parameters()).view(-1)[0] += 1e-7  # one element, one ulp-sized step
+    save_model(tmp_path / "c.pt", net, {"name": "c"})
+    a, b, c = (script.weights_md5(tmp_path / f"{n}.pt") for n in "abc")
+    assert a == b != c
+    # each setting trains in its own process with only its own kernel variables set
+    seen = []
+
+    def fake_imitate(out, policy, il_episodes, env_vars):
+        seen.append((policy, il_episodes, env_vars))
+        return c if env_vars.get("MKL_CBWR") else a
+
+    monkeypatch.setattr(script, "imitate", fake_imitate)
+    monkeypatch.setattr("sys.argv", ["kernel_bits.py", "--il-episodes", "5"])
+    assert script.main() == 0
+    rows = capsys.readouterr().out.splitlines()[2:]
+    assert rows == [
+        f"| default | {a} | yes |",
+        f"| MKL_CBWR=COMPATIBLE | {c} | NO |",
+        f"| ATEN_CPU_CAPABILITY=default | {a} | yes |",
+        f"| NPY_DISABLE_CPU_FEATURES=X86_V3 X86_V4 | {a} | yes |",
+    ]
+    assert [s[:2] for s in seen] == [("sarl", 5)] * 4 and seen[0][2] == {}
+    monkeypatch.setattr("sys.argv", ["kernel_bits.py", "--il-episodes", "0"])
+    assert script.main() == 2
