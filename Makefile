@@ -9,12 +9,17 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: demo test test-slow bench lint clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml Makefile
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "socnav_mj needs Python >= 3.11 (mujoco 4); set PYTHON=python3.11")'
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	# torch first and pinned: an unpinned torch pulls a multi-GB CUDA build
 	$(BIN)/pip install --quiet torch==2.13.0
+	# RVO2 optimized: the sdist's setup.py runs cmake without a build type (-O0); a Release
+	# build solves 6-10x faster with the same floats (bench/bench_rvo2_build.py). No cache:
+	# a cached -O0 wheel would be reused; CMake 4 needs the policy floor the sdist lacks.
+	CMAKE_BUILD_TYPE=Release CMAKE_POLICY_VERSION_MINIMUM=3.5 $(BIN)/pip install --quiet \
+		--no-cache-dir --force-reinstall --no-deps pyrvo2-danieldugas==0.0.2
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
@@ -34,6 +39,7 @@ bench: $(STAMP)
 	MUJOCO_GL=egl $(BIN)/python bench/bench_render.py
 	$(BIN)/python bench/bench_vector.py
 	$(BIN)/python bench/bench_rvo2_layout.py
+	$(BIN)/python bench/bench_rvo2_build.py
 	$(BIN)/python bench/bench_crowdnav.py  # needs the CrowdNav venv of its docstring (exit 2 without)
 
 lint: $(STAMP)

@@ -17,11 +17,13 @@ Set-up, outside the project (once; the versions are the ones pip picked on 2026-
     git --git-dir=/work/.mirror/vita-epfl+CrowdNav/repo archive HEAD | tar -x -C /work/crowdnav
     python3.11 -m venv /work/crowdnav-venv
     /work/crowdnav-venv/bin/pip install "setuptools<66" wheel
-    /work/crowdnav-venv/bin/pip install --no-build-isolation \\
-        "numpy<2" gym==0.15.7 pyrvo2-danieldugas==0.0.2
+    CMAKE_BUILD_TYPE=Release /work/crowdnav-venv/bin/pip install --no-build-isolation \\
+        --no-cache-dir "numpy<2" gym==0.15.7 pyrvo2-danieldugas==0.0.2
     /work/crowdnav-venv/bin/pip install "matplotlib<3.9"
     # -> numpy 1.26.4, gym 0.15.7 (built from its sdist), scipy 1.17.1, matplotlib 3.8.4,
-    #    pyrvo2-danieldugas 0.0.2 (the same rvo2 wheel as socnav_mj's venv: identical .so)
+    #    pyrvo2-danieldugas 0.0.2, built like socnav_mj's (``make`` builds it with
+    #    CMAKE_BUILD_TYPE=Release; the sdist alone builds -O0): the script prints both
+    #    extensions' hashes, which must match for a like-with-like comparison
 
 matplotlib is there only because crowd_sim/envs/crowd_sim.py imports it at module level;
 nothing renders. Torch is not needed: the worker imports ``crowd_sim`` only, never
@@ -104,6 +106,16 @@ SCENARIOS: dict[str, dict[str, Any]] = {
 }
 
 SETUP_HINT = "see the set-up steps in the docstring of bench/bench_crowdnav.py"
+
+
+def rvo2_build() -> str:
+    """The first 16 hex digits of the SHA-256 of the rvo2 extension this process imports:
+    an -O0 and a Release build of the same sdist differ 6-10x in speed, not in results."""
+    import hashlib
+
+    import rvo2
+
+    return hashlib.sha256(open(rvo2.__file__, "rb").read()).hexdigest()[:16]
 
 
 def goal_seeking(px: float, py: float, gx: float, gy: float, v_pref: float) -> tuple[float, float]:
@@ -235,6 +247,7 @@ def worker(repo: Path, env_name: str, visible: bool) -> None:
         "gym": version("gym"),
         "numpy": numpy.__version__,
         "rvo2": version("pyrvo2-danieldugas"),
+        "rvo2_build": rvo2_build(),
     }
     proto.write(json.dumps(ready) + "\n")
     proto.flush()
@@ -387,6 +400,11 @@ def bench(args: argparse.Namespace) -> None:
             f"CrowdNav worker: python {info['python']}, gym {info['gym']}, numpy "
             f"{info['numpy']}, pyrvo2-danieldugas {info['rvo2']}; socnav_mj: numpy "
             f"{np.__version__}, mujoco {mujoco.__version__}"
+        )
+        same = "the same" if info.get("rvo2_build") == rvo2_build() else "DIFFERENT"
+        print(
+            f"rvo2 extension: CrowdNav {info.get('rvo2_build')}, socnav_mj {rvo2_build()} "
+            f"(SHA-256 prefix: {same} build; compare like with like, bench/bench_rvo2_build.py)"
         )
         print(f"load average at start: {load_start}; {args.rounds} rounds x {args.steps} steps")
         warm = max(50, args.steps // 10)

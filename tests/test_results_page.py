@@ -471,3 +471,22 @@ def test_kernel_bits_check_compares_each_kernel_settings_weights_with_the_defaul
     assert [s[:2] for s in seen] == [("sarl", 5)] * 4 and seen[0][2] == {}
     monkeypatch.setattr("sys.argv", ["kernel_bits.py", "--il-episodes", "0"])
     assert script.main() == 2
+
+
+def test_rvo2_build_bench_hashes_the_same_solves_and_refuses_bad_input(tmp_path, capsys):
+    script = _script("bench/bench_rvo2_build.py")
+    a, b = script.workload(3), script.workload(3)
+    assert a["digest"] == b["digest"] and len(a["digest"]) == 64  # seeded crowds
+    assert {k for k in a if k not in ("digest", "module")} == {"6", "6w", "21", "21w"}
+    assert script.workload(4)["digest"] != a["digest"]
+    doc = {"wall_s": 1.0, "envs": [{"wall_s": 2.0, "success": 0.5}], "per_episode": {"x": [1]}}
+    assert script.without_walls(doc) == {"envs": [{"success": 0.5}], "per_episode": {"x": [1]}}
+    (tmp_path / "o0").mkdir()
+    (tmp_path / "rel").mkdir()
+    with pytest.MonkeyPatch.context() as mp:
+        argv = ["bench_rvo2_build.py", "--builds", str(tmp_path / "o0"), str(tmp_path / "rel")]
+        mp.setattr("sys.argv", argv)
+        assert script.main() == 2
+        assert "no rvo2 extension in" in capsys.readouterr().err
+        mp.setattr("sys.argv", [*argv, "--rounds", "0"])
+        assert script.main() == 2

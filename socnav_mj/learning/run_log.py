@@ -146,11 +146,21 @@ def _source_commit() -> str | None:
         return None
 
 
+def _rvo2_build() -> str:
+    """The first 16 hex digits of the rvo2 extension's SHA-256: builds of one sdist differ
+    (make's Release against pip's -O0, bench/bench_rvo2_build.py) in speed, not results."""
+    import hashlib
+
+    import rvo2
+
+    return hashlib.sha256(Path(rvo2.__file__).read_bytes()).hexdigest()[:16]
+
+
 def machine_record() -> dict[str, Any]:
     """What decides a run's bits besides its config: the CPU (torch and MKL pick their float
     kernels by instruction set, so another CPU trains other weights from the same seed;
-    docs/results/clean/README.md), the kernel-picking environment, the library versions and
-    the code's commit."""
+    docs/results/clean/README.md), the kernel-picking environment, the library versions, the
+    rvo2 build and the code's commit."""
     import numpy as np
     import torch
 
@@ -176,6 +186,7 @@ def machine_record() -> dict[str, Any]:
             "pyrvo2-danieldugas": _version("pyrvo2-danieldugas"),
             "socnav_mj": _version("socnav_mj"),
         },
+        "rvo2_build": _rvo2_build(),
         "commit": _source_commit(),
     }
 
