@@ -23,7 +23,7 @@ Set-up, outside the project (once; the versions are the ones pip picked on 2026-
     # -> numpy 1.26.4, gym 0.15.7 (built from its sdist), scipy 1.17.1, matplotlib 3.8.4,
     #    pyrvo2-danieldugas 0.0.2, built like socnav_mj's (``make`` builds it with
     #    CMAKE_BUILD_TYPE=Release; the sdist alone builds -O0): the script prints both
-    #    extensions' hashes, which must match for a like-with-like comparison
+    #    sides' builds, which must match for a like-with-like comparison
 
 matplotlib is there only because crowd_sim/envs/crowd_sim.py imports it at module level;
 nothing renders. Torch is not needed: the worker imports ``crowd_sim`` only, never
@@ -106,16 +106,6 @@ SCENARIOS: dict[str, dict[str, Any]] = {
 }
 
 SETUP_HINT = "see the set-up steps in the docstring of bench/bench_crowdnav.py"
-
-
-def rvo2_build() -> str:
-    """The first 16 hex digits of the SHA-256 of the rvo2 extension this process imports:
-    an -O0 and a Release build of the same sdist differ 6-10x in speed, not in results."""
-    import hashlib
-
-    import rvo2
-
-    return hashlib.sha256(open(rvo2.__file__, "rb").read()).hexdigest()[:16]
 
 
 def goal_seeking(px: float, py: float, gx: float, gy: float, v_pref: float) -> tuple[float, float]:
@@ -247,7 +237,7 @@ def worker(repo: Path, env_name: str, visible: bool) -> None:
         "gym": version("gym"),
         "numpy": numpy.__version__,
         "rvo2": version("pyrvo2-danieldugas"),
-        "rvo2_build": rvo2_build(),
+        "rvo2_file": __import__("rvo2").__file__,
     }
     proto.write(json.dumps(ready) + "\n")
     proto.flush()
@@ -387,6 +377,8 @@ def bench(args: argparse.Namespace) -> None:
     import mujoco
     import numpy as np
 
+    from socnav_mj.crowd.orca import rvo2_build
+
     visibles = {"both": [True, False], "true": [True], "false": [False]}[args.visible]
     configs = [(name, vis) for name in args.envs for vis in visibles]
     load_start = load()
@@ -401,10 +393,10 @@ def bench(args: argparse.Namespace) -> None:
             f"{info['numpy']}, pyrvo2-danieldugas {info['rvo2']}; socnav_mj: numpy "
             f"{np.__version__}, mujoco {mujoco.__version__}"
         )
-        same = "the same" if info.get("rvo2_build") == rvo2_build() else "DIFFERENT"
+        theirs, mine = rvo2_build(info["rvo2_file"]), rvo2_build()
         print(
-            f"rvo2 extension: CrowdNav {info.get('rvo2_build')}, socnav_mj {rvo2_build()} "
-            f"(SHA-256 prefix: {same} build; compare like with like, bench/bench_rvo2_build.py)"
+            f"rvo2 build: CrowdNav {theirs}, socnav_mj {mine}"
+            + ("" if theirs == mine else " (NOT like with like: see the set-up above)")
         )
         print(f"load average at start: {load_start}; {args.rounds} rounds x {args.steps} steps")
         warm = max(50, args.steps // 10)

@@ -235,3 +235,22 @@ def test_overlapping_agents_get_a_finite_strong_push_apart():
     assert sp[0, 0] < 0 < sp[1, 0]  # pushed apart
     # at the eps clamp b ~ 0 and |grad b| = 1 (standing source): |f| = V0 / sigma, v = dt |f|
     np.testing.assert_allclose(np.hypot(*sp.T), 0.25 * 1.0 / 0.3, rtol=1e-4)
+
+
+def test_make_builds_rvo2_optimized():
+    """``make`` compiles RVO2 as Release (the sdist alone gives -O0: 5.5-10x slower solves,
+    the same floats, bench/bench_rvo2_build.py); a venv that make did not set up (no
+    .installed stamp) may hold either build."""
+    import shutil
+    import sys
+    from pathlib import Path
+
+    from socnav_mj.crowd.orca import rvo2_build
+
+    assert rvo2_build("/nonexistent/rvo2.so") == "unknown"
+    if shutil.which("readelf") is None:
+        pytest.skip("binutils' readelf is needed to tell the builds apart")
+    assert rvo2_build() in ("optimized", "-O0")
+    if not (Path(sys.prefix) / ".installed").exists():
+        pytest.skip("not a venv made by make")
+    assert rvo2_build() == "optimized", "rebuild: rm .venv/.installed && make .venv/.installed"

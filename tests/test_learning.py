@@ -945,7 +945,8 @@ def test_the_machine_record_names_what_decides_a_runs_bits(monkeypatch, tmp_path
     assert rec["versions"]["numpy"] == np.__version__ and rec["versions"]["mujoco"]
     assert rec["torch_cpu_capability"] == torch.backends.cpu.get_cpu_capability()
     assert rec["cpu"] and rec["cores"] >= 1
-    assert re.fullmatch(r"[0-9a-f]{16}", rec["rvo2_build"])
+    assert re.fullmatch(r"[0-9a-f]{16}", rec["rvo2"]["sha256"])
+    assert rec["rvo2"]["build"] in ("optimized", "-O0", "unknown")
     root = Path(__file__).resolve().parents[1]
     if (root / ".git").exists():  # a checkout: its commit, marked when socnav_mj is edited
         assert re.fullmatch(r"[0-9a-f]{40}(\+dirty)?", rec["commit"]), rec["commit"]

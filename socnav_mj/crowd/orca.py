@@ -16,6 +16,32 @@ import rvo2
 from socnav_mj.config import AGENT_RADIUS, OrcaConfig
 
 
+def rvo2_build(path: str | None = None) -> str:
+    """How the rvo2 extension at ``path`` (default: the imported one) was compiled:
+    ``"-O0"`` (a plain pip install of the sdist: no CMake build type), ``"optimized"``
+    (make's Release build: 5.5-10x faster solves, the same floats; bench/bench_rvo2_build.py)
+    or ``"unknown"`` without binutils' readelf. An -O0 library calls even ``Vector2::x()``
+    through the PLT, so its relocations name it; an optimized one inlines it."""
+    import shutil
+    import subprocess
+
+    readelf = shutil.which("readelf")
+    if readelf is None:
+        return "unknown"
+    try:
+        run = subprocess.run(
+            [readelf, "-r", "--wide", path or rvo2.__file__],
+            capture_output=True,
+            text=True,
+            timeout=30,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    if run.returncode != 0:
+        return "unknown"
+    return "-O0" if "_ZNK3RVO7Vector21xEv" in run.stdout else "optimized"
+
+
 def preferred_velocities(
     positions: np.ndarray, goals: np.ndarray, v_pref: np.ndarray, cfg: OrcaConfig
 ) -> np.ndarray:

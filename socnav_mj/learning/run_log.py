@@ -146,14 +146,17 @@ def _source_commit() -> str | None:
         return None
 
 
-def _rvo2_build() -> str:
-    """The first 16 hex digits of the rvo2 extension's SHA-256: builds of one sdist differ
-    (make's Release against pip's -O0, bench/bench_rvo2_build.py) in speed, not results."""
+def _rvo2() -> dict[str, str]:
+    """The rvo2 extension's build (make's optimized one or pip's -O0: the same results at
+    other speeds) and the first 16 hex digits of its SHA-256."""
     import hashlib
 
     import rvo2
 
-    return hashlib.sha256(Path(rvo2.__file__).read_bytes()).hexdigest()[:16]
+    from socnav_mj.crowd.orca import rvo2_build
+
+    digest = hashlib.sha256(Path(rvo2.__file__).read_bytes()).hexdigest()[:16]
+    return {"build": rvo2_build(), "sha256": digest}
 
 
 def machine_record() -> dict[str, Any]:
@@ -186,7 +189,7 @@ def machine_record() -> dict[str, Any]:
             "pyrvo2-danieldugas": _version("pyrvo2-danieldugas"),
             "socnav_mj": _version("socnav_mj"),
         },
-        "rvo2_build": _rvo2_build(),
+        "rvo2": _rvo2(),
         "commit": _source_commit(),
     }
 
