@@ -11,19 +11,19 @@ CrowdNav block and a socnav_mj block of every configuration, the order flipped e
 so drift on this shared 2-core machine hits both sides alike; the median of the per-round
 ratios socnav_mj / CrowdNav is the number to read.
 
-Set-up, outside the project (once; the versions are the ones pip picked on 2026-12-16):
+Set-up, outside the project (once; the versions are the ones pip picked on 2026-12-23):
 
     mkdir -p /work/crowdnav
     git --git-dir=/work/.mirror/vita-epfl+CrowdNav/repo archive HEAD | tar -x -C /work/crowdnav
     python3.11 -m venv /work/crowdnav-venv
-    /work/crowdnav-venv/bin/pip install "setuptools<66" wheel
+    /work/crowdnav-venv/bin/pip install "setuptools<66" wheel "numpy<2" Cython
     CMAKE_BUILD_TYPE=Release /work/crowdnav-venv/bin/pip install --no-build-isolation \\
-        --no-cache-dir "numpy<2" gym==0.15.7 pyrvo2-danieldugas==0.0.2
+        --no-cache-dir gym==0.15.7 pyrvo2-danieldugas==0.0.2
     /work/crowdnav-venv/bin/pip install "matplotlib<3.9"
-    # -> numpy 1.26.4, gym 0.15.7 (built from its sdist), scipy 1.17.1, matplotlib 3.8.4,
-    #    pyrvo2-danieldugas 0.0.2, built like socnav_mj's (``make`` builds it with
-    #    CMAKE_BUILD_TYPE=Release; the sdist alone builds -O0): the script prints both
-    #    sides' builds, which must match for a like-with-like comparison
+    # -> numpy 1.26.4, Cython 3.3.2, gym 0.15.7 (built from its sdist), scipy 1.17.1,
+    #    matplotlib 3.8.4, pyrvo2-danieldugas 0.0.2 built like socnav_mj's (``make``
+    #    builds it with CMAKE_BUILD_TYPE=Release; the sdist alone builds -O0): the script
+    #    prints both sides' builds, which must match for a like-with-like comparison
 
 matplotlib is there only because crowd_sim/envs/crowd_sim.py imports it at module level;
 nothing renders. Torch is not needed: the worker imports ``crowd_sim`` only, never
