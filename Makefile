@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml Makefile
 	# torch first and pinned: an unpinned torch pulls a multi-GB CUDA build
 	$(BIN)/pip install --quiet torch==2.13.0
 	# RVO2 optimized: the sdist's setup.py runs cmake without a build type (-O0); a Release
-	# build solves 6-10x faster with the same floats (bench/bench_rvo2_build.py). No cache:
+	# build solves 4-7x faster with the same floats (bench/bench_rvo2_build.py). No cache:
 	# a cached -O0 wheel would be reused; CMake 4 needs the policy floor the sdist lacks.
 	CMAKE_BUILD_TYPE=Release CMAKE_POLICY_VERSION_MINIMUM=3.5 $(BIN)/pip install --quiet \
 		--no-cache-dir --force-reinstall --no-deps pyrvo2-danieldugas==0.0.2

@@ -238,7 +238,7 @@ def test_overlapping_agents_get_a_finite_strong_push_apart():
 
 
 def test_make_builds_rvo2_optimized():
-    """``make`` compiles RVO2 as Release (the sdist alone gives -O0: 5.5-10x slower solves,
+    """``make`` compiles RVO2 as Release (the sdist alone gives -O0: 4-7x slower solves,
     the same floats, bench/bench_rvo2_build.py); a venv that make did not set up (no
     .installed stamp) may hold either build."""
     import shutil

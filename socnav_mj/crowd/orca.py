@@ -19,7 +19,7 @@ from socnav_mj.config import AGENT_RADIUS, OrcaConfig
 def rvo2_build(path: str | None = None) -> str:
     """How the rvo2 extension at ``path`` (default: the imported one) was compiled:
     ``"-O0"`` (a plain pip install of the sdist: no CMake build type), ``"optimized"``
-    (make's Release build: 5.5-10x faster solves, the same floats; bench/bench_rvo2_build.py)
+    (make's Release build: 4-7x faster solves, the same floats; bench/bench_rvo2_build.py)
     or ``"unknown"`` without binutils' readelf. An -O0 library calls even ``Vector2::x()``
     through the PLT, so its relocations name it; an optimized one inlines it."""
     import shutil
