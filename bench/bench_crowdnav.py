@@ -230,6 +230,7 @@ def worker(repo: Path, env_name: str, visible: bool) -> None:
     proto, sys.stdout = sys.stdout, sys.stderr  # only this protocol writes to stdout
     runner = CrowdNavRunner(repo, env_name, visible)
     import numpy
+    import rvo2
 
     ready = {
         "ready": True,
@@ -237,7 +238,7 @@ def worker(repo: Path, env_name: str, visible: bool) -> None:
         "gym": version("gym"),
         "numpy": numpy.__version__,
         "rvo2": version("pyrvo2-danieldugas"),
-        "rvo2_file": __import__("rvo2").__file__,
+        "rvo2_file": rvo2.__file__,  # the parent reads its build (crowd.orca.rvo2_build)
     }
     proto.write(json.dumps(ready) + "\n")
     proto.flush()

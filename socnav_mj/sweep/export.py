@@ -20,7 +20,12 @@ from socnav_mj.sweep.plan import (
 
 # a trained run's files that ship with its model (evaluation summaries are added apart)
 RUN_FILES = (
-    *("model.pt", "config.json", "timing.json", "fork.json", "val.csv", "probe.csv"),
+    "model.pt",
+    "config.json",
+    "timing.json",
+    "fork.json",
+    "val.csv",
+    "probe.csv",
     MACHINES_FILE,
 )
 
