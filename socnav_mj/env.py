@@ -14,7 +14,7 @@ import numpy as np
 
 from socnav_mj import events, observation, robot, sensing
 from socnav_mj.config import EnvConfig
-from socnav_mj.crowd import Crowd, CrowdSnapshot
+from socnav_mj.crowd import Crowd
 from socnav_mj.env_setup import SceneLike, resolve_env
 from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError
 from socnav_mj.obstacles import ObstacleSet
@@ -192,13 +192,9 @@ class SocNavEnv(gym.Env):
 
     # ------------------------------------------------------------------ crowd queries
 
-    def _snapshot(self) -> CrowdSnapshot:
-        n = self.scenario.n_humans
-        pos, vel = self.world.state.snapshot()
-        return CrowdSnapshot(pos[1 : n + 1], vel[1 : n + 1], pos[0], vel[0])
-
     def _crowd_setpoints(self) -> np.ndarray:
-        return self.crowd.setpoints(self._snapshot())
+        state = self.world.state
+        return self.crowd.world_setpoints(state.pos, state.vel)
 
     def predict_humans(self) -> dict[str, np.ndarray]:
         """Humans' next positions and velocities as the crowd models set them now.

@@ -10,7 +10,9 @@ reset it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -84,9 +86,9 @@ def _contact_events(
     return robot_human, robot_obstacle, pairs
 
 
-@dataclass(frozen=True)
-class PhysicsEvents:
-    """What happened during one control step.
+class PhysicsEvents(NamedTuple):
+    """What happened during one control step (a tuple: built every step, and a frozen
+    dataclass costs several times more to build).
 
     Attributes:
         trace: (n_samples + 1, n_agents, 2) positions at the start and after each sample.
@@ -110,35 +112,64 @@ class Simulator:
         self.stride = world.sample_stride
         self.n_samples = world.n_substeps // world.sample_stride
         self._geom_agent = world.handles.geom_agent
+        self._owner = world.handles.geom_agent.tolist()  # Python ints: a few contacts a step
         self._n_agents = world.handles.n_agents
+        self._trace_shape = (self.n_samples + 1, self._n_agents, 2)
         self._warning_counts = world.data.warning.number  # a live view: MjData never moves
 
     def step(self, setpoints: np.ndarray) -> PhysicsEvents:
         """Apply velocity setpoints (n_agents, 2) in m/s for one control step."""
         w = self.world
         model, data, state = w.model, w.data, w.state
-        trace = np.empty((self.n_samples + 1, self._n_agents, 2))
-        trace[0] = state.pos
-        state.set_setpoints(setpoints)
-        contacts: list[np.ndarray] = []
-        pos, stride, mj_step = state.pos, self.stride, mujoco.mj_step
+        trace = np.empty(self._trace_shape)
+        pos = state.pos
+        trace[0] = pos
+        state.ctrl[:] = setpoints
+        # (geom pairs, distances) of each sample that has contacts, as Python lists: a
+        # step sees a few contacts, and list work is cheaper than numpy on so few
+        contacts: list[tuple[list[list[int]], list[float]]] = []
+        stride, mj_step = self.stride, mujoco.mj_step
         for k in range(1, self.n_samples + 1):
             mj_step(model, data, stride)
             trace[k] = pos
             if data.ncon:
-                contacts.append(_contacts(data))
+                con = data.contact
+                contacts.append((con.geom.tolist(), con.dist.tolist()))
         # MuJoCo answers a diverged state by silently resetting the data (and a bad
-        # ctrl by ignoring it); its warning counters are the only trace left.
-        counts = self._warning_counts
-        if any(counts[i] for i in _DIVERGENCE_LIST) or not np.isfinite(trace[-1]).all():
+        # ctrl by ignoring it); its warning counters are the only trace left. A sum of
+        # the final positions is finite exactly when all of them are (they are far
+        # below overflow).
+        counts = self._warning_counts.tolist()
+        if any(counts[i] for i in _DIVERGENCE_LIST) or not math.isfinite(sum(pos.ravel().tolist())):
             raise SimulationError(
                 "MuJoCo diverged (non-finite or reset state); "
                 "lower physics.timestep or check the scene"
             )
-        robot_human, robot_obstacle, pairs = _contact_events(
-            contacts, self._geom_agent, None, self._n_agents, 1
-        )
-        return PhysicsEvents(trace, bool(robot_human[0]), bool(robot_obstacle[0]), pairs[0])
+        if not contacts:
+            return PhysicsEvents(trace, False, False, _NO_PAIRS)
+        return PhysicsEvents(trace, *_listed_contact_events(contacts, self._owner, self._n_agents))
+
+
+def _listed_contact_events(
+    contacts: list[tuple[list[list[int]], list[float]]], owner: list[int], n_agents: int
+) -> tuple[bool, bool, np.ndarray]:
+    """``_contact_events`` of one world from listed contacts: (robot-human contact,
+    robot-obstacle contact, sorted unique touching human-pair codes), the same flags."""
+    robot_human = robot_obstacle = False
+    pairs: set[int] = set()
+    for geoms, dists in contacts:
+        for (g1, g2), dist in zip(geoms, dists, strict=True):
+            a, b = owner[g1], owner[g2]
+            lo, hi = (a, b) if a < b else (b, a)
+            if lo == 0:
+                robot_human = robot_human or hi > 0
+            elif lo > 0:
+                if dist < 0:
+                    pairs.add(lo * n_agents + hi)
+            elif hi == 0:  # lo is NOT_AGENT: a wall or obstacle
+                robot_obstacle = True
+    codes = np.array(sorted(pairs), dtype=np.int64) if pairs else _NO_PAIRS
+    return robot_human, robot_obstacle, codes
 
 
 @dataclass(frozen=True)

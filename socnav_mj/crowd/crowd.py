@@ -7,13 +7,14 @@ is the sticky ``reached`` mask, updated by ``mark_arrivals`` after a step.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from socnav_mj.config import AGENT_RADIUS, CrowdConfig
-from socnav_mj.crowd.orca import OrcaSolver, preferred_velocities
+from socnav_mj.crowd.orca import OrcaSolver, preferred_velocities, preferred_velocity_rows
 from socnav_mj.crowd.social_force import social_force_setpoints
 from socnav_mj.obstacles import Obstacle, ObstacleSet, rvo_polygons
 from socnav_mj.scenarios import Scenario
@@ -58,6 +59,7 @@ class Crowd:
             self.robot_goal = scenario.robot_goal.copy()
             self.robot_radius, self.robot_v_pref = scenario.robot_radius, scenario.robot_v_pref
         self.reached = np.zeros(self.n, dtype=bool)
+        self._v_pref_list = self.v_pref.tolist()
         self.orca_idx = np.flatnonzero(self.models == HumanModel.ORCA)
         self.sf_idx = np.flatnonzero(self.models == HumanModel.SOCIAL_FORCE)
         # Agents seen by both models: the humans, then the robot when it is visible.
@@ -66,7 +68,8 @@ class Crowd:
         self._v_pref = np.append(self.v_pref, self.robot_v_pref) if visible else self.v_pref
         self._goals = np.vstack([self.goals, self.robot_goal]) if visible else self.goals
         self._all_orca = len(self.orca_idx) == self.n
-        self._orca_only = not visible and self._all_orca
+        # the world rows (socnav_mj.world.state) of the agents seen, in ``_agents`` order
+        self._world_rows = np.arange(1, self.n + 1 + visible) % (self.n + 1)
         self._pos = np.zeros((len(self._radii), 2))
         self._vel = np.zeros((len(self._radii), 2))
         if len(self.orca_idx):
@@ -86,24 +89,50 @@ class Crowd:
 
     def setpoints(self, snap: CrowdSnapshot) -> np.ndarray:
         """Velocity setpoints (N, 2) in m/s for every human, from one snapshot."""
-        out = np.zeros((self.n, 2))
         if self.n == 0:
-            return out
-        pos, vel = self._agents(snap)
-        if self._orca_only:  # every agent seen is an ORCA human: no index gathers
-            pref = preferred_velocities(pos, self.goals, self.v_pref, self.cfg.orca)
-            return self._stand(self.orca.solve(pos, vel, pref))
-        if self._all_orca:  # every human ORCA, the robot seen last: slices, no gathers
+            return np.zeros((0, 2))
+        return self._setpoints(*self._agents(snap))
+
+    def world_setpoints(self, agent_pos: np.ndarray, agent_vel: np.ndarray) -> np.ndarray:
+        """``setpoints`` from a world's agent arrays (n_agents, 2), row 0 the robot and
+        rows 1..N the humans (socnav_mj.world.state's layout): the env's per-step call,
+        without a snapshot's copies."""
+        n = self.n
+        if n == 0:
+            return np.zeros((0, 2))
+        if not self._all_orca:
+            return self._setpoints(agent_pos[self._world_rows], agent_vel[self._world_rows])
+        pos = agent_pos[1 : n + 1]
+        pref = preferred_velocity_rows(pos, self.goals, self._v_pref_list, self.cfg.orca)
+        vel = agent_vel[1 : n + 1].tolist()
+        rows = [p + v + u for p, v, u in zip(pos.tolist(), vel, pref, strict=True)]
+        if self.cfg.robot_visible:  # seen last, its current velocity as its preference
+            robot_vel = agent_vel[0].tolist()
+            rows.append(agent_pos[0].tolist() + robot_vel + robot_vel)
+        return self._stand(np.array(self.orca.solve_rows(self._finite(rows))[:n]))
+
+    def _setpoints(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
+        """Setpoints (N, 2) from the fresh ``_agents`` arrays (K, 2)."""
+        if self._all_orca:  # every human ORCA, the robot (if seen) last: slices, no gathers
             n = self.n
-            pref = vel.copy()
-            pref[:n] = preferred_velocities(pos[:n], self.goals, self.v_pref, self.cfg.orca)
-            return self._stand(self.orca.solve(pos, vel, pref)[:n])
+            rows = np.concatenate((pos, vel, vel), axis=1)
+            rows[:n, 4:6] = preferred_velocities(pos[:n], self.goals, self.v_pref, self.cfg.orca)
+            return self._stand(np.array(self.orca.solve_rows(self._finite(rows.tolist()))[:n]))
+        out = np.zeros((self.n, 2))
         if len(self.orca_idx):
             i = self.orca_idx
             out[i] = self.orca.solve(pos, vel, self.orca_preferences(pos, vel))[i]
         if len(self.sf_idx):
             out[self.sf_idx] = self.social_force(pos, vel)
         return self._stand(out)
+
+    @staticmethod
+    def _finite(rows: list[list[float]]) -> list[list[float]]:
+        """``rows`` if all finite (a sum of such bounded values is finite exactly then);
+        RVO2 must never see NaN or inf."""
+        if not math.isfinite(sum(map(sum, rows))):
+            raise ValueError("ORCA input contains NaN or inf")
+        return rows
 
     def _stand(self, out: np.ndarray) -> np.ndarray:
         """Zero the setpoints (N, 2) of the humans who have arrived."""

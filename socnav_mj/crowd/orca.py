@@ -55,6 +55,25 @@ def preferred_velocities(
     return to_goal * scale[:, None]
 
 
+def preferred_velocity_rows(
+    positions: np.ndarray, goals: np.ndarray, v_pref: list[float], cfg: OrcaConfig
+) -> list[list[float]]:
+    """``preferred_velocities`` as Python rows [ux, uy]: the same floats (numpy's hypot,
+    then the same IEEE divisions and products one agent at a time), for the single env's
+    few agents, where numpy's cost per call outweighs its work."""
+    to_goal = goals - positions
+    dist = np.hypot(to_goal[:, 0], to_goal[:, 1]).tolist()
+    speeds = [1.0] * len(dist) if cfg.unit_pref_speed else v_pref
+    slowdown, out = cfg.slowdown_distance, []
+    for (x, y), d, speed in zip(to_goal.tolist(), dist, speeds, strict=True):
+        if d > slowdown:
+            scale = speed / max(d, 1e-12)
+            out.append([x * scale, y * scale])
+        else:  # the full remaining vector (numpy's scale 1.0 leaves it as is)
+            out.append([x, y])
+    return out
+
+
 class OrcaSolver:
     """A reusable RVO2 simulator; agents are re-added only when the population changes."""
 
