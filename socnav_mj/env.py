@@ -110,6 +110,7 @@ class SocNavEnv(gym.Env):
         self.scenario = scenario
         n = scenario.n_humans
         positions, self._radii, self._active = scenario.agent_layout(self.world.handles.n_agents)
+        self._present_radii = self._radii[: n + 1].tolist()  # the robot's, then the humans'
         self.world.state.reset(positions, self._radii, self._active)
         self.crowd.start(scenario)
         lidar = self.cfg.sensors.lidar
@@ -144,12 +145,12 @@ class SocNavEnv(gym.Env):
         ev = self.sim.step(setpoints)
         self._robot_trace = ev.trace[:, 0].copy()
         self.time += self.dt
-        if not self.unicycle and (v[0] != 0.0 or v[1] != 0.0):
-            self.theta = float(np.arctan2(v[1], v[0]))
+        vx, vy = v.tolist()
+        if not self.unicycle and (vx != 0.0 or vy != 0.0):
+            self.theta = math.atan2(vy, vx)  # libm's, as numpy's arctan2 of a float64
 
         pos = self.world.state.pos
-        d_each = events.min_surface_distances(ev.trace, self._radii, n)
-        d_min = float(d_each.min()) if n else float("inf")
+        d_min = events.min_surface_distance(ev.trace, self._present_radii, n)
         self.crowd.mark_arrivals(pos[1 : n + 1])
         collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact
         hit = collision or ev.robot_obstacle_contact

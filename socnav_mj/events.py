@@ -9,8 +9,8 @@ import numpy as np
 from socnav_mj.types import Outcome
 
 
-def min_surface_distances(trace: np.ndarray, radii: np.ndarray, n_humans: int) -> np.ndarray:
-    """Per-human smallest robot-human surface distance over a control step.
+def min_surface_distance(trace: np.ndarray, radii: list[float], n_humans: int) -> float:
+    """Smallest robot-human surface distance over a control step (inf without humans).
 
     Sampled at every physics substep. Between two samples the relative motion
     is at most (1.0 + 1.5 m/s) * 0.025 s = 6 cm, so the closest approach of
@@ -20,16 +20,20 @@ def min_surface_distances(trace: np.ndarray, radii: np.ndarray, n_humans: int) -
 
     Args:
         trace: (S + 1, n_agents, 2) positions; agent 0 is the robot.
-        radii: (n_agents,) radii in m.
+        radii: the radii in m of the robot and the present humans (n_humans + 1 floats).
         n_humans: humans present (agents 1..n_humans); the rest are parked.
 
     Returns:
-        (n_humans,) distances in m (negative while overlapping).
+        The minimum over humans of (centre distance - r_human - r_robot), in m (negative
+        while overlapping); each human's term is ``batch_min_surface_distances``' one.
     """
+    if not n_humans:
+        return math.inf
     rel = trace[1:, 1 : n_humans + 1, :] - trace[1:, :1, :]
-    x, y = rel[..., 0], rel[..., 1]  # x * x + y * y: einsum's sum, bit for bit, and cheaper
-    centre = np.sqrt((x * x + y * y).min(axis=0))
-    return centre - radii[1 : n_humans + 1] - radii[0]
+    rel *= rel  # x * x + y * y: einsum's sum, bit for bit, and cheaper
+    centre = np.sqrt(np.minimum.reduce(rel[..., 0] + rel[..., 1], axis=0)).tolist()
+    robot = radii[0]
+    return min([c - r - robot for c, r in zip(centre, radii[1:], strict=True)])
 
 
 def batch_min_surface_distances(

@@ -75,9 +75,11 @@ def make_observation(
     ``obstacle_points`` (W, 2) become static entries (px, py, 0, 0, obstacle_radius): the
     wall's contact margin, within which a robot collides."""
     n = len(human_radii)
-    robot = np.empty(len(ROBOT_FIELDS), dtype=np.float32)
-    robot[0:2], robot[2:4], robot[5:7] = robot_pos, robot_vel, robot_goal
-    robot[4], robot[7], robot[8] = robot_radius, robot_v_pref, theta
+    px, py = robot_pos.tolist()
+    vx, vy = robot_vel.tolist()
+    gx, gy = robot_goal.tolist()
+    # one conversion of Python floats: float32 rounding as an array assignment's
+    robot = np.array([px, py, vx, vy, robot_radius, gx, gy, robot_v_pref, theta], np.float32)
     humans = np.zeros((n_max, len(HUMAN_FIELDS)), dtype=np.float32)
     humans[:n, 0:2] = human_pos
     humans[:n, 2:4] = human_vel
