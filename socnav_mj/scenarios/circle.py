@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from socnav_mj.config import ScenarioConfig
@@ -35,11 +37,18 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
         radii[i], v_pref[i] = draw_attributes(rng, cfg)
         m = 2 * i + 2  # points taken so far
         min_dist = radii[i] + taken_r[:m] + cfg.clearance
+        speed = float(v_pref[i])
         for _ in range(cfg.max_tries):
-            u = rng.random(3)  # the angle's draw, then the noise's: one stream, one call
-            angle = u[0] * 2.0 * np.pi
-            p = cfg.circle_radius * np.array([np.cos(angle), np.sin(angle)])
-            p += (u[1:] - 0.5) * v_pref[i]
+            # the angle's draw, then the noise's: one stream, one call. Python floats:
+            # the same IEEE products and sums, libm's cos and sin (numpy's float64 ones)
+            u0, u1, u2 = rng.random(3).tolist()
+            angle = u0 * 2.0 * math.pi
+            p = np.array(
+                [
+                    cfg.circle_radius * math.cos(angle) + (u1 - 0.5) * speed,
+                    cfg.circle_radius * math.sin(angle) + (u2 - 0.5) * speed,
+                ]
+            )
             if not too_close(p, taken[:m], min_dist) and (
                 free is always_free or (free(p, radii[i]) and free(-p, radii[i]))
             ):
