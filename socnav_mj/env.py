@@ -92,6 +92,8 @@ class SocNavEnv(gym.Env):
         else:  # components bounded by v_pref; larger vectors are scaled down to v_pref
             self.action_space = gym.spaces.Box(-v, v, shape=(2,), dtype=np.float32)
         self._unicycle = (0.0, 0.0)
+        self._shaped = bool(self.cfg.reward.goal_progress)
+        self._partial = self.cfg.sensors.partial
         self.scenario: Scenario | None = None
         self._renderer = None
         self._done = True
@@ -124,6 +126,7 @@ class SocNavEnv(gym.Env):
         self._command = np.zeros(2)
         self._unicycle = (0.0, 0.0)
         self._robot_trace = scenario.robot_start[None].astype(float)
+        self._goal_xy = scenario.robot_goal.tolist()
         self._done = False
         return self._observation(), {"time": 0.0, "n_humans": n}
 
@@ -133,7 +136,7 @@ class SocNavEnv(gym.Env):
         v = self._velocity_command(self._validate_action(action))
         self._command = v
         goal = self.scenario.robot_goal
-        shaped = bool(self.cfg.reward.goal_progress)  # the default reward needs no distances
+        shaped = self._shaped  # the default reward needs no distances
         before = math.hypot(*(self.world.state.pos[0] - goal)) if shaped else 0.0
         human_sp = self._pending if self._pending is not None else self._crowd_setpoints()
         self._pending = None
@@ -154,7 +157,7 @@ class SocNavEnv(gym.Env):
         self.crowd.mark_arrivals(pos[1 : n + 1])
         collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact
         hit = collision or ev.robot_obstacle_contact
-        success = events.reached(pos[0], self.scenario.robot_goal, self.scenario.robot_radius)
+        success = events.reached(pos[0].tolist(), self._goal_xy, self.scenario.robot_radius)
         outcome = events.outcome(hit, success, self.time, self.cfg.time_limit)
         r, terms = reward(
             hit,
@@ -275,6 +278,8 @@ class SocNavEnv(gym.Env):
 
     def _visible_humans(self) -> np.ndarray | None:
         """(N,) bool of the humans the robot perceives now; None: all (the default)."""
+        if not self._partial:
+            return None
         pos, n = self.world.state.pos, self.scenario.n_humans
         return sensing.perceived(pos[0], self.theta, pos[1 : n + 1], self.cfg.sensors, self._rays)
 
