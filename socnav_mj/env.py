@@ -125,7 +125,7 @@ class SocNavEnv(gym.Env):
         self._pending: np.ndarray | None = None
         self._command = np.zeros(2)
         self._unicycle = (0.0, 0.0)
-        self._robot_trace = scenario.robot_start[None].astype(float)
+        self._trace = scenario.robot_start[None, None].astype(float)  # the robot's start
         self._goal_xy = scenario.robot_goal.tolist()
         self._done = False
         return self._observation(), {"time": 0.0, "n_humans": n}
@@ -146,7 +146,7 @@ class SocNavEnv(gym.Env):
         setpoints[1 : n + 1] = human_sp
         crowdnav_hit = self._crowdnav_collision(v) if self._crowdnav_test else False
         ev = self.sim.step(setpoints)
-        self._robot_trace = ev.trace[:, 0].copy()
+        self._trace = ev.trace  # a fresh array every step: kept, not copied
         self.time += self.dt
         vx, vy = v.tolist()
         if not self.unicycle and (vx != 0.0 or vy != 0.0):
@@ -235,7 +235,7 @@ class SocNavEnv(gym.Env):
     def robot_trace(self) -> np.ndarray:
         """The robot's positions (S + 1, 2) at every physics sample of the last step, its
         start included (sampled every ``trace_dt`` s)."""
-        return self._robot_trace.copy()
+        return self._trace[:, 0].copy()
 
     @property
     def trace_dt(self) -> float:
