@@ -226,10 +226,12 @@ class SocNavVectorEnv(VectorEnv):
         self.time[stepping] += self.dt
         d_min = events.batch_min_surface_distances(ev.trace, self._radii, self._active)
         self.crowd.mark_arrivals(pos[:, 1:], stepping)
-        if not self.unicycle:  # heading along the command (elementwise: as the single env)
-            cmd = setpoints[:, 0]
-            moving = stepping & ((cmd[:, 0] != 0.0) | (cmd[:, 1] != 0.0))
-            self.theta[moving] = np.arctan2(cmd[moving, 1], cmd[moving, 0])
+        if not self.unicycle:  # heading along the command: libm's atan2, as the single env
+            cmd = setpoints[:, 0].tolist()
+            for k in live:
+                vx, vy = cmd[k]
+                if vx != 0.0 or vy != 0.0:
+                    self.theta[k] = math.atan2(vy, vx)
         robot_pos, goals, radius = pos[:, 0].tolist(), self._goals.tolist(), self._robot_radius
         success = np.zeros(n, dtype=bool)
         for k in live:  # math.hypot, as events.reached: the same rounding at the goal's edge
