@@ -67,7 +67,7 @@ class CrowdBatch:
 
     def _world_layout(self, k: int, n_agents: int) -> tuple[np.ndarray, ...] | None:
         """World k's part of the layout: the flattened-state rows of the agents its ORCA
-        humans see (``Crowd._agents`` order: humans, then the robot when visible), the
+        humans see (``Crowd.world_setpoints`` order: humans, then the robot when visible), the
         ORCA humans among them, their output rows, goals and preferred speeds."""
         c = self.crowds[k]
         if not len(c.orca_idx):

@@ -68,30 +68,20 @@ class Crowd:
         self._v_pref = np.append(self.v_pref, self.robot_v_pref) if visible else self.v_pref
         self._goals = np.vstack([self.goals, self.robot_goal]) if visible else self.goals
         self._all_orca = len(self.orca_idx) == self.n
-        # the world rows (socnav_mj.world.state) of the agents seen, in ``_agents`` order
+        # the world rows (socnav_mj.world.state) of the agents seen: humans, then the robot
         self._world_rows = np.arange(1, self.n + 1 + visible) % (self.n + 1)
-        self._pos = np.zeros((len(self._radii), 2))
-        self._vel = np.zeros((len(self._radii), 2))
         if len(self.orca_idx):
             solved = np.zeros(len(self._radii), dtype=bool)
             solved[self.orca_idx] = True
             self.orca.configure(self._radii, self._v_pref, solved=solved)
 
-    def _agents(self, snap: CrowdSnapshot) -> tuple[np.ndarray, np.ndarray]:
-        """Positions and velocities (K, 2) of every agent the humans see (fresh arrays)."""
-        if not self.cfg.robot_visible:
-            return np.array(snap.human_pos, dtype=float), np.array(snap.human_vel, dtype=float)
-        pos, vel = self._pos.copy(), self._vel.copy()
-        pos[: self.n], vel[: self.n] = snap.human_pos, snap.human_vel
-        if self.cfg.robot_visible:
-            pos[self.n], vel[self.n] = snap.robot_pos, snap.robot_vel
-        return pos, vel
-
     def setpoints(self, snap: CrowdSnapshot) -> np.ndarray:
         """Velocity setpoints (N, 2) in m/s for every human, from one snapshot."""
         if self.n == 0:
             return np.zeros((0, 2))
-        return self._setpoints(*self._agents(snap))
+        pos = np.vstack([snap.robot_pos, snap.human_pos])  # the world's layout: robot first
+        vel = np.vstack([snap.robot_vel, snap.human_vel])
+        return self.world_setpoints(pos, vel)
 
     def world_setpoints(self, agent_pos: np.ndarray, agent_vel: np.ndarray) -> np.ndarray:
         """``setpoints`` from a world's agent arrays (n_agents, 2), row 0 the robot and
@@ -100,25 +90,18 @@ class Crowd:
         n = self.n
         if n == 0:
             return np.zeros((0, 2))
-        if not self._all_orca:
-            return self._setpoints(agent_pos[self._world_rows], agent_vel[self._world_rows])
-        pos = agent_pos[1 : n + 1]
-        pref = preferred_velocity_rows(pos, self.goals, self._v_pref_list, self.cfg.orca)
-        vel = agent_vel[1 : n + 1].tolist()
-        rows = [p + v + u for p, v, u in zip(pos.tolist(), vel, pref, strict=True)]
-        if self.cfg.robot_visible:  # seen last, its current velocity as its preference
-            robot_vel = agent_vel[0].tolist()
-            rows.append(agent_pos[0].tolist() + robot_vel + robot_vel)
-        return self._stand(np.array(self.orca.solve_rows(self._finite(rows))[:n]))
-
-    def _setpoints(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
-        """Setpoints (N, 2) from the fresh ``_agents`` arrays (K, 2)."""
-        if self._all_orca:  # every human ORCA, the robot (if seen) last: slices, no gathers
-            n = self.n
-            rows = np.concatenate((pos, vel, vel), axis=1)
-            rows[:n, 4:6] = preferred_velocities(pos[:n], self.goals, self.v_pref, self.cfg.orca)
-            return self._stand(np.array(self.orca.solve_rows(self._finite(rows.tolist()))[:n]))
-        out = np.zeros((self.n, 2))
+        if self._all_orca:  # RVO2's rows straight from Python floats: no gathers
+            pos = agent_pos[1 : n + 1]
+            pref = preferred_velocity_rows(pos, self.goals, self._v_pref_list, self.cfg.orca)
+            vel = agent_vel[1 : n + 1].tolist()
+            rows = [p + v + u for p, v, u in zip(pos.tolist(), vel, pref, strict=True)]
+            if self.cfg.robot_visible:  # seen last, its current velocity as its preference
+                robot_vel = agent_vel[0].tolist()
+                rows.append(agent_pos[0].tolist() + robot_vel + robot_vel)
+            return self._stand(np.array(self.orca.solve_rows(self._finite(rows))[:n]))
+        # every agent the humans see (K, 2): the humans, then the robot when visible
+        pos, vel = agent_pos[self._world_rows], agent_vel[self._world_rows]
+        out = np.zeros((n, 2))
         if len(self.orca_idx):
             i = self.orca_idx
             out[i] = self.orca.solve(pos, vel, self.orca_preferences(pos, vel))[i]
@@ -141,7 +124,8 @@ class Crowd:
         return out
 
     def orca_preferences(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
-        """Preferred velocities (K, 2) of every agent the humans see (``_agents`` arrays).
+        """Preferred velocities (K, 2) of every agent the humans see (the arrays
+        ``world_setpoints`` gathers: the humans, then the robot when visible).
 
         Only ORCA humans' preferred velocities matter to their own solutions; everyone
         else keeps their current velocity as a preference.
@@ -152,7 +136,7 @@ class Crowd:
         return pref
 
     def social_force(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
-        """Setpoints (S, 2) of the Social Force humans from the ``_agents`` arrays."""
+        """Setpoints (S, 2) of the Social Force humans from ``world_setpoints``' arrays."""
         reached = np.append(self.reached, False) if self.cfg.robot_visible else self.reached
         walls = self.obstacles.nearest(pos[self.sf_idx]) if len(self.obstacles) else None
         return social_force_setpoints(
