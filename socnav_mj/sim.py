@@ -111,7 +111,6 @@ class Simulator:
         self.world = world
         self.stride = world.sample_stride
         self.n_samples = world.n_substeps // world.sample_stride
-        self._geom_agent = world.handles.geom_agent
         self._owner = world.handles.geom_agent.tolist()  # Python ints: a few contacts a step
         self._n_agents = world.handles.n_agents
         self._trace_shape = (self.n_samples + 1, self._n_agents, 2)
@@ -124,7 +123,7 @@ class Simulator:
         trace = np.empty(self._trace_shape)
         pos = state.pos
         trace[0] = pos
-        state.ctrl[:] = setpoints
+        state.set_setpoints(setpoints)
         # (geom pairs, distances) of each sample that has contacts, as Python lists: a
         # step sees a few contacts, and list work is cheaper than numpy on so few
         contacts: list[tuple[list[list[int]], list[float]]] = []
