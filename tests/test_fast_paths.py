@@ -124,3 +124,22 @@ def test_heading_is_numpy_arctan2_of_the_command():
         assert env.theta == float(np.arctan2(v[1], v[0]))
         if term or trunc:
             env.reset(seed=6)
+
+
+def test_orca_retuned_in_place_solves_as_a_fresh_solver():
+    from socnav_mj.crowd.orca import OrcaSolver
+
+    rng = np.random.default_rng(6)
+    reused = OrcaSolver(OrcaConfig(), 0.25)
+    retuned = 0
+    for k in (6, 6, 6, 4, 4, 6):  # same population size (retuned), then others (re-added)
+        radii, speeds = rng.uniform(0.25, 0.35, k), rng.uniform(0.5, 1.5, k)
+        solved = rng.random(k) < 0.7
+        retuned += k == reused.n_agents
+        reused.configure(radii, speeds, solved=solved)
+        fresh = OrcaSolver(OrcaConfig(), 0.25)
+        fresh.configure(radii, speeds, solved=solved)
+        pos, vel = rng.uniform(-2, 2, (k, 2)), rng.uniform(-1, 1, (k, 2))
+        pref = rng.uniform(-1, 1, (k, 2))
+        np.testing.assert_array_equal(reused.solve(pos, vel, pref), fresh.solve(pos, vel, pref))
+    assert retuned == 3

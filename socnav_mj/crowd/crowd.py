@@ -20,6 +20,10 @@ from socnav_mj.obstacles import Obstacle, ObstacleSet, rvo_polygons
 from socnav_mj.scenarios import Scenario
 from socnav_mj.types import HumanModel
 
+_ORCA, _SOCIAL_FORCE = int(HumanModel.ORCA), int(HumanModel.SOCIAL_FORCE)
+_NO_HUMANS = np.zeros(0, dtype=np.int64)
+_NO_HUMANS.setflags(write=False)
+
 
 @dataclass(frozen=True)
 class CrowdSnapshot:
@@ -60,14 +64,21 @@ class Crowd:
             self.robot_radius, self.robot_v_pref = scenario.robot_radius, scenario.robot_v_pref
         self.reached = np.zeros(self.n, dtype=bool)
         self._v_pref_list = self.v_pref.tolist()
-        self.orca_idx = np.flatnonzero(self.models == HumanModel.ORCA)
-        self.sf_idx = np.flatnonzero(self.models == HumanModel.SOCIAL_FORCE)
+        models = self.models.tolist()  # a list's scan beats two flatnonzero calls
+        self._all_orca = _SOCIAL_FORCE not in models
+        if self._all_orca:
+            self.orca_idx, self.sf_idx = np.arange(self.n), _NO_HUMANS
+        else:
+            self.orca_idx = np.flatnonzero(self.models == _ORCA)
+            self.sf_idx = np.flatnonzero(self.models == _SOCIAL_FORCE)
         # Agents seen by both models: the humans, then the robot when it is visible.
         visible = self.cfg.robot_visible
-        self._radii = np.append(self.radii, self.robot_radius) if visible else self.radii
-        self._v_pref = np.append(self.v_pref, self.robot_v_pref) if visible else self.v_pref
-        self._goals = np.vstack([self.goals, self.robot_goal]) if visible else self.goals
-        self._all_orca = len(self.orca_idx) == self.n
+        if visible:
+            self._radii = np.concatenate((self.radii, (self.robot_radius,)))
+            self._v_pref = np.concatenate((self.v_pref, (self.robot_v_pref,)))
+            self._goals = np.concatenate((self.goals, self.robot_goal[None]))
+        else:
+            self._radii, self._v_pref, self._goals = self.radii, self.v_pref, self.goals
         # the world rows (socnav_mj.world.state) of the agents seen: humans, then the robot
         self._world_rows = np.arange(1, self.n + 1 + visible) % (self.n + 1)
         if len(self.orca_idx):

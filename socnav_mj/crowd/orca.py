@@ -10,6 +10,8 @@ velocities, all of which are set before every solve (SPEC section 3).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import rvo2
 
@@ -97,33 +99,41 @@ class OrcaSolver:
     ) -> None:
         """Set the population: true radii (K,) in m, max speeds (K,) in m/s, and which
         agents' solutions are wanted (default: all; see ``set_solved``)."""
-        radii = np.asarray(radii, dtype=float)
-        max_speeds = np.asarray(max_speeds, dtype=float)
-        solved = np.ones(len(radii), dtype=bool) if solved is None else np.asarray(solved, bool)
-        same = np.array_equal(radii, self._radii) and np.array_equal(max_speeds, self._max_speeds)
-        if same:
-            if not np.array_equal(solved, self._solved):
-                self.set_solved(solved)
-            return
-        if not (np.all(np.isfinite(radii)) and np.all(np.isfinite(max_speeds))):
-            raise ValueError("ORCA radii and max speeds must be finite")
+        radii_l = np.asarray(radii, dtype=float).tolist()
+        speeds_l = np.asarray(max_speeds, dtype=float).tolist()
+        solved_l = [True] * len(radii_l) if solved is None else np.asarray(solved, bool).tolist()
+        if radii_l != self._radii.tolist() or speeds_l != self._max_speeds.tolist():
+            if not (math.isfinite(sum(radii_l)) and math.isfinite(sum(speeds_l))):
+                raise ValueError("ORCA radii and max speeds must be finite")
+            self._populate(radii_l, speeds_l)
+        if solved_l != self._solved.tolist():
+            self.set_solved(np.array(solved_l, dtype=bool))
+
+    def _populate(self, radii: list[float], max_speeds: list[float]) -> None:
+        """Agents of these radii and speeds. The same number as before keeps its agents
+        and retunes them (every solve rewrites their positions and velocities, and
+        ``doStep`` rebuilds neighbours and ORCA lines, so that is exact); another
+        number is added afresh, every agent wanted."""
         sim, c = self.sim, self.cfg
-        sim.clearAgents()
-        for r, s in zip(radii, max_speeds, strict=False):
-            sim.addAgent(
-                (0.0, 0.0),
-                c.neighbor_dist,
-                c.max_neighbors,
-                c.time_horizon,
-                c.time_horizon_obst,
-                float(r) + c.radius_margin,
-                float(s),
-                (0.0, 0.0),
-            )
-        self._radii, self._max_speeds = radii.copy(), max_speeds.copy()
-        self._solved = np.ones(len(radii), dtype=bool)
-        if not solved.all():
-            self.set_solved(solved)
+        if len(radii) == len(self._radii):
+            for i, (r, s) in enumerate(zip(radii, max_speeds, strict=True)):
+                sim.setAgentRadius(i, r + c.radius_margin)
+                sim.setAgentMaxSpeed(i, s)
+        else:
+            sim.clearAgents()
+            for r, s in zip(radii, max_speeds, strict=True):
+                sim.addAgent(
+                    (0.0, 0.0),
+                    c.neighbor_dist,
+                    c.max_neighbors,
+                    c.time_horizon,
+                    c.time_horizon_obst,
+                    r + c.radius_margin,
+                    s,
+                    (0.0, 0.0),
+                )
+            self._solved = np.ones(len(radii), dtype=bool)
+        self._radii, self._max_speeds = np.array(radii), np.array(max_speeds)
 
     def set_solved(self, solved: np.ndarray) -> None:
         """Mark which agents' ORCA velocities are wanted (bool (K,)).
