@@ -60,10 +60,9 @@ class AgentState:
         """
         mujoco.mj_resetData(self.model, self.data)
         self.pos[:] = park(positions, active)
-        key = (active.tobytes(), np.asarray(radii, dtype=float).tobytes())
-        if key != self._taking_part:  # the model still holds last episode's, if the same
-            _take_part(self.model, self.handles, active, radii, self._bits)
-            self._taking_part = key
+        self._taking_part = _take_part(
+            self.model, self.handles, active, radii, self._bits, self._taking_part
+        )
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -90,17 +89,24 @@ def _take_part(
     active: np.ndarray,
     radii: np.ndarray,
     bits: tuple[np.ndarray, np.ndarray, np.ndarray],
-) -> None:
-    """Contacts, radii and visibility of one world's agents for a new episode."""
-    contype, conaffinity, collider_alpha = bits
-    geoms = handles.collider_geoms
-    model.geom_contype[geoms] = np.where(active, contype, 0)
-    model.geom_conaffinity[geoms] = np.where(active, conaffinity, 0)
-    set_radii(model, handles, radii)
-    # alpha 0 also makes ray casting (socnav_mj.world.rays) skip agents not taking part
-    if len(handles.visual_geoms):
-        model.geom_rgba[handles.visual_geoms, 3] = np.where(active, 1.0, 0.0)
-    model.geom_rgba[geoms, 3] = np.where(active, collider_alpha, 0.0)
+    held: tuple[bytes, bytes] | None,
+) -> tuple[bytes, bytes]:
+    """Contacts, radii and visibility of one world's agents for a new episode; ``held``
+    is what the model holds from the last episode (None: unknown), and only what differs
+    is written. Returns what the model holds now."""
+    key = (active.tobytes(), np.asarray(radii, dtype=float).tobytes())
+    if held is None or key[0] != held[0]:
+        contype, conaffinity, collider_alpha = bits
+        geoms = handles.collider_geoms
+        model.geom_contype[geoms] = np.where(active, contype, 0)
+        model.geom_conaffinity[geoms] = np.where(active, conaffinity, 0)
+        # alpha 0 also makes ray casting (socnav_mj.world.rays) skip agents not taking part
+        if len(handles.visual_geoms):
+            model.geom_rgba[handles.visual_geoms, 3] = np.where(active, 1.0, 0.0)
+        model.geom_rgba[geoms, 3] = np.where(active, collider_alpha, 0.0)
+    if held is None or key[1] != held[1]:
+        set_radii(model, handles, radii)
+    return key
 
 
 class VectorState:
@@ -144,10 +150,9 @@ class VectorState:
         self.vel[k] = 0.0
         self.ctrl[k] = 0.0
         self._warmstart[k] = 0.0
-        key = (active.tobytes(), np.asarray(radii, dtype=float).tobytes())
-        if key != self._taking_part[k]:
-            _take_part(self.model, self.handles[k], active, radii, self._bits)
-            self._taking_part[k] = key
+        self._taking_part[k] = _take_part(
+            self.model, self.handles[k], active, radii, self._bits, self._taking_part[k]
+        )
 
 
 def set_radii(model: mujoco.MjModel, handles: Handles, radii: np.ndarray) -> None:
