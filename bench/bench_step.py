@@ -120,16 +120,17 @@ def time_shares(name: str, model: str, steps: int) -> tuple[float, float]:
         def __getattr__(self, item):
             return getattr(self._real, item)
 
-    real_mj, real_solve = sim_module.mujoco, OrcaSolver.solve
+    # every ORCA solve, the all-ORCA crowd's and the mixed crowd's, goes through solve_rows
+    real_mj, real_solve = sim_module.mujoco, OrcaSolver.solve_rows
     proxy = _Mj(real_mj)
     solve = _Timed(real_solve)
     sim_module.mujoco = proxy
-    OrcaSolver.solve = lambda self, *a: solve(self, *a)
+    OrcaSolver.solve_rows = lambda self, *a: solve(self, *a)
     try:
         env = SocNavEnv(name, human_model=model)
         spent = env_block(env, steps, {})
     finally:
-        sim_module.mujoco, OrcaSolver.solve = real_mj, real_solve
+        sim_module.mujoco, OrcaSolver.solve_rows = real_mj, real_solve
     return proxy.mj_step.total / spent, solve.total / spent
 
 
