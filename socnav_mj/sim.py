@@ -38,45 +38,37 @@ _NO_PAIRS = np.zeros(0, dtype=np.int64)
 _NO_PAIRS.setflags(write=False)
 
 
-def _contacts(data: mujoco.MjData) -> np.ndarray:
-    """(ncon, 3) int rows of the current contacts: geom1, geom2, touching (dist < 0, not
-    only within a pair's margin)."""
-    n, con = data.ncon, data.contact
-    out = np.empty((n, 3), dtype=np.int64)
-    out[:, :2] = con.geom[:n]
-    out[:, 2] = con.dist[:n] < 0
-    return out
+def _contacts(data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    """The current contacts' geom pairs (ncon, 2) and whether each touches (dist < 0, not
+    only within a pair's margin): copies, MjData's contact buffer is rewritten every step."""
+    con = data.contact
+    return con.geom.copy(), con.dist < 0
 
 
 def _contact_events(
-    contacts: list[np.ndarray],
+    contacts: list[tuple[np.ndarray, np.ndarray]],
     geom_agent: np.ndarray,
-    geom_world: np.ndarray | None,
+    geom_world: np.ndarray,
     n_agents: int,
     n_worlds: int,
 ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     """Per world: robot-human contact, robot-obstacle contact and the sorted unique codes
-    ``i * n_agents + j`` of touching human pairs, from the contacts of all samples of a
-    step at once (the same flags as sample by sample, for a fraction of the numpy calls)."""
+    ``i * n_agents + j`` of touching human pairs, from the ``_contacts`` of all samples of
+    a step at once (the same flags as sample by sample, for a fraction of the numpy calls;
+    the single env classifies its few contacts in Python: ``_listed_contact_events``)."""
     robot_human = np.zeros(n_worlds, dtype=bool)
     robot_obstacle = np.zeros(n_worlds, dtype=bool)
     pairs = [_NO_PAIRS] * n_worlds
     if not contacts:
         return robot_human, robot_obstacle, pairs
-    c = np.concatenate(contacts) if len(contacts) > 1 else contacts[0]
-    owners = geom_agent[c[:, :2]]
+    geoms = np.concatenate([g for g, _ in contacts])
+    touching = np.concatenate([t for _, t in contacts])
+    owners = geom_agent[geoms]
     lo, hi = owners.min(axis=1), owners.max(axis=1)
-    if n_worlds == 1:  # the single env's step: no world bookkeeping
-        humans = (lo > 0) & (c[:, 2] == 1)
-        robot_human[0] = ((lo == 0) & (hi > 0)).any()
-        robot_obstacle[0] = ((hi == 0) & (lo == NOT_AGENT)).any()
-        if humans.any():
-            pairs[0] = np.unique(lo[humans] * n_agents + hi[humans])
-        return robot_human, robot_obstacle, pairs
-    world = geom_world[c[:, :2]].max(axis=1)
+    world = geom_world[geoms].max(axis=1)
     robot_human[world[(lo == 0) & (hi > 0)]] = True
     robot_obstacle[world[(hi == 0) & (lo == NOT_AGENT)]] = True
-    humans = (lo > 0) & (c[:, 2] == 1)
+    humans = (lo > 0) & touching
     if humans.any():
         a2 = n_agents * n_agents
         unique = np.unique((world[humans] * n_agents + lo[humans]) * n_agents + hi[humans])
@@ -206,7 +198,7 @@ class VectorSimulator:
         trace = np.empty((self.n_samples + 1, n_worlds, a, 2))
         trace[0] = state.pos
         state.ctrl[:] = setpoints
-        contacts: list[np.ndarray] = []
+        contacts: list[tuple[np.ndarray, np.ndarray]] = []
         for k in range(self.n_samples):
             mujoco.mj_step(model, data, self.stride)
             trace[k + 1] = state.pos

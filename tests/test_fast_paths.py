@@ -77,10 +77,9 @@ def test_listed_contact_events_are_the_array_ones():
             geoms = rng.integers(0, len(owner), (k, 2))
             dist = rng.uniform(-0.05, 0.08, k)
             samples.append((geoms, dist))
-        arrays = [
-            np.column_stack([g, (d < 0).astype(np.int64)]).astype(np.int64) for g, d in samples
-        ]
-        rh, ro, pairs = _contact_events(arrays, owner, None, n_agents, 1)
+        one_world = np.zeros(len(owner), dtype=np.int64)
+        arrays = [(g, d < 0) for g, d in samples]
+        rh, ro, pairs = _contact_events(arrays, owner, one_world, n_agents, 1)
         listed = [(g.tolist(), d.tolist()) for g, d in samples]
         lrh, lro, lpairs = _listed_contact_events(listed, owner.tolist(), n_agents)
         assert (lrh, lro) == (bool(rh[0]), bool(ro[0]))

@@ -9,6 +9,7 @@ Force), only gathered across worlds so that the Python cost is paid once per ste
 from __future__ import annotations
 
 from collections.abc import Sequence
+from itertools import chain
 
 import numpy as np
 
@@ -176,7 +177,9 @@ class CrowdBatch:
                     solved += self.crowds[k].orca.solve_rows(state[s:e])
                 else:
                     solved += [(0.0, 0.0)] * (e - s)
-            flat_out[self._orca_out] = np.array(solved)[self._orca_rows]
+            # fromiter over the flattened pairs: ~3x cheaper than np.array on a list of tuples
+            flat = np.fromiter(chain.from_iterable(solved), float, 2 * len(solved))
+            flat_out[self._orca_out] = flat.reshape(-1, 2)[self._orca_rows]
         if self._sf_groups:
             self._social_forces(pos, vel, flat_out)
         out[self.reached] = 0.0
