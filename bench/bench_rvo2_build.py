@@ -93,11 +93,16 @@ def workload(solves: int) -> dict[str, object]:
     return result
 
 
-def block(site: Path, solves: int) -> dict[str, object]:
-    env = {
+def site_first(site: Path) -> dict[str, str]:
+    """This process's environment with ``site`` (an unpacked wheel) first on PYTHONPATH."""
+    return {
         **os.environ,
         "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")]),
     }
+
+
+def block(site: Path, solves: int) -> dict[str, object]:
+    env = site_first(site)
     cmd = [sys.executable, __file__, "--worker", "--solves", str(solves)]
     run = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
     res = json.loads(run.stdout)
@@ -130,10 +135,7 @@ def without_walls(doc: object) -> object:
 
 def evaluations(site: Path, out: Path, episodes: int) -> list[object]:
     """The EVALS' JSONs (wall clocks dropped) with ``site``'s rvo2 first on the path."""
-    env = {
-        **os.environ,
-        "PYTHONPATH": os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")]),
-    }
+    env = site_first(site)
     env.setdefault("MUJOCO_GL", "egl")
     docs = []
     for i, args in enumerate(EVALS):
