@@ -64,6 +64,7 @@ class Crowd:
             self.robot_radius, self.robot_v_pref = scenario.robot_radius, scenario.robot_v_pref
         self.reached = np.zeros(self.n, dtype=bool)
         self._v_pref_list = self.v_pref.tolist()
+        self._radii_list = self.radii.tolist()
         models = self.models.tolist()  # a list's scan beats two flatnonzero calls
         self._all_orca = _SOCIAL_FORCE not in models
         if self._all_orca:
@@ -109,7 +110,7 @@ class Crowd:
             if self.cfg.robot_visible:  # seen last, its current velocity as its preference
                 robot_vel = agent_vel[0].tolist()
                 rows.append(agent_pos[0].tolist() + robot_vel + robot_vel)
-            return self._stand(np.array(self.orca.solve_rows(self._finite(rows))[:n]))
+            return self._stand(np.array(self.orca.solve_rows(self._finite(rows), n)))
         # every agent the humans see (K, 2): the humans, then the robot when visible
         pos, vel = agent_pos[self._world_rows], agent_vel[self._world_rows]
         out = np.zeros((n, 2))
@@ -167,7 +168,10 @@ class Crowd:
         """Humans whose centre is within their own radius of their goal stand from now on."""
         if self.n:
             gap = human_pos - self.goals
-            self.reached |= np.hypot(gap[:, 0], gap[:, 1]) < self.radii
+            dist = np.hypot(gap[:, 0], gap[:, 1]).tolist()  # a list: few humans, few arrive
+            for i, (d, r) in enumerate(zip(dist, self._radii_list, strict=True)):
+                if d < r:
+                    self.reached[i] = True
 
     def standing(self) -> np.ndarray:
         """(N,) bool copy of the humans that have arrived and stand still."""

@@ -183,10 +183,13 @@ class OrcaSolver:
             raise ValueError("ORCA input contains NaN or inf")
         return np.array(self.solve_rows(state.tolist()), dtype=float).reshape(k, 2)
 
-    def solve_rows(self, rows: list[list[float]]) -> list[tuple[float, float]]:
+    def solve_rows(
+        self, rows: list[list[float]], wanted: int | None = None
+    ) -> list[tuple[float, float]]:
         """``solve`` on plain rows (px, py, vx, vy, ux, uy), one per configured agent, all
         finite (unchecked): the batch path (socnav_mj.crowd.batch) gathers many worlds'
-        rows in one ``tolist``."""
+        rows in one ``tolist``. Returns the first ``wanted`` agents' velocities (all by
+        default)."""
         sim = self.sim
         set_p, set_v, set_pv = sim.setAgentPosition, sim.setAgentVelocity, sim.setAgentPrefVelocity
         for i, (px, py, vx, vy, ux, uy) in enumerate(rows):
@@ -195,4 +198,4 @@ class OrcaSolver:
             set_pv(i, (ux, uy))
         sim.doStep()
         get = sim.getAgentVelocity
-        return [get(i) for i in range(len(rows))]
+        return [get(i) for i in range(len(rows) if wanted is None else wanted)]
