@@ -30,7 +30,7 @@ def min_surface_distance(trace: np.ndarray, radii: list[float], n_humans: int) -
     if not n_humans:
         return math.inf
     rel = trace[1:, 1 : n_humans + 1, :] - trace[1:, :1, :]
-    rel *= rel  # x * x + y * y: einsum's sum, bit for bit, and cheaper
+    rel *= rel  # squared components; their sum x * x + y * y is einsum's, bit for bit
     centre = np.sqrt(np.minimum.reduce(rel[..., 0] + rel[..., 1], axis=0)).tolist()
     robot = radii[0]
     return min([c - r - robot for c, r in zip(centre, radii[1:], strict=True)])

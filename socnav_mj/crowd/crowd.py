@@ -7,14 +7,18 @@ is the sticky ``reached`` mask, updated by ``mark_arrivals`` after a step.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from socnav_mj.config import AGENT_RADIUS, CrowdConfig
-from socnav_mj.crowd.orca import OrcaSolver, preferred_velocities, preferred_velocity_rows
+from socnav_mj.crowd.orca import (
+    OrcaSolver,
+    finite_rows,
+    preferred_velocities,
+    preferred_velocity_rows,
+)
 from socnav_mj.crowd.social_force import social_force_setpoints
 from socnav_mj.obstacles import Obstacle, ObstacleSet, rvo_polygons
 from socnav_mj.scenarios import Scenario
@@ -110,7 +114,7 @@ class Crowd:
             if self.cfg.robot_visible:  # seen last, its current velocity as its preference
                 robot_vel = agent_vel[0].tolist()
                 rows.append(agent_pos[0].tolist() + robot_vel + robot_vel)
-            return self._stand(np.array(self.orca.solve_rows(self._finite(rows), n)))
+            return self._stand(np.array(self.orca.solve_rows(finite_rows(rows), n)))
         # every agent the humans see (K, 2): the humans, then the robot when visible
         pos, vel = agent_pos[self._world_rows], agent_vel[self._world_rows]
         out = np.zeros((n, 2))
@@ -120,14 +124,6 @@ class Crowd:
         if len(self.sf_idx):
             out[self.sf_idx] = self.social_force(pos, vel)
         return self._stand(out)
-
-    @staticmethod
-    def _finite(rows: list[list[float]]) -> list[list[float]]:
-        """``rows`` if all finite (a sum of such bounded values is finite exactly then);
-        RVO2 must never see NaN or inf."""
-        if not math.isfinite(sum(map(sum, rows))):
-            raise ValueError("ORCA input contains NaN or inf")
-        return rows
 
     def _stand(self, out: np.ndarray) -> np.ndarray:
         """Zero the setpoints (N, 2) of the humans who have arrived."""

@@ -11,6 +11,7 @@ velocities, all of which are set before every solve (SPEC section 3).
 from __future__ import annotations
 
 import math
+from itertools import chain
 
 import numpy as np
 import rvo2
@@ -76,8 +77,17 @@ def preferred_velocity_rows(
     return out
 
 
+def finite_rows(rows: list[list[float]]) -> list[list[float]]:
+    """``rows`` (``OrcaSolver.solve_rows``' input) if every value is finite: RVO2 must
+    never see NaN or inf."""
+    if not all(map(math.isfinite, chain.from_iterable(rows))):
+        raise ValueError("ORCA input contains NaN or inf")
+    return rows
+
+
 class OrcaSolver:
-    """A reusable RVO2 simulator; agents are re-added only when the population changes."""
+    """A reusable RVO2 simulator: agents are retuned when their number stays, re-added when
+    it changes."""
 
     def __init__(self, cfg: OrcaConfig, dt: float) -> None:
         self.cfg = cfg
@@ -179,9 +189,7 @@ class OrcaSolver:
             raise ValueError(f"ORCA solve expects ({k}, 2) arrays")
         state = np.empty((k, 6))
         state[:, 0:2], state[:, 2:4], state[:, 4:6] = positions, velocities, pref_velocities
-        if not np.isfinite(state).all():
-            raise ValueError("ORCA input contains NaN or inf")
-        return np.array(self.solve_rows(state.tolist()), dtype=float).reshape(k, 2)
+        return np.array(self.solve_rows(finite_rows(state.tolist())), dtype=float).reshape(k, 2)
 
     def solve_rows(
         self, rows: list[list[float]], wanted: int | None = None
