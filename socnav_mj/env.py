@@ -112,7 +112,6 @@ class SocNavEnv(gym.Env):
         self.scenario = scenario
         n = scenario.n_humans
         positions, self._radii, self._active = scenario.agent_layout(self.world.handles.n_agents)
-        self._present_radii = self._radii[: n + 1].tolist()  # the robot's, then the humans'
         self.world.state.reset(positions, self._radii, self._active)
         self.crowd.start(scenario)
         lidar = self.cfg.sensors.lidar
@@ -153,7 +152,7 @@ class SocNavEnv(gym.Env):
             self.theta = math.atan2(vy, vx)  # libm's, as numpy's arctan2 of a float64
 
         pos = self.world.state.pos
-        d_min = events.min_surface_distance(ev.trace, self._present_radii, n)
+        d_min = events.min_surface_distance(ev.trace, self._radii, n)
         self.crowd.mark_arrivals(pos[1 : n + 1])
         collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact
         hit = collision or ev.robot_obstacle_contact

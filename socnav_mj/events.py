@@ -6,10 +6,12 @@ import math
 
 import numpy as np
 
+from socnav_mj.jit import kernel
 from socnav_mj.types import Outcome
 
 
-def min_surface_distance(trace: np.ndarray, radii: list[float], n_humans: int) -> float:
+@kernel
+def min_surface_distance(trace: np.ndarray, radii: np.ndarray, n_humans: int) -> float:
     """Smallest robot-human surface distance over a control step (inf without humans).
 
     Sampled at every physics substep. Between two samples the relative motion
@@ -18,22 +20,32 @@ def min_surface_distance(trace: np.ndarray, radii: list[float], n_humans: int) -
     s^2 / (8 d) < 1 mm at contact range (d = 0.6 m): sampling is as good as
     CrowdNav's exact closest-approach check on its one 0.25 s segment.
 
+    Compiled (socnav_mj.jit): one call instead of a handful of numpy calls on a (10, N, 2)
+    array, the same floats as ``batch_min_surface_distances``' numpy.
+
     Args:
         trace: (S + 1, n_agents, 2) positions; agent 0 is the robot.
-        radii: the radii in m of the robot and the present humans (n_humans + 1 floats).
+        radii: (n_agents,) radii in m, the robot's first, then the humans'.
         n_humans: humans present (agents 1..n_humans); the rest are parked.
 
     Returns:
         The minimum over humans of (centre distance - r_human - r_robot), in m (negative
         while overlapping); each human's term is ``batch_min_surface_distances``' one.
     """
-    if not n_humans:
-        return math.inf
-    rel = trace[1:, 1 : n_humans + 1, :] - trace[1:, :1, :]
-    rel *= rel  # squared components; their sum x * x + y * y is einsum's, bit for bit
-    centre = np.sqrt(np.minimum.reduce(rel[..., 0] + rel[..., 1], axis=0)).tolist()
+    best = math.inf
     robot = radii[0]
-    return min([c - r - robot for c, r in zip(centre, radii[1:], strict=True)])
+    for i in range(1, n_humans + 1):
+        closest = math.inf  # of the squared centre distances, sample 0 (the start) left out
+        for s in range(1, trace.shape[0]):
+            x = trace[s, i, 0] - trace[s, 0, 0]
+            y = trace[s, i, 1] - trace[s, 0, 1]
+            square = x * x + y * y
+            if square < closest:
+                closest = square
+        gap = math.sqrt(closest) - radii[i] - robot
+        if gap < best:
+            best = gap
+    return best
 
 
 def batch_min_surface_distances(

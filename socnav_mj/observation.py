@@ -13,6 +13,7 @@ import numpy as np
 from gymnasium import spaces
 
 from socnav_mj.config import LidarConfig
+from socnav_mj.jit import kernel
 
 ROBOT_FIELDS = ("px", "py", "vx", "vy", "radius", "gx", "gy", "v_pref", "theta")
 HUMAN_FIELDS = ("px", "py", "vx", "vy", "radius")
@@ -53,6 +54,37 @@ def lidar_reading(
     return d.astype(np.float32)
 
 
+@kernel
+def agent_entries(
+    robot_pos: np.ndarray,
+    robot_vel: np.ndarray,
+    robot_radius: float,
+    robot_goal: np.ndarray,
+    robot_v_pref: float,
+    theta: float,
+    human_pos: np.ndarray,
+    human_vel: np.ndarray,
+    human_radii: np.ndarray,
+    n_max: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``make_observation``'s robot (9,), humans (n_max, 5) and mask (n_max,) float32
+    arrays, every human present, in one compiled call (socnav_mj.jit): float32 rounding as
+    numpy's assignment (round to nearest), zeros for the empty slots."""
+    robot = np.empty(len(ROBOT_FIELDS), dtype=np.float32)
+    robot[0], robot[1] = robot_pos[0], robot_pos[1]
+    robot[2], robot[3] = robot_vel[0], robot_vel[1]
+    robot[4], robot[5], robot[6] = robot_radius, robot_goal[0], robot_goal[1]
+    robot[7], robot[8] = robot_v_pref, theta
+    humans = np.zeros((n_max, len(HUMAN_FIELDS)), dtype=np.float32)
+    mask = np.zeros(n_max, dtype=np.float32)
+    for i in range(len(human_radii)):
+        humans[i, 0], humans[i, 1] = human_pos[i, 0], human_pos[i, 1]
+        humans[i, 2], humans[i, 3] = human_vel[i, 0], human_vel[i, 1]
+        humans[i, 4] = human_radii[i]
+        mask[i] = 1.0
+    return robot, humans, mask
+
+
 def make_observation(
     robot_pos: np.ndarray,
     robot_vel: np.ndarray,
@@ -75,17 +107,10 @@ def make_observation(
     ``obstacle_points`` (W, 2) become static entries (px, py, 0, 0, obstacle_radius): the
     wall's contact margin, within which a robot collides."""
     n = len(human_radii)
-    px, py = robot_pos.tolist()
-    vx, vy = robot_vel.tolist()
-    gx, gy = robot_goal.tolist()
-    # one conversion of Python floats: float32 rounding as an array assignment's
-    robot = np.array([px, py, vx, vy, robot_radius, gx, gy, robot_v_pref, theta], np.float32)
-    humans = np.zeros((n_max, len(HUMAN_FIELDS)), dtype=np.float32)
-    humans[:n, 0:2] = human_pos
-    humans[:n, 2:4] = human_vel
-    humans[:n, 4] = human_radii
-    mask = np.zeros(n_max, dtype=np.float32)
-    mask[:n] = 1.0
+    robot, humans, mask = agent_entries(
+        robot_pos, robot_vel, robot_radius, robot_goal, robot_v_pref, theta,
+        human_pos, human_vel, human_radii, n_max,
+    )  # fmt: skip
     if visible is not None:
         mask[:n] = visible
         humans[:n][~visible] = 0.0

@@ -16,7 +16,7 @@ def pytest_report_header(config):
     """Print the versions this run tests (README's tested range is what passed here)."""
     from importlib.metadata import version
 
-    names = ("mujoco", "gymnasium", "numpy", "torch", "pyrvo2-danieldugas")
+    names = ("mujoco", "gymnasium", "numpy", "numba", "torch", "pyrvo2-danieldugas")
     return "socnav_mj tested with: " + ", ".join(f"{n} {version(n)}" for n in names)
 
 

@@ -1,7 +1,10 @@
-"""The single env's cheap per-step paths give the same floats as the numpy forms they
-replace (issue 17: a step may get cheaper, its results may not change)."""
+"""The single env's cheap per-step paths, compiled kernels (socnav_mj.jit) among them, give
+the same floats as the numpy forms they replace (issue 17: a step may get cheaper, its
+results may not change)."""
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -9,28 +12,109 @@ import pytest
 from socnav_mj import events
 from socnav_mj.config import CrowdConfig, OrcaConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
-from socnav_mj.crowd.orca import preferred_velocities, preferred_velocity_rows
+from socnav_mj.crowd.crowd import mark_arrivals
+from socnav_mj.crowd.orca import orca_rows, preferred_velocities
 from socnav_mj.env import SocNavEnv
+from socnav_mj.observation import agent_entries
 from socnav_mj.presets import env_config
 from socnav_mj.scenarios import sample
+from socnav_mj.scenarios.base import too_close
 from socnav_mj.sim import _contact_events, _listed_contact_events
 from socnav_mj.world.handles import NOT_AGENT
 
 
+@pytest.mark.parametrize("visible", [True, False])
 @pytest.mark.parametrize("unit", [True, False])
-def test_preferred_velocity_rows_are_the_numpy_floats(unit):
+def test_orca_rows_are_the_numpy_floats(unit, visible):
     rng = np.random.default_rng(4)
     cfg = OrcaConfig(unit_pref_speed=unit)
     for _ in range(50):
         n = int(rng.integers(1, 12))
-        pos = rng.uniform(-5, 5, (n, 2))
+        pos = rng.uniform(-5, 5, (n + 2, 2))  # the world's rows: robot, humans, one parked
+        vel = rng.uniform(-1, 1, (n + 2, 2))
         goals = rng.uniform(-5, 5, (n, 2))
         near = rng.random(n) < 0.3  # some within the slowdown distance, one on its goal
-        goals[near] = pos[near] + rng.uniform(-0.2, 0.2, (int(near.sum()), 2))
-        goals[0] = pos[0]
+        goals[near] = pos[1 : n + 1][near] + rng.uniform(-0.2, 0.2, (int(near.sum()), 2))
+        goals[0] = pos[1]
         v_pref = rng.uniform(0.5, 1.5, n)
-        rows = preferred_velocity_rows(pos, goals, v_pref.tolist(), cfg)
-        np.testing.assert_array_equal(np.array(rows), preferred_velocities(pos, goals, v_pref, cfg))
+        speeds = np.ones(n) if unit else v_pref
+        rows, finite = orca_rows(pos, vel, goals, speeds, cfg.slowdown_distance, visible)
+        humans = pos[1 : n + 1]
+        expected = np.hstack(
+            [humans, vel[1 : n + 1], preferred_velocities(humans, goals, v_pref, cfg)]
+        )
+        if visible:  # the robot last, its velocity as its preference
+            expected = np.vstack([expected, np.concatenate([pos[0], vel[0], vel[0]])])
+        np.testing.assert_array_equal(rows, expected)
+        assert finite
+
+
+def test_orca_rows_flag_non_finite_values():
+    pos, vel, goals = np.zeros((3, 2)), np.zeros((3, 2)), np.ones((2, 2))
+    for array, row in ((pos, 2), (vel, 0), (goals, 1)):
+        bad = array.copy()
+        bad[row, 1] = np.inf if array is vel else np.nan
+        args = [bad if a is array else a for a in (pos, vel, goals)]
+        assert not orca_rows(*args, np.ones(2), 1.0, True)[1]
+    assert orca_rows(pos, vel, goals, np.ones(2), 1.0, True)[1]
+
+
+def test_mark_arrivals_is_the_numpy_comparison():
+    rng = np.random.default_rng(8)
+    arrived = 0
+    for _ in range(200):
+        n = int(rng.integers(1, 21))
+        pos, goals = rng.uniform(-1, 1, (n, 2)), rng.uniform(-1, 1, (n, 2))
+        radii = rng.uniform(0.2, 0.6, n)
+        before = rng.random(n) < 0.2  # arrivals are sticky
+        reached = before.copy()
+        mark_arrivals(pos, goals, radii, reached)
+        gap = pos - goals
+        np.testing.assert_array_equal(reached, before | (np.hypot(gap[:, 0], gap[:, 1]) < radii))
+        arrived += int((reached & ~before).sum())
+    assert arrived > 50
+
+
+def test_too_close_is_the_numpy_comparison():
+    rng = np.random.default_rng(9)
+    verdicts = {True: 0, False: 0}
+    for _ in range(500):
+        k = int(rng.integers(0, 12))
+        point, others = rng.uniform(-4, 4, 2), rng.uniform(-4, 4, (k, 2))
+        min_dist = rng.uniform(0.3, 2.0, k)
+        d = others - point
+        expected = bool((np.hypot(d[:, 0], d[:, 1]) < min_dist).any())
+        assert too_close(point, others, min_dist) is expected
+        verdicts[expected] += 1
+    assert min(verdicts.values()) > 100
+
+
+def test_agent_entries_are_numpys_float32_assignment():
+    rng = np.random.default_rng(10)
+    for n, n_max in ((0, 5), (3, 5), (5, 5), (7, 20)):
+        robot_pos, robot_vel, goal = (rng.normal(size=2) * 3 for _ in range(3))
+        human_pos, human_vel = rng.normal(size=(n, 2)) * 3, rng.normal(size=(n, 2))
+        radii = rng.uniform(0.2, 0.4, n)
+        theta, radius, v_pref = float(rng.normal()), float(rng.uniform(0.2, 0.4)), 1.1
+        robot, humans, mask = agent_entries(
+            robot_pos, robot_vel, radius, goal, v_pref, theta, human_pos, human_vel, radii, n_max
+        )
+        expected = np.array([*robot_pos, *robot_vel, radius, *goal, v_pref, theta], np.float32)
+        np.testing.assert_array_equal(robot, expected)
+        table = np.zeros((n_max, 5), np.float32)
+        table[:n, 0:2], table[:n, 2:4], table[:n, 4] = human_pos, human_vel, radii
+        np.testing.assert_array_equal(humans, table)
+        np.testing.assert_array_equal(mask, np.arange(n_max) < n)
+        assert robot.dtype == humans.dtype == mask.dtype == np.float32
+
+
+def test_import_leaves_numba_for_the_first_kernel_call():
+    """``import socnav_mj`` (and the CLIs' argument checks) must not pay numba's import."""
+    code = (
+        "import sys, socnav_mj, socnav_mj.env, socnav_mj.cli.eval; "
+        "assert 'numba' not in sys.modules, 'numba imported at import time'"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 @pytest.mark.parametrize("visible", [True, False])
@@ -95,9 +179,9 @@ def test_min_surface_distance_by_hand():
     trace = np.zeros((3, 3, 2))  # start + 2 samples; robot, 2 humans
     trace[1:, 1] = [[3.0, 4.0], [0.6, 0.8]]  # human 1 at centre distances 5, 1
     trace[1:, 2] = [[0.0, 2.0], [0.0, 3.0]]  # human 2 at 2, 3
-    got = events.min_surface_distance(trace, [0.3, 0.25, 0.4], 2)
+    got = events.min_surface_distance(trace, np.array([0.3, 0.25, 0.4]), 2)
     assert got == pytest.approx(min(1.0 - 0.25 - 0.3, 2.0 - 0.4 - 0.3))
-    assert events.min_surface_distance(trace, [0.3], 0) == math.inf
+    assert events.min_surface_distance(trace, np.array([0.3]), 0) == math.inf
 
 
 def test_min_surface_distance_is_the_per_human_numpy_minimum():
@@ -109,7 +193,7 @@ def test_min_surface_distance_is_the_per_human_numpy_minimum():
         rel = trace[1:, 1 : n + 1, :] - trace[1:, :1, :]
         x, y = rel[..., 0], rel[..., 1]
         each = np.sqrt((x * x + y * y).min(axis=0)) - radii[1 : n + 1] - radii[0]
-        assert events.min_surface_distance(trace, radii[: n + 1].tolist(), n) == each.min()
+        assert events.min_surface_distance(trace, radii, n) == each.min()
 
 
 def test_heading_is_numpy_arctan2_of_the_command():

@@ -7,6 +7,7 @@ is the sticky ``reached`` mask, updated by ``mark_arrivals`` after a step.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -15,11 +16,11 @@ import numpy as np
 from socnav_mj.config import AGENT_RADIUS, CrowdConfig
 from socnav_mj.crowd.orca import (
     OrcaSolver,
-    finite_rows,
+    orca_rows,
     preferred_velocities,
-    preferred_velocity_rows,
 )
 from socnav_mj.crowd.social_force import social_force_setpoints
+from socnav_mj.jit import kernel
 from socnav_mj.obstacles import Obstacle, ObstacleSet, rvo_polygons
 from socnav_mj.scenarios import Scenario
 from socnav_mj.types import HumanModel
@@ -27,6 +28,17 @@ from socnav_mj.types import HumanModel
 _ORCA, _SOCIAL_FORCE = int(HumanModel.ORCA), int(HumanModel.SOCIAL_FORCE)
 _NO_HUMANS = np.zeros(0, dtype=np.int64)
 _NO_HUMANS.setflags(write=False)
+
+
+@kernel
+def mark_arrivals(
+    human_pos: np.ndarray, goals: np.ndarray, radii: np.ndarray, reached: np.ndarray
+) -> None:
+    """Set ``reached`` (N,) where a human's centre (N, 2) is within its radius of its goal:
+    libm's hypot, as numpy's (socnav_mj.jit; the single env's per-step call)."""
+    for i in range(len(radii)):
+        if math.hypot(human_pos[i, 0] - goals[i, 0], human_pos[i, 1] - goals[i, 1]) < radii[i]:
+            reached[i] = True
 
 
 @dataclass(frozen=True)
@@ -67,8 +79,7 @@ class Crowd:
             self.robot_goal = scenario.robot_goal.copy()
             self.robot_radius, self.robot_v_pref = scenario.robot_radius, scenario.robot_v_pref
         self.reached = np.zeros(self.n, dtype=bool)
-        self._v_pref_list = self.v_pref.tolist()
-        self._radii_list = self.radii.tolist()
+        self._orca_speeds = np.ones(self.n) if self.cfg.orca.unit_pref_speed else self.v_pref
         models = self.models.tolist()  # a list's scan beats two flatnonzero calls
         self._all_orca = _SOCIAL_FORCE not in models
         if self._all_orca:
@@ -106,15 +117,15 @@ class Crowd:
         n = self.n
         if n == 0:
             return np.zeros((0, 2))
-        if self._all_orca:  # RVO2's rows straight from Python floats: no gathers
-            pos = agent_pos[1 : n + 1]
-            pref = preferred_velocity_rows(pos, self.goals, self._v_pref_list, self.cfg.orca)
-            vel = agent_vel[1 : n + 1].tolist()
-            rows = [p + v + u for p, v, u in zip(pos.tolist(), vel, pref, strict=True)]
-            if self.cfg.robot_visible:  # seen last, its current velocity as its preference
-                robot_vel = agent_vel[0].tolist()
-                rows.append(agent_pos[0].tolist() + robot_vel + robot_vel)
-            return self._stand(np.array(self.orca.solve_rows(finite_rows(rows), n)))
+        if self._all_orca:  # RVO2's rows from one compiled call: no gathers
+            orca = self.cfg.orca
+            rows, finite = orca_rows(
+                agent_pos, agent_vel, self.goals, self._orca_speeds, orca.slowdown_distance,
+                self.cfg.robot_visible,
+            )  # fmt: skip
+            if not finite:
+                raise ValueError("ORCA input contains NaN or inf")
+            return self._stand(np.array(self.orca.solve_rows(rows.tolist(), n)))
         # every agent the humans see (K, 2): the humans, then the robot when visible
         pos, vel = agent_pos[self._world_rows], agent_vel[self._world_rows]
         out = np.zeros((n, 2))
@@ -163,11 +174,7 @@ class Crowd:
     def mark_arrivals(self, human_pos: np.ndarray) -> None:
         """Humans whose centre is within their own radius of their goal stand from now on."""
         if self.n:
-            gap = human_pos - self.goals
-            dist = np.hypot(gap[:, 0], gap[:, 1]).tolist()  # a list: few humans, few arrive
-            for i, (d, r) in enumerate(zip(dist, self._radii_list, strict=True)):
-                if d < r:
-                    self.reached[i] = True
+            mark_arrivals(human_pos, self.goals, self.radii, self.reached)
 
     def standing(self) -> np.ndarray:
         """(N,) bool copy of the humans that have arrived and stand still."""

@@ -17,6 +17,7 @@ import numpy as np
 import rvo2
 
 from socnav_mj.config import AGENT_RADIUS, OrcaConfig
+from socnav_mj.jit import kernel
 
 
 def rvo2_build(path: str | None = None) -> str:
@@ -58,23 +59,45 @@ def preferred_velocities(
     return to_goal * scale[:, None]
 
 
-def preferred_velocity_rows(
-    positions: np.ndarray, goals: np.ndarray, v_pref: list[float], cfg: OrcaConfig
-) -> list[list[float]]:
-    """``preferred_velocities`` as Python rows [ux, uy]: the same floats (numpy's hypot,
-    then the same IEEE divisions and products one agent at a time), for the single env's
-    few agents, where numpy's cost per call outweighs its work."""
-    to_goal = goals - positions
-    dist = np.hypot(to_goal[:, 0], to_goal[:, 1]).tolist()
-    speeds = [1.0] * len(dist) if cfg.unit_pref_speed else v_pref
-    slowdown, out = cfg.slowdown_distance, []
-    for (x, y), d, speed in zip(to_goal.tolist(), dist, speeds, strict=True):
-        if d > slowdown:
-            scale = speed / max(d, 1e-12)
-            out.append([x * scale, y * scale])
-        else:  # the full remaining vector (numpy's scale 1.0 leaves it as is)
-            out.append([x, y])
-    return out
+@kernel
+def orca_rows(
+    agent_pos: np.ndarray,
+    agent_vel: np.ndarray,
+    goals: np.ndarray,
+    speeds: np.ndarray,
+    slowdown: float,
+    robot_visible: bool,
+) -> tuple[np.ndarray, bool]:
+    """RVO2's rows (px, py, vx, vy, ux, uy) of an all-ORCA crowd, from a world's agent arrays
+    (n_agents, 2; row 0 the robot, rows 1..N the humans): each human with its
+    ``preferred_velocities`` preference (the same floats: libm's hypot, as numpy's, then
+    the same divisions and products), then the robot when visible, its current velocity as
+    its preference. ``speeds`` (N,) are the humans' preferred speeds (ones with
+    ``unit_pref_speed``). Compiled (socnav_mj.jit): the single env's per-step call.
+
+    Returns the rows (K, 6) and whether every value in them is finite (RVO2 must never see
+    NaN or inf)."""
+    n = goals.shape[0]
+    rows = np.empty((n + 1 if robot_visible else n, 6))
+    for i in range(n):
+        px, py = agent_pos[i + 1, 0], agent_pos[i + 1, 1]
+        x, y = goals[i, 0] - px, goals[i, 1] - py
+        dist = math.hypot(x, y)
+        if dist > slowdown:  # else the full remaining vector
+            scale = speeds[i] / max(dist, 1e-12)
+            x, y = x * scale, y * scale
+        rows[i, 0], rows[i, 1] = px, py
+        rows[i, 2], rows[i, 3] = agent_vel[i + 1, 0], agent_vel[i + 1, 1]
+        rows[i, 4], rows[i, 5] = x, y
+    if robot_visible:
+        rows[n, 0], rows[n, 1] = agent_pos[0, 0], agent_pos[0, 1]
+        rows[n, 2], rows[n, 4] = agent_vel[0, 0], agent_vel[0, 0]
+        rows[n, 3], rows[n, 5] = agent_vel[0, 1], agent_vel[0, 1]
+    finite = True
+    for value in rows.ravel():
+        if not math.isfinite(value):
+            finite = False
+    return rows, finite
 
 
 def finite_rows(rows: list[list[float]]) -> list[list[float]]:

@@ -8,6 +8,7 @@ simulator), so an episode is reproducible from its seed alone.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -15,6 +16,7 @@ import numpy as np
 
 from socnav_mj.config import AGENT_RADIUS, ScenarioConfig
 from socnav_mj.errors import ScenarioError
+from socnav_mj.jit import kernel
 from socnav_mj.types import CrowdMix, HumanModel
 
 
@@ -96,13 +98,15 @@ Free = Callable[[np.ndarray, float], bool]
 """free(point, radius): True when a disc there keeps its clearance from every obstacle."""
 
 
+@kernel
 def too_close(point: np.ndarray, others: np.ndarray, min_dist: np.ndarray) -> bool:
-    """True if ``point`` (2,) is closer than ``min_dist`` (K,) to any row of ``others`` (K, 2)."""
-    if len(others) == 0:
-        return False
-    d = others - point
-    # a list's ``in``: 10x cheaper than ``.any()`` on the few points of one scenario
-    return True in (np.hypot(d[:, 0], d[:, 1]) < min_dist).tolist()
+    """True if ``point`` (2,) is closer than ``min_dist`` (K,) to any row of ``others`` (K, 2):
+    libm's hypot, as numpy's (compiled, socnav_mj.jit: every placement try calls it)."""
+    x, y = point[0], point[1]
+    for j in range(others.shape[0]):
+        if math.hypot(others[j, 0] - x, others[j, 1] - y) < min_dist[j]:
+            return True
+    return False
 
 
 def assemble(
