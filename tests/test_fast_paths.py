@@ -10,10 +10,18 @@ import numpy as np
 import pytest
 
 from socnav_mj import events
-from socnav_mj.config import CrowdConfig, OrcaConfig
+from socnav_mj.config import CrowdConfig, OrcaConfig, SocialForceConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.crowd.crowd import mark_arrivals
 from socnav_mj.crowd.orca import orca_rows, preferred_velocities
+from socnav_mj.crowd.social_force import (
+    desired_directions,
+    obstacle_forces,
+    social_force_setpoints,
+    source_steps,
+    target_forces,
+    target_setpoints,
+)
 from socnav_mj.env import SocNavEnv
 from socnav_mj.observation import agent_entries
 from socnav_mj.presets import env_config
@@ -226,3 +234,48 @@ def test_orca_retuned_in_place_solves_as_a_fresh_solver():
         pref = rng.uniform(-1, 1, (k, 2))
         np.testing.assert_array_equal(reused.solve(pos, vel, pref), fresh.solve(pos, vel, pref))
     assert retuned == 3
+
+
+def _numpy_social_force(targets, pos, vel, radii, goals, v_pref, reached, dt, cfg, walls):
+    """The numpy form (the vector env's batch path) of one world's Social Force."""
+    e = desired_directions(pos, goals, reached)
+    steps, steps_sq = source_steps(vel, e, cfg)
+    strengths = v_pref if cfg.v0 is None else np.full(len(pos), cfg.v0)
+    f = target_forces(
+        pos[targets], radii[targets], targets, pos[None], radii[None], strengths[None],
+        steps[None], steps_sq[None], cfg,
+    )  # fmt: skip
+    return target_setpoints(f, e[targets], vel[targets], v_pref[targets], dt, cfg, walls=walls)
+
+
+@pytest.mark.parametrize(
+    ("v0", "contact_distance", "with_walls"),
+    [(None, None, False), (2.1, None, False), (None, 1.0, False), (None, None, True)],
+)
+def test_social_force_kernel_is_the_numpy_form(v0, contact_distance, with_walls):
+    rng = np.random.default_rng(11)
+    cfg = SocialForceConfig(v0=v0, contact_distance=contact_distance)
+    checked = 0
+    for _ in range(150):
+        k = int(rng.integers(1, 22))
+        pos = rng.uniform(-3, 3, (k, 2))
+        if k > 2:  # two agents overlapping: the gap clamps to epsilon
+            pos[1] = pos[0] + rng.uniform(-0.1, 0.1, 2)
+        vel = rng.uniform(-1.5, 1.5, (k, 2))
+        vel[rng.random(k) < 0.2] = 0.0  # standing sources: zero steps
+        radii, v_pref = rng.uniform(0.2, 0.4, k), rng.uniform(0.5, 1.5, k)
+        goals = rng.uniform(-4, 4, (k, 2))
+        goals[0] = pos[0]  # one at its goal: no direction
+        reached = rng.random(k) < 0.2
+        targets = np.flatnonzero(rng.random(k) < 0.6)
+        nearest = rng.uniform(-4, 4, (len(targets), 3, 2)) if with_walls else None
+        walls = obstacle_forces(pos[targets], radii[targets], nearest, cfg) if with_walls else None
+        got = social_force_setpoints(
+            targets, pos, vel, radii, goals, v_pref, reached, 0.25, cfg, obstacle_nearest=nearest
+        )
+        want = _numpy_social_force(
+            targets, pos, vel, radii, goals, v_pref, reached, 0.25, cfg, walls
+        )
+        np.testing.assert_array_equal(got, want)
+        checked += len(targets)
+    assert checked > 500

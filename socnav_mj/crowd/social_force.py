@@ -10,11 +10,13 @@ difference. The output is a velocity setpoint v' = v + dt F, capped at v_pref.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
 from socnav_mj.config import SocialForceConfig
+from socnav_mj.jit import kernel
 
 
 def desired_directions(positions: np.ndarray, goals: np.ndarray, reached: np.ndarray) -> np.ndarray:
@@ -25,38 +27,6 @@ def desired_directions(positions: np.ndarray, goals: np.ndarray, reached: np.nda
     out = np.zeros_like(to_goal)
     out[ok] = to_goal[ok] / dist[ok, None]
     return out
-
-
-def pedestrian_forces(
-    positions: np.ndarray,
-    velocities: np.ndarray,
-    radii: np.ndarray,
-    directions: np.ndarray,
-    strengths: np.ndarray,
-    targets: np.ndarray,
-    cfg: SocialForceConfig,
-) -> np.ndarray:
-    """Repulsive force f_ij = -grad_d V(b(d_ij)) on each target i from each source j.
-
-    Args:
-        positions, velocities, directions: (K, 2) in m, m/s, unit vectors.
-        radii, strengths: (K,) in m and m^2/s^2 (V0 of each *source*).
-        targets: (T,) indices of the agents the forces act on.
-
-    Returns:
-        (T, K, 2) forces in m/s^2 before field-of-view weighting; zero for i == j.
-    """
-    steps = source_steps(velocities, directions, cfg)
-    return target_forces(
-        positions[targets],
-        radii[targets],
-        targets,
-        positions[None],
-        radii[None],
-        strengths[None],
-        *(x[None] for x in steps),
-        cfg,
-    )
 
 
 def source_steps(
@@ -151,6 +121,11 @@ def social_force_setpoints(
 ) -> np.ndarray:
     """Velocity setpoints (T, 2) for the target agents, feeling every agent in the arrays.
 
+    One compiled call (socnav_mj.jit: the single env's per-step Social Force, ~40 small
+    numpy calls before); the numpy form of the same arithmetic (``desired_directions``,
+    ``source_steps``, ``target_forces``, ``target_setpoints``) steps many worlds at once
+    in the vector env, and tests/test_fast_paths.py holds the two to the same floats.
+
     Args:
         targets: (T,) indices into the agent arrays of the Social Force agents.
         positions, velocities, goals: (K, 2) of every agent that exerts forces.
@@ -158,18 +133,116 @@ def social_force_setpoints(
         dt: control step in s.
         obstacle_nearest: optional (T, W, 2) nearest obstacle points of the targets.
     """
-    e = desired_directions(positions, goals, reached)
     strengths = v_pref if cfg.v0 is None else np.full(len(positions), cfg.v0)
-    f = pedestrian_forces(positions, velocities, radii, e, strengths, targets, cfg)
-    return target_setpoints(
-        f,
-        e[targets],
-        velocities[targets],
-        v_pref[targets],
-        dt,
-        cfg,
-        walls=_walls(positions[targets], radii[targets], obstacle_nearest, cfg),
+    walls = _walls(positions[targets], radii[targets], obstacle_nearest, cfg)
+    fixed_contact = cfg.contact_distance is not None
+    return _setpoints_kernel(
+        np.asarray(targets, dtype=np.int64),
+        positions,
+        velocities,
+        radii,
+        goals,
+        v_pref,
+        strengths,
+        reached,
+        np.zeros((len(targets), 2)) if walls is None else walls,
+        walls is not None,
+        float(dt),
+        float(cfg.delta),
+        float(cfg.epsilon),
+        float(cfg.sigma),
+        fixed_contact,
+        float(cfg.contact_distance) if fixed_contact else 0.0,
+        float(_cos_half_fov(cfg)),
+        float(cfg.out_of_view_factor),
+        float(cfg.tau),
     )
+
+
+def _cos_half_fov(cfg: SocialForceConfig) -> float:
+    """cos(fov / 2), the field-of-view test's threshold (numpy's cos and radians)."""
+    return float(np.cos(np.radians(cfg.fov_degrees) / 2.0))
+
+
+@kernel
+def _setpoints_kernel(
+    targets: np.ndarray,
+    positions: np.ndarray,
+    velocities: np.ndarray,
+    radii: np.ndarray,
+    goals: np.ndarray,
+    v_pref: np.ndarray,
+    strengths: np.ndarray,
+    reached: np.ndarray,
+    walls: np.ndarray,
+    has_walls: bool,
+    dt: float,
+    delta: float,
+    epsilon: float,
+    sigma: float,
+    fixed_contact: bool,
+    contact_distance: float,
+    cosphi: float,
+    out_of_view: float,
+    tau: float,
+) -> np.ndarray:
+    """``social_force_setpoints`` compiled: the numpy form's operations in its order (each
+    two-term dot product x0 * y0 + x1 * y1, the sum over sources from 0.0 in source
+    order, the target's own zero force included), so the floats are the same."""
+    k = positions.shape[0]
+    e = np.zeros((k, 2))  # desired_directions
+    steps = np.empty((k, 2))  # source_steps: y_j and |y_j|^2
+    steps_sq = np.empty(k)
+    for j in range(k):
+        gx, gy = goals[j, 0] - positions[j, 0], goals[j, 1] - positions[j, 1]
+        dist = math.hypot(gx, gy)
+        if dist > 1e-9 and not reached[j]:
+            e[j, 0], e[j, 1] = gx / dist, gy / dist
+        step = delta * math.hypot(velocities[j, 0], velocities[j, 1])
+        steps[j, 0], steps[j, 1] = step * e[j, 0], step * e[j, 1]
+        steps_sq[j] = steps[j, 0] * steps[j, 0] + steps[j, 1] * steps[j, 1]
+    out = np.empty((len(targets), 2))
+    fx, fy = np.empty(k), np.empty(k)
+    for t in range(len(targets)):
+        i = targets[t]
+        for j in range(k):  # target_forces
+            if j == i:
+                fx[j], fy[j] = 0.0, 0.0
+                continue
+            rx, ry = positions[i, 0] - positions[j, 0], positions[i, 1] - positions[j, 1]
+            dist = math.sqrt(rx * rx + ry * ry)
+            ux, uy = rx / dist, ry / dist
+            contact = contact_distance if fixed_contact else radii[i] + radii[j]
+            gap = max(epsilon, dist - contact)
+            dx, dy = gap * ux, gap * uy
+            yx, yy = dx - steps[j, 0], dy - steps[j, 1]
+            bb = math.sqrt(yx * yx + yy * yy)
+            ab = gap + bb
+            b = 0.5 * math.sqrt(max(ab * ab - steps_sq[j], 1e-18))
+            potential = strengths[j] * math.exp(-b / sigma)
+            scale = ab / (4.0 * b)
+            inv_bb = max(bb, 1e-12)
+            magnitude = potential / sigma
+            fx[j] = magnitude * (scale * (dx / gap + yx / inv_bb))
+            fy[j] = magnitude * (scale * (dy / gap + yy / inv_bb))
+        ex, ey = e[i, 0], e[i, 1]
+        sum_x, sum_y = 0.0, 0.0
+        for j in range(k):  # field_of_view_weights, then the weighted sum
+            ahead = ex * -fx[j] + ey * -fy[j]
+            norm = math.sqrt(fx[j] * fx[j] + fy[j] * fy[j])
+            w = 1.0 if ahead > norm * cosphi else out_of_view
+            sum_x += w * fx[j]
+            sum_y += w * fy[j]
+        vx, vy = velocities[i, 0], velocities[i, 1]
+        force_x = (v_pref[i] * ex - vx) / tau + sum_x
+        force_y = (v_pref[i] * ey - vy) / tau + sum_y
+        if has_walls:
+            force_x += walls[t, 0]
+            force_y += walls[t, 1]
+        nx, ny = vx + dt * force_x, vy + dt * force_y
+        cap = min(1.0, v_pref[i] / max(math.hypot(nx, ny), 1e-12))
+        out[t, 0], out[t, 1] = nx * cap, ny * cap
+    return out
 
 
 def _walls(
@@ -208,6 +281,5 @@ __all__: Sequence[str] = [
     "target_setpoints",
     "field_of_view_weights",
     "obstacle_forces",
-    "pedestrian_forces",
     "social_force_setpoints",
 ]
