@@ -14,14 +14,7 @@ from socnav_mj.config import CrowdConfig, OrcaConfig, SocialForceConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.crowd.crowd import mark_arrivals
 from socnav_mj.crowd.orca import orca_rows, preferred_velocities
-from socnav_mj.crowd.social_force import (
-    desired_directions,
-    obstacle_forces,
-    social_force_setpoints,
-    source_steps,
-    target_forces,
-    target_setpoints,
-)
+from socnav_mj.crowd.social_force import obstacle_forces, social_force_setpoints, worlds_setpoints
 from socnav_mj.env import SocNavEnv
 from socnav_mj.observation import agent_entries
 from socnav_mj.presets import env_config
@@ -237,15 +230,48 @@ def test_orca_retuned_in_place_solves_as_a_fresh_solver():
 
 
 def _numpy_social_force(targets, pos, vel, radii, goals, v_pref, reached, dt, cfg, walls):
-    """The numpy form (the vector env's batch path) of one world's Social Force."""
-    e = desired_directions(pos, goals, reached)
-    steps, steps_sq = source_steps(vel, e, cfg)
+    """The numpy form the kernel replaced (socnav_mj.crowd.social_force before issue 17's
+    kernels), one world: the reference whose floats the kernel keeps."""
+    to_goal = goals - pos
+    dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
+    ok = (dist > 1e-9) & ~reached
+    e = np.zeros_like(to_goal)
+    e[ok] = to_goal[ok] / dist[ok, None]
+    speeds = np.hypot(vel[:, 0], vel[:, 1])
+    steps = (cfg.delta * speeds)[:, None] * e
+    steps_sq = np.einsum("...k,...k->...", steps, steps)
     strengths = v_pref if cfg.v0 is None else np.full(len(pos), cfg.v0)
-    f = target_forces(
-        pos[targets], radii[targets], targets, pos[None], radii[None], strengths[None],
-        steps[None], steps_sq[None], cfg,
-    )  # fmt: skip
-    return target_setpoints(f, e[targets], vel[targets], v_pref[targets], dt, cfg, walls=walls)
+    rows = np.arange(len(targets))
+    r = pos[targets][:, None, :] - pos[None]
+    dist = np.sqrt(np.einsum("ijk,ijk->ij", r, r))
+    dist[rows, targets] = 1.0
+    u = r / dist[..., None]
+    if cfg.contact_distance is None:
+        contact = radii[targets][:, None] + radii[None]
+    else:
+        contact = cfg.contact_distance
+    gap = np.maximum(cfg.epsilon, dist - contact)
+    d = gap[..., None] * u
+    dy = d - steps[None]
+    bb = np.sqrt(np.einsum("ijk,ijk->ij", dy, dy))
+    b = 0.5 * np.sqrt(np.maximum((gap + bb) ** 2 - steps_sq[None], 1e-18))
+    potential = strengths[None] * np.exp(-b / cfg.sigma)
+    grad_b = ((gap + bb) / (4.0 * b))[..., None] * (
+        d / gap[..., None] + dy / np.maximum(bb, 1e-12)[..., None]
+    )
+    f = (potential / cfg.sigma)[..., None] * grad_b
+    f[rows, targets] = 0.0
+    et = e[targets]
+    cosphi = np.cos(np.radians(cfg.fov_degrees) / 2.0)
+    ahead = np.einsum("ik,ijk->ij", et, -f)
+    norm = np.sqrt(np.einsum("ijk,ijk->ij", f, f))
+    w = np.where(ahead > norm * cosphi, 1.0, cfg.out_of_view_factor)
+    force = (v_pref[targets][:, None] * et - vel[targets]) / cfg.tau + np.einsum("ij,ijk->ik", w, f)
+    if walls is not None:
+        force += walls
+    v_new = vel[targets] + dt * force
+    speed = np.hypot(v_new[:, 0], v_new[:, 1])
+    return v_new * np.minimum(1.0, v_pref[targets] / np.maximum(speed, 1e-12))[:, None]
 
 
 @pytest.mark.parametrize(
@@ -279,3 +305,30 @@ def test_social_force_kernel_is_the_numpy_form(v0, contact_distance, with_walls)
         np.testing.assert_array_equal(got, want)
         checked += len(targets)
     assert checked > 500
+
+
+def test_worlds_setpoints_are_each_worlds_own():
+    """The vector env's one call over many worlds: each world feels only its own agents."""
+    rng = np.random.default_rng(12)
+    cfg = SocialForceConfig()
+    worlds = []
+    for _ in range(7):
+        k = int(rng.integers(1, 9))
+        worlds.append(
+            (
+                np.flatnonzero(rng.random(k) < 0.7),
+                rng.uniform(-3, 3, (k, 2)),  # every world over the same area
+                rng.uniform(-1, 1, (k, 2)),
+                rng.uniform(0.2, 0.4, k),
+                rng.uniform(-4, 4, (k, 2)),
+                rng.uniform(0.5, 1.5, k),
+                rng.random(k) < 0.2,
+            )
+        )
+    each = [social_force_setpoints(*w[:7], 0.25, cfg) for w in worlds]
+    agent_start = np.cumsum([0] + [len(w[1]) for w in worlds])
+    target_start = np.cumsum([0] + [len(w[0]) for w in worlds])
+    cat = [np.concatenate([w[i] for w in worlds]) for i in range(7)]
+    together = worlds_setpoints(agent_start, target_start, *cat, 0.25, cfg)
+    assert len(together) == sum(len(x) for x in each) > 10
+    np.testing.assert_array_equal(together, np.concatenate(each))

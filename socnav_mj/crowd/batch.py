@@ -16,13 +16,7 @@ import numpy as np
 from socnav_mj.config import CrowdConfig
 from socnav_mj.crowd.crowd import Crowd
 from socnav_mj.crowd.orca import preferred_velocities
-from socnav_mj.crowd.social_force import (
-    desired_directions,
-    obstacle_forces,
-    source_steps,
-    target_forces,
-    target_setpoints,
-)
+from socnav_mj.crowd.social_force import obstacle_forces, worlds_setpoints
 from socnav_mj.obstacles import Obstacle
 from socnav_mj.scenarios import Scenario
 
@@ -107,7 +101,7 @@ class CrowdBatch:
         else:
             self._rows = self._orca_rows = self._orca_out = np.zeros(0, dtype=np.int64)
             self._orca_goals, self._orca_v_pref = np.zeros((0, 2)), np.zeros(0)
-        self._sf_groups = self._social_force_groups()
+        self._sf = self._social_force_layout()
         self._layout_stale = False
 
     def _world_sf_part(self, k: int, n_agents: int) -> dict[str, np.ndarray] | None:
@@ -124,34 +118,33 @@ class CrowdBatch:
             hum = np.append(hum, k * (self.n_max + 1) + self.n_max)
         return {"rows": seen, "reached": hum, "ti": c.sf_idx, "out": k * self.n_max + c.sf_idx}
 
-    def _social_force_groups(self) -> list[dict[str, np.ndarray]]:
-        """The worlds with Social Force humans, grouped by how many agents those humans
-        see (K), so that each group is one stack of (G, K) arrays."""
-        by_k: dict[int, list[int]] = {}
-        for k, part in enumerate(self._sf_parts):
-            if part is not None:
-                by_k.setdefault(len(part["rows"]), []).append(k)
-        groups = []
-        v0 = self.cfg.social_force.v0
+    def _social_force_layout(self) -> dict[str, np.ndarray] | None:
+        """Every world with Social Force humans concatenated in ``worlds_setpoints``'
+        layout (None without any): the flattened-state rows of the agents seen, their
+        rows in the standing mask, each world's first agent and first target, the targets
+        (within their world) and their rows among the agents seen, the attributes, and
+        the output rows."""
+        worlds = [k for k, part in enumerate(self._sf_parts) if part is not None]
+        if not worlds:
+            return None
+        parts = [self._sf_parts[k] for k in worlds]
+        crowds = [self.crowds[k] for k in worlds]
         cat = np.concatenate
-        for worlds in by_k.values():
-            cs = [self.crowds[k] for k in worlds]
-            parts = [self._sf_parts[k] for k in worlds]
-            v_pref = np.stack([c._v_pref for c in cs])
-            groups.append(
-                {
-                    "rows": cat([p["rows"] for p in parts]),
-                    "reached": cat([p["reached"] for p in parts]),
-                    "radii": np.stack([c._radii for c in cs]),
-                    "goals": np.stack([c._goals for c in cs]),
-                    "v_pref": v_pref,
-                    "strengths": v_pref if v0 is None else np.full(v_pref.shape, v0),
-                    "tg": np.repeat(np.arange(len(parts)), [len(p["ti"]) for p in parts]),
-                    "ti": cat([p["ti"] for p in parts]),
-                    "out": cat([p["out"] for p in parts]),
-                }
-            )
-        return groups
+        agent_start = np.cumsum([0] + [len(p["rows"]) for p in parts])
+        per_world = [len(p["ti"]) for p in parts]
+        targets = cat([p["ti"] for p in parts])
+        return {
+            "rows": cat([p["rows"] for p in parts]),
+            "reached": cat([p["reached"] for p in parts]),
+            "agent_start": agent_start,
+            "target_start": np.cumsum([0] + per_world),
+            "targets": targets,
+            "target_rows": np.repeat(agent_start[:-1], per_world) + targets,
+            "radii": cat([c._radii for c in crowds]),
+            "goals": cat([c._goals for c in crowds]),
+            "v_pref": cat([c._v_pref for c in crowds]),
+            "out": cat([p["out"] for p in parts]),
+        }
 
     def setpoints(self, pos: np.ndarray, vel: np.ndarray, worlds: np.ndarray) -> np.ndarray:
         """Human setpoints (B, n_max, 2) from world states ``pos``, ``vel`` (B, n_agents, 2)
@@ -180,50 +173,40 @@ class CrowdBatch:
             # fromiter over the flattened pairs: ~3x cheaper than np.array on a list of tuples
             flat = np.fromiter(chain.from_iterable(solved), float, 2 * len(solved))
             flat_out[self._orca_out] = flat.reshape(-1, 2)[self._orca_rows]
-        if self._sf_groups:
+        if self._sf is not None:
             self._social_forces(pos, vel, flat_out)
         out[self.reached] = 0.0
         out[~worlds] = 0.0
         return out
 
     def _social_forces(self, pos: np.ndarray, vel: np.ndarray, flat_out: np.ndarray) -> None:
-        """``Crowd.social_force`` of every world at once, group by group, into the
-        flattened (B * n_max, 2) output (socnav_mj.crowd.social_force.target_forces: the
-        same per-pair arithmetic as one world alone)."""
-        cfg = self.cfg.social_force
-        flat_pos, flat_vel = pos.reshape(-1, 2), vel.reshape(-1, 2)
+        """``Crowd.social_force`` of every world in one compiled call
+        (socnav_mj.crowd.social_force.worlds_setpoints: each world's own arithmetic), into
+        the flattened (B * n_max, 2) output."""
+        cfg, sf = self.cfg.social_force, self._sf
+        p, v = pos.reshape(-1, 2)[sf["rows"]], vel.reshape(-1, 2)[sf["rows"]]
         standing = np.zeros((len(self.crowds), self.n_max + 1), dtype=bool)
         standing[:, : self.n_max] = self.reached
-        standing = standing.ravel()
+        walls = None
         obstacles = self.crowds[0].obstacles
-        for grp in self._sf_groups:
-            g, k = grp["radii"].shape
-            p = flat_pos[grp["rows"]].reshape(g, k, 2)
-            v = flat_vel[grp["rows"]].reshape(g, k, 2)
-            e = desired_directions(
-                p.reshape(-1, 2), grp["goals"].reshape(-1, 2), standing[grp["reached"]]
-            ).reshape(g, k, 2)
-            steps, steps_sq = source_steps(v, e, cfg)
-            tg, ti = grp["tg"], grp["ti"]
-            target_pos, target_r = p[tg, ti], grp["radii"][tg, ti]
-            f = target_forces(
-                target_pos,
-                target_r,
-                ti,
-                p[tg],
-                grp["radii"][tg],
-                grp["strengths"][tg],
-                steps[tg],
-                steps_sq[tg],
-                cfg,
-            )
-            walls = None
-            if len(obstacles):
-                near = obstacles.nearest(target_pos)
-                walls = obstacle_forces(target_pos, target_r, near, cfg)
-            flat_out[grp["out"]] = target_setpoints(
-                f, e[tg, ti], v[tg, ti], grp["v_pref"][tg, ti], self.crowds[0].dt, cfg, walls=walls
-            )
+        if len(obstacles):
+            rows = sf["target_rows"]
+            near = obstacles.nearest(p[rows])
+            walls = obstacle_forces(p[rows], sf["radii"][rows], near, cfg)
+        flat_out[sf["out"]] = worlds_setpoints(
+            sf["agent_start"],
+            sf["target_start"],
+            sf["targets"],
+            p,
+            v,
+            sf["radii"],
+            sf["goals"],
+            sf["v_pref"],
+            standing.ravel()[sf["reached"]],
+            self.crowds[0].dt,
+            cfg,
+            walls=walls,
+        )
 
     def mark_arrivals(self, human_pos: np.ndarray, worlds: np.ndarray) -> None:
         """``Crowd.mark_arrivals`` of the flagged worlds; ``human_pos`` (B, n_max, 2)."""
