@@ -4,12 +4,14 @@ Why: a control step of a few agents pays numpy ~1-2 us per call on tiny arrays, 
 the arithmetic itself; a loop compiled by numba does the same operations in one call
 (issue 17). A kernel keeps the numpy form's floats bit for bit: numba's default (no
 fastmath) neither reassociates sums nor fuses multiply-adds, and kernels use only
-correctly rounded operations (+ - * / sqrt) and the C library's ``hypot``, which numpy
-calls too (tests/test_fast_paths.py holds each kernel to the numpy form it replaces).
+correctly rounded operations (+ - * / sqrt) and the C library's ``hypot`` and ``exp``,
+which numpy calls too (its float64 ``exp`` has its own loop only on AVX-512 CPUs;
+tests/test_fast_paths.py holds each kernel to the numpy form it replaces).
 
-Compiled code is cached on disk (numba's ``cache=True``), and numba is imported on the
-first call, so ``import socnav_mj`` and the CLIs' argument checks stay quick.
-``NUMBA_DISABLE_JIT=1`` runs the kernels as plain Python, for debugging.
+Compiled code is cached on disk (numba's ``cache=True``: beside the module, else in the
+user's cache directory, else nowhere). numba is imported on the first call, so ``import
+socnav_mj`` and the CLIs' argument checks stay quick. ``NUMBA_DISABLE_JIT=1`` runs the
+kernels as plain Python, for debugging.
 """
 
 from __future__ import annotations
@@ -31,7 +33,10 @@ def kernel(func: F) -> F:
         if compiled is None:
             import numba
 
-            compiled = numba.njit(cache=True)(func)
+            try:
+                compiled = numba.njit(cache=True)(func)
+            except RuntimeError:  # no writable cache directory anywhere: compile in memory
+                compiled = numba.njit(func)
         return compiled(*args)
 
     return call  # type: ignore[return-value]

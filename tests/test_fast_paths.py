@@ -229,6 +229,12 @@ def test_orca_retuned_in_place_solves_as_a_fresh_solver():
     assert retuned == 3
 
 
+def _libm_exp(x: np.ndarray) -> np.ndarray:
+    """numpy's exp as it runs without AVX-512: the C library's, value by value (numpy's
+    AVX-512F float64 loop may round differently; the kernel calls the C library's)."""
+    return np.array([math.exp(v) for v in x.ravel().tolist()]).reshape(x.shape)
+
+
 def _numpy_social_force(targets, pos, vel, radii, goals, v_pref, reached, dt, cfg, walls):
     """The numpy form the kernel replaced (socnav_mj.crowd.social_force before issue 17's
     kernels), one world: the reference whose floats the kernel keeps."""
@@ -255,7 +261,7 @@ def _numpy_social_force(targets, pos, vel, radii, goals, v_pref, reached, dt, cf
     dy = d - steps[None]
     bb = np.sqrt(np.einsum("ijk,ijk->ij", dy, dy))
     b = 0.5 * np.sqrt(np.maximum((gap + bb) ** 2 - steps_sq[None], 1e-18))
-    potential = strengths[None] * np.exp(-b / cfg.sigma)
+    potential = strengths[None] * _libm_exp(-b / cfg.sigma)
     grad_b = ((gap + bb) / (4.0 * b))[..., None] * (
         d / gap[..., None] + dy / np.maximum(bb, 1e-12)[..., None]
     )
@@ -332,3 +338,26 @@ def test_worlds_setpoints_are_each_worlds_own():
     together = worlds_setpoints(agent_start, target_start, *cat, 0.25, cfg)
     assert len(together) == sum(len(x) for x in each) > 10
     np.testing.assert_array_equal(together, np.concatenate(each))
+
+
+def test_kernel_compiles_in_memory_without_a_cache_directory(monkeypatch):
+    """numba refuses ``cache=True`` when no directory is writable (a read-only install and
+    home): the kernel then compiles without a cache instead of failing."""
+    import numba
+
+    from socnav_mj.jit import kernel
+
+    real = numba.njit
+
+    def refusing(*args, **kwargs):
+        if kwargs.get("cache"):
+            raise RuntimeError("cannot cache function: no locator available")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(numba, "njit", refusing)
+
+    @kernel
+    def twice(x):
+        return 2.0 * x
+
+    assert twice(1.5) == 3.0

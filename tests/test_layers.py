@@ -71,7 +71,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "socnav_mj"
 # DESIGN.md's layer order, lowest first: a module may import its own layer or lower ones.
 LAYER_ORDER = [
     ["socnav_mj.errors", "socnav_mj.types", "socnav_mj.files", "socnav_mj.study",
-     "socnav_mj.foreign"],
+     "socnav_mj.foreign", "socnav_mj.jit"],
     ["socnav_mj.config", "socnav_mj.robot", "socnav_mj.obstacles"],
     ["socnav_mj.presets", "socnav_mj.registration", "socnav_mj"],
     ["socnav_mj.scenarios"],
