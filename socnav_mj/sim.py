@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 
 from socnav_mj.errors import SimulationError
+from socnav_mj.jit import kernel
 from socnav_mj.world import World
 from socnav_mj.world.builder import VectorWorld
 from socnav_mj.world.handles import NOT_AGENT
@@ -33,9 +34,21 @@ _DIVERGENCE = np.array(
         )
     ]
 )
-_DIVERGENCE_LIST = _DIVERGENCE.tolist()  # four counters: Python indexing beats a gather
 _NO_PAIRS = np.zeros(0, dtype=np.int64)
 _NO_PAIRS.setflags(write=False)
+
+
+@kernel
+def diverged(warning_counts: np.ndarray, watched: np.ndarray, positions: np.ndarray) -> bool:
+    """Whether any ``watched`` MuJoCo warning has fired (its counter is non-zero) or any
+    position is not finite: one compiled call per step (socnav_mj.jit)."""
+    for w in watched:
+        if warning_counts[w]:
+            return True
+    for value in positions.ravel():
+        if not math.isfinite(value):
+            return True
+    return False
 
 
 def _contacts(data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
@@ -127,11 +140,8 @@ class Simulator:
                 con = data.contact
                 contacts.append((con.geom.tolist(), con.dist.tolist()))
         # MuJoCo answers a diverged state by silently resetting the data (and a bad
-        # ctrl by ignoring it); its warning counters are the only trace left. A sum of
-        # the final positions is finite exactly when all of them are (they are far
-        # below overflow).
-        counts = self._warning_counts.tolist()
-        if any(counts[i] for i in _DIVERGENCE_LIST) or not math.isfinite(sum(pos.ravel().tolist())):
+        # ctrl by ignoring it); its warning counters are the only trace left.
+        if diverged(self._warning_counts, _DIVERGENCE, pos):
             raise SimulationError(
                 "MuJoCo diverged (non-finite or reset state); "
                 "lower physics.timestep or check the scene"

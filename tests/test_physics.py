@@ -133,3 +133,21 @@ def test_divergence_is_reported_not_hidden():
     w.data.qvel[0] = np.nan
     with pytest.raises(SimulationError, match="diverged"):
         Simulator(w).step(np.zeros((w.handles.n_agents, 2)))
+
+
+def test_diverged_reads_the_watched_warnings_and_every_position():
+    from socnav_mj.sim import _DIVERGENCE, diverged
+
+    counts = np.zeros(int(mujoco.mjtWarning.mjNWARNING), dtype=np.int32)
+    pos = np.zeros((6, 2))
+    assert not diverged(counts, _DIVERGENCE, pos)
+    counts[int(mujoco.mjtWarning.mjWARN_CONTACTFULL)] = 3  # not a divergence warning
+    assert not diverged(counts, _DIVERGENCE, pos)
+    for w in _DIVERGENCE.tolist():
+        fired = counts.copy()
+        fired[w] = 1
+        assert diverged(fired, _DIVERGENCE, pos)
+    for bad in (np.nan, np.inf, -np.inf):
+        off = pos.copy()
+        off[5, 1] = bad
+        assert diverged(counts, _DIVERGENCE, off)
