@@ -85,9 +85,9 @@ def vector_orca_share(venv: SocNavVectorEnv, state: dict, steps: int) -> float:
         solve = crowd.orca.solve_rows
         originals.append((crowd.orca, solve))
 
-        def timed(rows, _solve=solve):
+        def timed(rows, wanted=None, _solve=solve):
             t0 = time.perf_counter()
-            out = _solve(rows)
+            out = _solve(rows, wanted)
             spent[0] += time.perf_counter() - t0
             return out
 
