@@ -5,8 +5,9 @@ the arithmetic itself; a loop compiled by numba does the same operations in one 
 (issue 17). A kernel keeps the numpy form's floats bit for bit: numba's default (no
 fastmath) neither reassociates sums nor fuses multiply-adds, and kernels use only
 correctly rounded operations (+ - * / sqrt) and the C library's ``hypot`` and ``exp``,
-which numpy calls too (its float64 ``exp`` has its own loop only on AVX-512 CPUs;
-tests/test_fast_paths.py holds each kernel to the numpy form it replaces).
+which numpy calls too (its float64 ``exp`` has its own loop only on AVX-512 CPUs).
+tests/test_fast_paths.py holds each kernel to the numpy form it replaces, and
+tests/test_physics.py the divergence check to every warning and non-finite value.
 
 Compiled code is cached on disk (numba's ``cache=True``: beside the module, else in the
 user's cache directory, else nowhere). numba is imported on the first call, so ``import
