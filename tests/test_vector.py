@@ -9,12 +9,15 @@ observations to 1e-6, and outcomes, episode lengths and contacts must be identic
 """
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 import pytest
 
+from socnav_mj.config import PhysicsConfig
 from socnav_mj.env import SocNavEnv
 from socnav_mj.errors import ConfigError, InvalidActionError
 from socnav_mj.vector import SocNavVectorEnv
+from socnav_mj.world.builder import build_vector_world, build_world
 
 SEED = 40
 
@@ -178,6 +181,40 @@ def test_positions_agree_in_float64_through_contacts():
         if te.any() or tr.any():
             break
     assert contacts > 0  # contacts (within the pairs' margin): the solver ran
+
+
+@pytest.mark.parametrize("radii", [(0.3, 0.3), (0.45, 0.25), (0.5, 0.5)])
+@pytest.mark.parametrize("gap", [-0.03, 0.01, 0.05, 0.079])
+def test_human_shells_make_the_contacts_of_human_pairs(radii, gap):
+    """A vector world's humans touch through shells (builder._add_shell), the single
+    world's through explicit pairs: the same contacts and constraint rows, for radii off
+    the compiled 0.3 m and gaps up to the 8 cm margin (MuJoCo's midphase, which bounds a
+    body by boxes compiled at 0.3 m, would miss most of these)."""
+    cfg = PhysicsConfig()
+    single, vector = build_world(3, cfg), build_vector_world(2, 3, cfg)
+    r1, r2 = radii
+    positions = np.array([[6.0, 6.0], [0.0, 0.0], [r1 + r2 + gap, 0.1 * gap], [-4.0, 3.0]])
+    all_radii = np.array([0.3, r1, r2, 0.4])
+    active = np.ones(4, dtype=bool)
+    single.state.reset(positions, all_radii, active)
+    for k in range(2):
+        vector.state.reset_world(k, positions, all_radii, active)
+    mujoco.mj_forward(vector.model, vector.data)
+    s, v = single.data, vector.data
+    expected = 2 if gap < cfg.human_margin else 0  # two capsule flanks, parallel
+    assert s.ncon == expected and v.ncon == 2 * expected  # both worlds, nothing across
+    for k in range(2):
+        rows = np.flatnonzero(vector.geom_world[v.contact.geom[:, 0]] == k)
+        assert len(rows) == expected
+        owners = vector.geom_agent[v.contact.geom[rows]]
+        assert sorted(owners[0].tolist()) == [1, 2]
+        for field in ("dist", "includemargin", "solref", "solimp", "friction", "dim"):
+            np.testing.assert_allclose(
+                getattr(v.contact, field)[rows], getattr(s.contact, field), atol=1e-12
+            )
+        np.testing.assert_allclose(v.efc_D[rows], s.efc_D, rtol=1e-12)
+        # world 1 sits 100 m out: its dist carries ~1e-14 m of rounding, aref ~K times that
+        np.testing.assert_allclose(v.efc_aref[rows], s.efc_aref, rtol=1e-9)
 
 
 def test_scene_and_lidar_worlds_match():

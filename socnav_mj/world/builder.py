@@ -26,10 +26,12 @@ Physics choices (tested in tests/test_physics.py):
 * Two humans touch through explicit contact pairs with margin
   ``physics.human_margin`` (8 cm): the solver starts separating them before they
   touch, so fast meetings no longer overlap (up to ~8 cm with margin 0)
-  (bench/human_overlap.py). Robot-human contacts keep margin 0.
+  (bench/human_overlap.py). Robot-human contacts keep margin 0. A vector world
+  makes the same contacts through a shell per human instead (``_add_shell``).
 * Bits: robot contype 1 / conaffinity 2, humans 4 / 3, walls 2 / 0, floor 0 / 0,
   so the robot touches humans and walls, humans touch walls, two humans make no
-  contact through bits (only through their pair), nothing touches the floor.
+  contact through bits (only through their pair), nothing touches the floor;
+  shells are 8 / 8 and touch only shells.
 """
 
 from __future__ import annotations
@@ -44,13 +46,15 @@ import numpy as np
 
 from socnav_mj.config import AGENT_RADIUS, PhysicsConfig
 from socnav_mj.errors import ConfigError
-from socnav_mj.world.handles import COLLIDER, HUMAN, NOT_AGENT, ROBOT, VISUAL, Handles
+from socnav_mj.world.handles import COLLIDER, HUMAN, NOT_AGENT, ROBOT, SHELL, VISUAL, Handles
 from socnav_mj.world.scene import OBSTACLE_CONAFFINITY, OBSTACLE_CONTYPE
 from socnav_mj.world.state import (
     HUMAN_CONAFFINITY,
     HUMAN_CONTYPE,
     ROBOT_CONAFFINITY,
     ROBOT_CONTYPE,
+    SHELL_CONAFFINITY,
+    SHELL_CONTYPE,
     AgentState,
     VectorState,
 )
@@ -177,19 +181,53 @@ def _set_options(spec: mujoco.MjSpec, cfg: PhysicsConfig, *, walls: bool) -> Non
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
 
 
-def _add_crowd(spec: mujoco.MjSpec, n_max: int, cfg: PhysicsConfig, *, visual: bool = True) -> None:
+def _add_crowd(
+    spec: mujoco.MjSpec,
+    n_max: int,
+    cfg: PhysicsConfig,
+    *,
+    visual: bool = True,
+    shells: bool = False,
+) -> None:
     robot_bits = (ROBOT_CONTYPE, ROBOT_CONAFFINITY)
     _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, robot_bits, cfg, visual=visual)
     humans = [HUMAN.format(i) for i in range(n_max)]
     human_bits = (HUMAN_CONTYPE, HUMAN_CONAFFINITY)
     for name in humans:
         _add_agent(spec, name, cfg.human_mass, HUMAN_RGBA, human_bits, cfg, visual=visual)
+        if shells:
+            _add_shell(spec.body(name), name, cfg)
+    if shells:
+        return
     # Two humans collide through explicit pairs: a pair's margin is its own (geom margins
     # would also widen robot-human and wall contacts), and the contact bits exclude them.
     for i, a in enumerate(humans):
         for b in humans[i + 1 :]:
             pair = spec.add_pair(geomname1=a + COLLIDER, geomname2=b + COLLIDER)
             pair.condim, pair.margin = 1, cfg.human_margin
+
+
+def _add_shell(body: mujoco.MjsBody, name: str, cfg: PhysicsConfig) -> None:
+    """A second capsule, the collider's twin, that touches only other humans' shells, with
+    half the human margin: MuJoCo adds the two geoms' margins, so two shells make the
+    contacts of the humans' explicit pair (same geometry, margin, condim; the default
+    solref and solimp mix to themselves). Fully transparent, so rays skip it.
+
+    Why: MuJoCo tests every explicit pair each physics step (28 ns a pair); a vector world
+    of 32 worlds with 20 humans holds 6,080 pairs (160 of 460 us a step), while its broad
+    phase finds the few shells that come close for half that (bench/RESULTS.md)."""
+    half = cfg.agent_height / 2
+    body.add_geom(
+        name=name + SHELL,
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        size=[0.3, half - 0.3, 0],
+        contype=SHELL_CONTYPE,
+        conaffinity=SHELL_CONAFFINITY,
+        condim=1,
+        margin=cfg.human_margin / 2,
+        group=COLLIDER_GROUP,
+        rgba=[1, 0, 0, 0],
+    )
 
 
 def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
@@ -289,11 +327,14 @@ def build_vector_world(
     for k, (x, y) in enumerate(origins):
         child = _obstacles_only(arena) if arena is not None else mujoco.MjSpec()
         walls = prepare_scene_geoms(child, cfg.wall_margin) > 0
-        _add_crowd(child, n_max, cfg, visual=False)  # nothing renders a vector world
+        # nothing renders a vector world; humans touch through shells (_add_shell)
+        _add_crowd(child, n_max, cfg, visual=False, shells=True)
         frame = parent.worldbody.add_frame(pos=[x, y, 0])
         parent.attach(child, prefix=world_prefix(k), frame=frame)
-    if walls:
-        parent.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
+    # Off with or without walls: the midphase would bound a human's collider and shell by
+    # boxes compiled at the default radius, missing contacts of larger humans (with one
+    # collidable geom per body, the single world never reaches it).
+    parent.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
     _set_options(parent, cfg, walls=walls)
     model = _compile(parent)
     data = mujoco.MjData(model)
@@ -304,6 +345,8 @@ def build_vector_world(
     for k, h in enumerate(handles):
         geom_world[h.collider_geoms] = k
         geom_agent[h.collider_geoms] = np.arange(h.n_agents)
+        geom_world[h.shell_geoms] = k
+        geom_agent[h.shell_geoms] = np.arange(1, h.n_agents)
     a = handles[0].n_agents
     for k in range(n_worlds):
         state.reset_world(k, np.zeros((a, 2)), np.full(a, AGENT_RADIUS), np.zeros(a, dtype=bool))

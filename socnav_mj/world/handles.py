@@ -11,6 +11,7 @@ ROBOT = "robot"
 HUMAN = "human{}"
 COLLIDER = "_collider"
 VISUAL = "_visual"
+SHELL = "_shell"
 
 # geom -> agent lookup codes for non-agent geoms
 NOT_AGENT = -1
@@ -27,6 +28,8 @@ class Handles:
         collider_geoms: (n_agents,) geom id of each agent's contact capsule.
         visual_geoms: (n_agents,) geom id of each agent's visual cylinder; empty in a
             model built without them (a vector world).
+        shell_geoms: (n_agents - 1,) geom id of each human's contact shell (a vector
+            world's human-human contacts, socnav_mj.world.builder); empty without them.
         geom_agent: (ngeom,) agent index of each geom's owner, NOT_AGENT for others.
         body_ids: (n_agents,) body ids.
     """
@@ -37,6 +40,7 @@ class Handles:
     ctrl_start: int
     collider_geoms: np.ndarray
     visual_geoms: np.ndarray
+    shell_geoms: np.ndarray
     geom_agent: np.ndarray
     body_ids: np.ndarray
 
@@ -49,6 +53,8 @@ class Handles:
         colliders = np.array([model.geom(n + COLLIDER).id for n in names])
         visual_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n + VISUAL) for n in names]
         visuals = np.array([g for g in visual_ids if g >= 0], dtype=np.int64)  # none: unrendered
+        shell_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n + SHELL) for n in names]
+        shells = np.array([g for g in shell_ids if g >= 0], dtype=np.int64)
         jx = [model.joint(n + "_x").id for n in names]
         jy = [model.joint(n + "_y").id for n in names]
         qpos = np.stack([model.jnt_qposadr[jx], model.jnt_qposadr[jy]], axis=1).ravel()
@@ -63,6 +69,8 @@ class Handles:
                 )
         geom_agent = np.full(model.ngeom, NOT_AGENT, dtype=np.int64)
         geom_agent[colliders] = np.arange(len(names))
+        if len(shells):
+            geom_agent[shells] = np.arange(1, len(names))
         return cls(
             n_agents=len(names),
             qpos_start=int(qpos[0]),
@@ -70,6 +78,7 @@ class Handles:
             ctrl_start=int(acts[0]),
             collider_geoms=colliders,
             visual_geoms=visuals,
+            shell_geoms=shells,
             geom_agent=geom_agent,
             body_ids=bodies,
         )

@@ -17,9 +17,13 @@ PARK_ORIGIN = np.array([500.0, 500.0])
 PARK_SPACING = 3.0
 # Contact bits (obstacles are contype 2 / conaffinity 0): the robot touches humans and
 # obstacles, humans touch the robot and obstacles. Two humans never make a contact through
-# these bits: explicit MuJoCo pairs with their own margin do (builder, physics.human_margin).
+# these bits: explicit MuJoCo pairs with their own margin do (builder, physics.human_margin),
+# or in a vector world each human's shell.
 ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 2
 HUMAN_CONTYPE, HUMAN_CONAFFINITY = 4, 3
+# A vector world's humans touch each other through shells instead of pairs (builder): a
+# shell touches only shells.
+SHELL_CONTYPE = SHELL_CONAFFINITY = 8
 
 
 class AgentState:
@@ -104,6 +108,9 @@ def _take_part(
         if len(handles.visual_geoms):
             model.geom_rgba[handles.visual_geoms, 3] = np.where(active, 1.0, 0.0)
         model.geom_rgba[geoms, 3] = np.where(active, collider_alpha, 0.0)
+        if len(handles.shell_geoms):
+            model.geom_contype[handles.shell_geoms] = np.where(active[1:], SHELL_CONTYPE, 0)
+            model.geom_conaffinity[handles.shell_geoms] = np.where(active[1:], SHELL_CONAFFINITY, 0)
     if held is None or key[1] != held[1]:
         set_radii(model, handles, radii)
     return key
@@ -156,17 +163,20 @@ class VectorState:
 
 
 def set_radii(model: mujoco.MjModel, handles: Handles, radii: np.ndarray) -> None:
-    """Resize every agent's capsule and visual cylinder, bounding volumes included.
+    """Resize every agent's capsule (and shell) and visual cylinder, bounding volumes
+    included.
 
     Radii change per episode without recompiling; MuJoCo's broad phase reads
     ``geom_rbound`` and ``geom_aabb``, so both must follow ``geom_size``.
     """
-    cap, vis = handles.collider_geoms, handles.visual_geoms
-    half_cap = model.geom_size[cap, 1]
-    model.geom_size[cap, 0] = radii
-    model.geom_rbound[cap] = radii + half_cap
-    model.geom_aabb[cap, 3], model.geom_aabb[cap, 4] = radii, radii
-    model.geom_aabb[cap, 5] = radii + half_cap
+    cap, vis, shell = handles.collider_geoms, handles.visual_geoms, handles.shell_geoms
+    for geoms, r in ((cap, radii), (shell, radii[1:])):
+        if len(geoms):
+            half_cap = model.geom_size[geoms, 1]
+            model.geom_size[geoms, 0] = r
+            model.geom_rbound[geoms] = r + half_cap
+            model.geom_aabb[geoms, 3], model.geom_aabb[geoms, 4] = r, r
+            model.geom_aabb[geoms, 5] = r + half_cap
     if len(vis):
         half_vis = model.geom_size[vis, 1]
         model.geom_size[vis, 0] = radii
