@@ -490,3 +490,15 @@ def test_rvo2_build_bench_hashes_the_same_solves_and_refuses_bad_input(tmp_path,
         assert "no rvo2 extension in" in capsys.readouterr().err
         mp.setattr("sys.argv", [*argv, "--rounds", "0"])
         assert script.main() == 2
+
+
+def test_shell_bench_finds_the_same_contacts_both_ways(capsys):
+    """bench/bench_shells.py's claim rests on both vector worlds touching alike: its
+    walked DenseSquare state has contacts, the same with pairs as with shells."""
+    script = _script("bench/bench_shells.py")
+    script.compare("DenseSquare", 2, blocks=1, reps=10)
+    out = capsys.readouterr().out
+    head = out.splitlines()[0]
+    assert "(same)" in head, out
+    assert int(head.split("contacts ")[1].split(" /")[0]) > 0, out
+    assert "mj_step" in out and "pairs/shells" in out

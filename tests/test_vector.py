@@ -3,9 +3,11 @@
 Where float noise may differ, and why (socnav_mj.vector): MuJoCo picks the contact
 solver's warm start by comparing costs summed over the whole model, so a world's solve
 may start from the other guess and converge to the same velocities within ~1e-14 m/s;
-and worlds k > 0 sit 100 m or more off the origin, where contact geometry and rays are computed
-in global coordinates (ulp 1.4e-14 m). Positions are compared to 1e-9 m, the float32
-observations to 1e-6, and outcomes, episode lengths and contacts must be identical.
+worlds k > 0 sit 100 m or more off the origin, where contact geometry and rays are
+computed in global coordinates (ulp 1.4e-14 m); and human-human contacts come from
+shells, found by MuJoCo's broad phase, in another order than the single env's explicit
+pairs. Positions are compared to 1e-9 m, the float32 observations to 1e-6, and outcomes,
+episode lengths and contacts must be identical.
 """
 
 import gymnasium as gym

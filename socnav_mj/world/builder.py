@@ -312,10 +312,12 @@ def build_vector_world(
     *,
     arena: mujoco.MjSpec | None = None,
     spacing: float = WORLD_SPACING,
+    shells: bool = True,
 ) -> VectorWorld:
     """Compile ``n_worlds`` copies of ``build_world(n_max, cfg, arena=arena)`` into one
     model, on a square grid ``spacing`` apart. Contacts stay within a world: worlds are far
-    apart and human pairs are listed per world."""
+    apart and only shells touch shells. ``shells=False`` lists each world's human pairs
+    instead, as the single world does (the same contacts, slower: bench/bench_shells.py)."""
     if n_worlds < 1:
         raise ConfigError(f"a vector world needs at least 1 world, got {n_worlds}")
     cfg.validate()
@@ -328,7 +330,7 @@ def build_vector_world(
         child = _obstacles_only(arena) if arena is not None else mujoco.MjSpec()
         walls = prepare_scene_geoms(child, cfg.wall_margin) > 0
         # nothing renders a vector world; humans touch through shells (_add_shell)
-        _add_crowd(child, n_max, cfg, visual=False, shells=True)
+        _add_crowd(child, n_max, cfg, visual=False, shells=shells)
         frame = parent.worldbody.add_frame(pos=[x, y, 0])
         parent.attach(child, prefix=world_prefix(k), frame=frame)
     # Off with or without walls: the midphase would bound a human's collider and shell by
@@ -346,7 +348,7 @@ def build_vector_world(
         geom_world[h.collider_geoms] = k
         geom_agent[h.collider_geoms] = np.arange(h.n_agents)
         geom_world[h.shell_geoms] = k
-        geom_agent[h.shell_geoms] = np.arange(1, h.n_agents)
+        geom_agent[h.shell_geoms] = np.arange(1, 1 + len(h.shell_geoms))
     a = handles[0].n_agents
     for k in range(n_worlds):
         state.reset_world(k, np.zeros((a, 2)), np.full(a, AGENT_RADIUS), np.zeros(a, dtype=bool))

@@ -70,7 +70,7 @@ class Handles:
         geom_agent = np.full(model.ngeom, NOT_AGENT, dtype=np.int64)
         geom_agent[colliders] = np.arange(len(names))
         if len(shells):
-            geom_agent[shells] = np.arange(1, len(names))
+            geom_agent[shells] = np.arange(1, len(names))  # every human has one
         return cls(
             n_agents=len(names),
             qpos_start=int(qpos[0]),
