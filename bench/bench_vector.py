@@ -8,7 +8,8 @@ MuJoCo's own step timer gives its share of each side's time, and from the vector
 share the ceiling: the ratio were everything but ``mj_step`` free in the vector env. The
 vector env's ORCA solves (RVO2's setters, ``doStep`` and getters, one simulator per world)
 are timed too, in a separate block (timing them adds a clock read per world-step): the
-floor column is the ratio were everything but ``mj_step`` and the ORCA solves free.
+floor column is the ratio were everything but ``mj_step`` and the ORCA solves free; the
+last column also keeps the resets' scenario sampling (the single env's generator calls).
 
     python bench/bench_vector.py                              # N = 1, 8, 32; both envs
     python bench/bench_vector.py --envs SimpleCircle --n 32 --blocks 7 --steps 200
@@ -25,6 +26,7 @@ import time
 import mujoco
 import numpy as np
 
+import socnav_mj.vector as vector_module
 from socnav_mj.env import SocNavEnv
 from socnav_mj.vector import SocNavVectorEnv
 
@@ -76,29 +78,35 @@ def vector_block(venv: SocNavVectorEnv, state: dict, steps: int) -> tuple[float,
     return venv.num_envs * steps / spent, physics / spent
 
 
-def vector_orca_share(venv: SocNavVectorEnv, state: dict, steps: int) -> float:
-    """The ORCA solves' share of the vector env's time, from a separate block whose solvers
-    are wrapped in a timer (not used for the speed figures)."""
-    spent = [0.0]
-    originals = []
-    for crowd in venv.crowd.crowds:
-        solve = crowd.orca.solve_rows
-        originals.append((crowd.orca, solve))
+def vector_shares(venv: SocNavVectorEnv, state: dict, steps: int) -> tuple[float, float]:
+    """The shares of the vector env's time spent in its ORCA solves and in sampling the
+    resets' scenarios, from a separate block whose solvers and sampler are wrapped in a
+    timer (not used for the speed figures)."""
+    spent = {"orca": 0.0, "sample": 0.0}
 
-        def timed(rows, wanted=None, _solve=solve):
+    def timed(what: str, func):
+        def call(*args):
             t0 = time.perf_counter()
-            out = _solve(rows, wanted)
-            spent[0] += time.perf_counter() - t0
+            out = func(*args)
+            spent[what] += time.perf_counter() - t0
             return out
 
-        crowd.orca.solve_rows = timed
+        return call
+
+    originals = [(crowd.orca, crowd.orca.solve_rows) for crowd in venv.crowd.crowds]
+    for orca, solve in originals:
+        orca.solve_rows = timed("orca", solve)
+    sample = vector_module.sample
+    vector_module.sample = timed("sample", sample)
     try:
         start = time.perf_counter()
         vector_block(venv, state, steps)
-        return spent[0] / (time.perf_counter() - start)
+        total = time.perf_counter() - start
+        return spent["orca"] / total, spent["sample"] / total
     finally:
         for orca, solve in originals:
             orca.solve_rows = solve
+        vector_module.sample = sample
 
 
 def compare(env_name: str, n: int, blocks: int, steps: int, options: dict) -> dict:
@@ -113,6 +121,7 @@ def compare(env_name: str, n: int, blocks: int, steps: int, options: dict) -> di
         singles.append(single_block(envs, obs, steps))
         vectors.append(vector_block(venv, state, steps))
     ratios = [v[0] / s for v, s in zip(vectors, singles, strict=True)]
+    orca, sampling = vector_shares(venv, state, steps)
     return {
         "single": statistics.median(singles),
         "vector": statistics.median(v[0] for v in vectors),
@@ -120,7 +129,8 @@ def compare(env_name: str, n: int, blocks: int, steps: int, options: dict) -> di
         "ratios": ratios,
         "single_mujoco": single_mujoco_share(envs, obs, steps),
         "vector_mujoco": statistics.median(v[1] for v in vectors),
-        "vector_orca": vector_orca_share(venv, state, steps),
+        "vector_orca": orca,
+        "vector_sample": sampling,
     }
 
 
@@ -137,6 +147,7 @@ def main() -> None:
     print(
         "env           N   single env loop   vector env   vector / single (median; blocks)"
         "   MuJoCo share single / vector   ceiling   ORCA share vector   floor"
+        "   sampling share vector   floor with sampling"
     )
     for name in args.envs:
         for n in args.n:
@@ -146,11 +157,15 @@ def main() -> None:
             # vector / vector_mujoco: that over the single env's rate bounds the ratio
             ceiling = r["vector"] / r["vector_mujoco"] / r["single"]
             floor = r["vector"] / (r["vector_mujoco"] + r["vector_orca"]) / r["single"]
+            # the resets' sampling is the single env's too (same generator calls)
+            kept = r["vector_mujoco"] + r["vector_orca"] + r["vector_sample"]
+            floor_sampling = r["vector"] / kept / r["single"]
             print(
                 f"{name:<12} {n:>3}   {r['single']:>9.0f} st/s   {r['vector']:>7.0f} st/s"
                 f"   {r['ratio']:.2f}x  ({blocks})"
                 f"   {r['single_mujoco']:.0%} / {r['vector_mujoco']:.0%}   {ceiling:.1f}x"
                 f"   {r['vector_orca']:.0%}   {floor:.1f}x"
+                f"   {r['vector_sample']:.0%}   {floor_sampling:.1f}x"
             )
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
