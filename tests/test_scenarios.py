@@ -172,3 +172,34 @@ def test_standing_humans_on_the_path_keep_clear_of_obstacles_or_stay_at_their_st
             "standing_share": 1.0}}).scenario, [band])  # fmt: skip
         np.testing.assert_array_equal(blocked.human_starts, plain.human_starts)
     assert placed > 20  # most of the 50 found a place beside the obstacle
+
+
+@pytest.mark.parametrize("bit_generator", [np.random.PCG64, np.random.MT19937, np.random.Philox])
+def test_uniform_from_one_random_draw_is_numpys_uniform(bit_generator):
+    """The samplers draw ``rng.random(k)`` once and map each value with
+    ``scenarios.base.uniform``: the same floats as ``rng.uniform`` calls, and the generator
+    ends in the same state."""
+    from socnav_mj.scenarios.base import uniform
+
+    ranges = [(0.3, 0.5), (0.5, 1.5), (-2.0, 3.7), (1.0, 1.0), (-0.25, 0.125), (0, 2)]
+    a, b = np.random.Generator(bit_generator(7)), np.random.Generator(bit_generator(7))
+    expected = [a.uniform(lo, hi) for _ in range(500) for lo, hi in ranges]
+    got = []
+    for _ in range(500):
+        draws = b.random(len(ranges)).tolist()
+        got += [uniform(lo, hi, u) for (lo, hi), u in zip(ranges, draws, strict=True)]
+    assert np.array_equal(np.array(got), np.array(expected))
+    assert a.random() == b.random()
+
+
+def test_attributes_are_the_two_uniform_draws():
+    """draw_attributes: v_pref's draw first, then the radius's, as CrowdNav's order."""
+    from socnav_mj.scenarios.base import draw_attributes
+
+    cfg = env_config("SimpleCircle").scenario
+    assert cfg.randomize_attributes
+    a, b = np.random.default_rng(3), np.random.default_rng(3)
+    for _ in range(200):
+        radius, v_pref = draw_attributes(a, cfg)
+        assert v_pref == b.uniform(*cfg.human_v_pref_range)
+        assert radius == b.uniform(*cfg.human_radius_range)

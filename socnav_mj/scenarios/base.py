@@ -17,6 +17,7 @@ import numpy as np
 from socnav_mj.config import AGENT_RADIUS, ScenarioConfig
 from socnav_mj.errors import ScenarioError
 from socnav_mj.jit import kernel
+from socnav_mj.obstacles import always_free
 from socnav_mj.types import CrowdMix, HumanModel
 
 
@@ -75,12 +76,20 @@ class Scenario:
 
 
 def draw_attributes(rng: np.random.Generator, cfg: ScenarioConfig) -> tuple[float, float]:
-    """One human's (radius, v_pref): uniform when randomized, else the fixed values."""
+    """One human's (radius, v_pref): uniform when randomized (v_pref drawn first), else
+    the fixed values."""
     if cfg.randomize_attributes:
-        v_pref = rng.uniform(*cfg.human_v_pref_range)
-        radius = rng.uniform(*cfg.human_radius_range)
-        return float(radius), float(v_pref)
+        u_v, u_r = rng.random(2).tolist()
+        return uniform(*cfg.human_radius_range, u_r), uniform(*cfg.human_v_pref_range, u_v)
     return cfg.human_radius, cfg.human_v_pref
+
+
+def uniform(low: float, high: float, u: float) -> float:
+    """``rng.uniform(low, high)`` from the ``u = rng.random()`` it draws: numpy computes
+    low + (high - low) * u in doubles (the same floats, tests/test_scenarios.py), and a
+    sampler that takes its ``u`` from one ``rng.random(k)`` call saves ~1 us a draw."""
+    low = float(low)
+    return low + (float(high) - low) * u
 
 
 def draw_models(rng: np.random.Generator, cfg: ScenarioConfig) -> np.ndarray:
@@ -151,19 +160,24 @@ def place_start_goal_pairs(
     # placed points, the robot's first (row 0), and their owners' radii
     start_pts, goal_pts, owner_r = np.zeros((n + 1, 2)), np.zeros((n + 1, 2)), np.zeros(n + 1)
     start_pts[0], goal_pts[0], owner_r[0] = robot_start, robot_goal, cfg.robot_radius
+    max_tries, clearance, open_scene = cfg.max_tries, cfg.clearance, free is always_free
     for i in range(n):
-        radii[i], v_pref[i] = draw_attributes(rng, cfg)
+        radius, speed = draw_attributes(rng, cfg)
+        radii[i], v_pref[i] = radius, speed
         draw_start, draw_goal = endpoints(rng)
-        min_dist = radii[i] + owner_r[: i + 1] + cfg.clearance
-        for draw, points, out in ((draw_start, start_pts, starts), (draw_goal, goal_pts, goals)):
-            for _ in range(cfg.max_tries):
+        min_dist = radius + owner_r[: i + 1] + clearance
+        for draw, points, out in (
+            (draw_start, start_pts[: i + 1], starts),
+            (draw_goal, goal_pts[: i + 1], goals),
+        ):
+            for _ in range(max_tries):
                 p = draw()
-                if not too_close(p, points[: i + 1], min_dist) and free(p, radii[i]):
+                if not too_close(p, points, min_dist) and (open_scene or free(p, radius)):
                     break
             else:
                 raise placement_error(cfg, i)
             out[i] = p
-        start_pts[i + 1], goal_pts[i + 1], owner_r[i + 1] = starts[i], goals[i], radii[i]
+        start_pts[i + 1], goal_pts[i + 1], owner_r[i + 1] = starts[i], goals[i], radius
     return assemble(rng, cfg, starts, goals, radii, v_pref)
 
 

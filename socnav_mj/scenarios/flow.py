@@ -6,7 +6,7 @@ import numpy as np
 
 from socnav_mj.config import ScenarioConfig
 from socnav_mj.obstacles import always_free
-from socnav_mj.scenarios.base import Free, Scenario, place_start_goal_pairs
+from socnav_mj.scenarios.base import Free, Scenario, place_start_goal_pairs, uniform
 
 
 def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_free) -> Scenario:
@@ -19,7 +19,12 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
 
         def inside(region: tuple[float, float, float, float]):
             x0, x1, y0, y1 = region
-            return lambda: np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
+
+            def draw() -> np.ndarray:
+                ux, uy = rng.random(2).tolist()  # rng.uniform's two draws, in one call
+                return np.array([uniform(x0, x1, ux), uniform(y0, y1, uy)])
+
+            return draw
 
         return inside(a), inside(b)
 

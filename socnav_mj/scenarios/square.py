@@ -21,7 +21,11 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
         side = 1.0 if rng.random() > 0.5 else -1.0
 
         def on(sign: float):
-            return lambda: np.array([rng.random() * w * 0.5 * sign, (rng.random() - 0.5) * w])
+            def draw() -> np.ndarray:
+                u0, u1 = rng.random(2).tolist()  # the two rng.random() calls, in one
+                return np.array([u0 * w * 0.5 * sign, (u1 - 0.5) * w])
+
+            return draw
 
         return on(side), on(-side)
 
