@@ -106,11 +106,10 @@ def _add_agent(
     body.inertia = [mass * 0.1, mass * 0.1, mass * 0.1]
     for axis, suffix in (([1, 0, 0], "_x"), ([0, 1, 0], "_y")):
         body.add_joint(name=name + suffix, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
-    # Capsule end caps stay inside the cylinder's height; only the flanks ever touch.
     body.add_geom(
         name=name + COLLIDER,
         type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-        size=[0.3, half - 0.3, 0],
+        size=_capsule_size(cfg),
         contype=bits[0],
         conaffinity=bits[1],
         condim=1,
@@ -125,6 +124,12 @@ def _add_agent(
             name=name + "_v" + suffix[1], target=name + suffix, trntype=mujoco.mjtTrn.mjTRN_JOINT
         )
         act.set_to_velocity(kv=kv)
+
+
+def _capsule_size(cfg: PhysicsConfig) -> list[float]:
+    """A contact capsule at the default radius (set_radii resizes it per episode): its end
+    caps stay inside the cylinder's height, so only the flanks ever touch."""
+    return [AGENT_RADIUS, cfg.agent_height / 2 - AGENT_RADIUS, 0]
 
 
 def _add_visual(body: mujoco.MjsBody, name: str, half: float, rgba: tuple) -> None:
@@ -197,14 +202,14 @@ def _add_crowd(
         _add_agent(spec, name, cfg.human_mass, HUMAN_RGBA, human_bits, cfg, visual=visual)
         if shells:
             _add_shell(spec.body(name), name, cfg)
-    if shells:
-        return
-    # Two humans collide through explicit pairs: a pair's margin is its own (geom margins
-    # would also widen robot-human and wall contacts), and the contact bits exclude them.
-    for i, a in enumerate(humans):
-        for b in humans[i + 1 :]:
-            pair = spec.add_pair(geomname1=a + COLLIDER, geomname2=b + COLLIDER)
-            pair.condim, pair.margin = 1, cfg.human_margin
+    if not shells:
+        # Two humans collide through explicit pairs: a pair's margin is its own (geom
+        # margins would also widen robot-human and wall contacts), and the contact bits
+        # exclude them.
+        for i, a in enumerate(humans):
+            for b in humans[i + 1 :]:
+                pair = spec.add_pair(geomname1=a + COLLIDER, geomname2=b + COLLIDER)
+                pair.condim, pair.margin = 1, cfg.human_margin
 
 
 def _add_shell(body: mujoco.MjsBody, name: str, cfg: PhysicsConfig) -> None:
@@ -213,14 +218,13 @@ def _add_shell(body: mujoco.MjsBody, name: str, cfg: PhysicsConfig) -> None:
     contacts of the humans' explicit pair (same geometry, margin, condim; the default
     solref and solimp mix to themselves). Fully transparent, so rays skip it.
 
-    Why: MuJoCo tests every explicit pair each physics step (28 ns a pair); a vector world
-    of 32 worlds with 20 humans holds 6,080 pairs (160 of 460 us a step), while its broad
-    phase finds the few shells that come close for half that (bench/RESULTS.md)."""
-    half = cfg.agent_height / 2
+    Why: MuJoCo tests every explicit pair each physics step (~28 ns a pair); 32 worlds of
+    20 humans hold 6,080 pairs, a third of an ``mj_step``, while the broad phase finds the
+    few shells that come close in half the time (``python bench/bench_shells.py``)."""
     body.add_geom(
         name=name + SHELL,
         type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-        size=[0.3, half - 0.3, 0],
+        size=_capsule_size(cfg),
         contype=SHELL_CONTYPE,
         conaffinity=SHELL_CONAFFINITY,
         condim=1,
