@@ -4,8 +4,10 @@ Why: a control step of a few agents pays numpy ~1-2 us per call on tiny arrays, 
 the arithmetic itself; a loop compiled by numba does the same operations in one call
 (issue 17). A kernel keeps the numpy form's floats bit for bit: numba's default (no
 fastmath) neither reassociates sums nor fuses multiply-adds, and kernels use only
-correctly rounded operations (+ - * / sqrt) and the C library's ``hypot`` and ``exp``,
-which numpy calls too (its float64 ``exp`` has its own loop only on AVX-512 CPUs).
+correctly rounded operations (+ - * / sqrt) and the C library's ``hypot``, ``exp``, ``cos``
+and ``sin``, which numpy and Python's ``math`` call too (numpy's float64 ``exp`` has its
+own loop only on AVX-512 CPUs). A kernel given a ``numpy.random.Generator`` draws from it
+(numba's ``random()`` is NumPy's, on the same bit generator state).
 tests/test_fast_paths.py holds each kernel to the numpy form it replaces, and
 tests/test_physics.py the divergence check to every warning and non-finite value.
 

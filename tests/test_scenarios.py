@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pytest
 
@@ -203,3 +205,47 @@ def test_attributes_are_the_two_uniform_draws():
         radius, v_pref = draw_attributes(a, cfg)
         assert v_pref == b.uniform(*cfg.human_v_pref_range)
         assert radius == b.uniform(*cfg.human_radius_range)
+
+
+def _everywhere_free(point, radius):
+    """Free like an open scene, but not ``always_free``: the samplers' Python loops."""
+    return True
+
+
+@pytest.mark.parametrize("crossing", ["circle", "square"])
+@pytest.mark.parametrize(
+    "scenario",
+    [
+        {},
+        {"randomize_attributes": False},
+        {"n_humans": 12, "clearance": 0.3},  # crowded: many rejected tries
+        {"n_humans": 1},
+        {"n_humans": 80, "max_tries": 30},  # impossible: the same failure, same draws
+    ],
+)
+def test_compiled_open_placement_is_the_python_loop(crossing, scenario):
+    """Open scenes place humans in one compiled call (circle and square
+    ``_open_placement``); with any other ``free`` the samplers run their Python loops. Both
+    give the same scenario, or the same error, and leave the generator in the same state."""
+    from socnav_mj.scenarios import circle, square
+
+    base = "SimpleCircle" if crossing == "circle" else "DenseSquare"
+    cfg = env_config(base, {"scenario": scenario}).scenario
+    sampler = circle.sample if crossing == "circle" else square.sample
+    outcomes = set()
+    for seed in range(25):
+        fast, slow = np.random.default_rng(seed), np.random.default_rng(seed)
+        try:
+            got = sampler(fast, cfg)
+        except ScenarioError as exc:
+            with pytest.raises(ScenarioError, match=re.escape(str(exc))):
+                sampler(slow, cfg, _everywhere_free)
+            outcomes.add("error")
+        else:
+            expected = sampler(slow, cfg, _everywhere_free)
+            for f in ("human_starts", "human_goals", "human_radii", "human_v_pref", "human_models"):
+                np.testing.assert_array_equal(getattr(got, f), getattr(expected, f))
+            outcomes.add("placed")
+        assert fast.random() == slow.random()
+    impossible = scenario.get("n_humans") == 80
+    assert outcomes == {"error"} if impossible else "placed" in outcomes
