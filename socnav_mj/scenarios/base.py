@@ -141,6 +141,29 @@ def assemble(
     )
 
 
+def open_placement_args(cfg: ScenarioConfig) -> tuple:
+    """The arguments every compiled open-scene placement (circle's and square's
+    ``_open_placement``) takes after the generator, the human count and the layout's size:
+    the attribute draws (``draw_attributes``), the robot's endpoints and radius, the
+    clearance and the tries, as plain floats for numba."""
+    robot_start, robot_goal = robot_endpoints(cfg)
+    (r_lo, r_hi), (v_lo, v_hi) = cfg.human_radius_range, cfg.human_v_pref_range
+    return (
+        cfg.randomize_attributes,
+        float(r_lo),
+        float(r_hi),
+        float(v_lo),
+        float(v_hi),
+        float(cfg.human_radius),
+        float(cfg.human_v_pref),
+        robot_start,
+        robot_goal,
+        float(cfg.robot_radius),
+        float(cfg.clearance),
+        cfg.max_tries,
+    )
+
+
 def place_start_goal_pairs(
     rng: np.random.Generator,
     cfg: ScenarioConfig,

@@ -14,6 +14,7 @@ from socnav_mj.scenarios.base import (
     Scenario,
     assemble,
     draw_attributes,
+    open_placement_args,
     placement_error,
     robot_endpoints,
     too_close,
@@ -28,30 +29,15 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
     by one compiled call (``_open_placement``): the same draws, floats and generator state
     as the loop below, which places around obstacles (tests/test_scenarios.py).
     """
-    robot_start, robot_goal = robot_endpoints(cfg)
     n = cfg.n_humans
     if free is always_free:
-        (r_lo, r_hi), (v_lo, v_hi) = cfg.human_radius_range, cfg.human_v_pref_range
         failed, starts, radii, v_pref = _open_placement(
-            rng,
-            n,
-            float(cfg.circle_radius),
-            cfg.randomize_attributes,
-            float(r_lo),
-            float(r_hi),
-            float(v_lo),
-            float(v_hi),
-            float(cfg.human_radius),
-            float(cfg.human_v_pref),
-            robot_start,
-            robot_goal,
-            float(cfg.robot_radius),
-            float(cfg.clearance),
-            cfg.max_tries,
+            rng, n, float(cfg.circle_radius), *open_placement_args(cfg)
         )
         if failed >= 0:
             raise placement_error(cfg, failed)
         return assemble(rng, cfg, starts, -starts, radii, v_pref)
+    robot_start, robot_goal = robot_endpoints(cfg)
     starts, goals = np.zeros((n, 2)), np.zeros((n, 2))
     radii, v_pref = np.zeros(n), np.zeros(n)
     # Points already taken (starts and goals of placed agents) and their owners' radii.

@@ -13,9 +13,9 @@ from socnav_mj.scenarios.base import (
     Free,
     Scenario,
     assemble,
+    open_placement_args,
     place_start_goal_pairs,
     placement_error,
-    robot_endpoints,
 )
 
 
@@ -29,24 +29,8 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
     """
     w = cfg.square_width
     if free is always_free:
-        robot_start, robot_goal = robot_endpoints(cfg)
-        (r_lo, r_hi), (v_lo, v_hi) = cfg.human_radius_range, cfg.human_v_pref_range
         failed, starts, goals, radii, v_pref = _open_placement(
-            rng,
-            cfg.n_humans,
-            float(w),
-            cfg.randomize_attributes,
-            float(r_lo),
-            float(r_hi),
-            float(v_lo),
-            float(v_hi),
-            float(cfg.human_radius),
-            float(cfg.human_v_pref),
-            robot_start,
-            robot_goal,
-            float(cfg.robot_radius),
-            float(cfg.clearance),
-            cfg.max_tries,
+            rng, cfg.n_humans, float(w), *open_placement_args(cfg)
         )
         if failed >= 0:
             raise placement_error(cfg, failed)
