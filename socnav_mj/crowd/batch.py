@@ -9,13 +9,12 @@ Force), only gathered across worlds so that the Python cost is paid once per ste
 from __future__ import annotations
 
 from collections.abc import Sequence
-from itertools import chain
 
 import numpy as np
 
 from socnav_mj.config import CrowdConfig
 from socnav_mj.crowd.crowd import Crowd
-from socnav_mj.crowd.orca import preferred_velocities
+from socnav_mj.crowd.orca import BlockSolve, preferred_velocities
 from socnav_mj.crowd.social_force import obstacle_forces, worlds_setpoints
 from socnav_mj.obstacles import Obstacle
 from socnav_mj.scenarios import Scenario
@@ -86,11 +85,10 @@ class CrowdBatch:
             self._sf_parts[k] = self._world_sf_part(k, n_agents)
         self._restarted.clear()
         parts = [(k, p) for k, p in enumerate(self._parts) if p is not None]
-        self._spans, start, offsets = [], 0, []
-        for k, p in parts:
-            self._spans.append((k, start, start + len(p[0])))
-            offsets.append(start)
-            start += len(p[0])
+        sizes = [len(p[0]) for _, p in parts]
+        offsets = np.cumsum([0] + sizes[:-1]).tolist()
+        self._orca_worlds = np.array([k for k, _ in parts], dtype=np.int64)
+        self._solve = BlockSolve([self.crowds[k].orca for k, _ in parts], sizes)
         cat = np.concatenate
         if parts:
             self._rows = cat([p[0] for _, p in parts])
@@ -163,16 +161,8 @@ class CrowdBatch:
             pref[self._orca_rows] = preferred_velocities(
                 p[self._orca_rows], self._orca_goals, self._orca_v_pref, self.cfg.orca
             )
-            state = np.hstack([p, v, pref]).tolist()
-            solved: list[tuple[float, float]] = []
-            for k, s, e in self._spans:  # worlds not stepping get placeholders (zeroed below)
-                if worlds[k]:
-                    solved += self.crowds[k].orca.solve_rows(state[s:e])
-                else:
-                    solved += [(0.0, 0.0)] * (e - s)
-            # fromiter over the flattened pairs: ~3x cheaper than np.array on a list of tuples
-            flat = np.fromiter(chain.from_iterable(solved), float, 2 * len(solved))
-            flat_out[self._orca_out] = flat.reshape(-1, 2)[self._orca_rows]
+            solved = self._solve(np.hstack([p, v, pref]), worlds[self._orca_worlds])
+            flat_out[self._orca_out] = solved[self._orca_rows]
         if self._sf is not None:
             self._social_forces(pos, vel, flat_out)
         out[self.reached] = 0.0

@@ -125,7 +125,7 @@ class Crowd:
             )  # fmt: skip
             if not finite:
                 raise ValueError("ORCA input contains NaN or inf")
-            return self._stand(np.array(self.orca.solve_rows(rows.tolist(), n)))
+            return self._stand(self.orca.solve_array(rows)[:n])
         # every agent the humans see (K, 2): the humans, then the robot when visible
         pos, vel = agent_pos[self._world_rows], agent_vel[self._world_rows]
         out = np.zeros((n, 2))

@@ -11,12 +11,14 @@ velocities, all of which are set before every solve (SPEC section 3).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from itertools import chain
 
 import numpy as np
 import rvo2
 
 from socnav_mj.config import AGENT_RADIUS, OrcaConfig
+from socnav_mj.crowd import rvo2_native
 from socnav_mj.jit import kernel
 
 
@@ -100,14 +102,6 @@ def orca_rows(
     return rows, finite
 
 
-def finite_rows(rows: list[list[float]]) -> list[list[float]]:
-    """``rows`` (``OrcaSolver.solve_rows``' input) if every value is finite: RVO2 must
-    never see NaN or inf."""
-    if not all(map(math.isfinite, chain.from_iterable(rows))):
-        raise ValueError("ORCA input contains NaN or inf")
-    return rows
-
-
 class OrcaSolver:
     """A reusable RVO2 simulator: agents are retuned when their number stays, re-added when
     it changes."""
@@ -126,6 +120,7 @@ class OrcaSolver:
         self._radii = np.zeros(0)
         self._max_speeds = np.zeros(0)
         self._solved = np.zeros(0, dtype=bool)
+        self._block: BlockSolve | None = None
 
     def configure(
         self, radii: np.ndarray, max_speeds: np.ndarray, *, solved: np.ndarray | None = None
@@ -212,7 +207,16 @@ class OrcaSolver:
             raise ValueError(f"ORCA solve expects ({k}, 2) arrays")
         state = np.empty((k, 6))
         state[:, 0:2], state[:, 2:4], state[:, 4:6] = positions, velocities, pref_velocities
-        return np.array(self.solve_rows(finite_rows(state.tolist())), dtype=float).reshape(k, 2)
+        if not np.isfinite(state).all():
+            raise ValueError("ORCA input contains NaN or inf")
+        return self.solve_array(state)
+
+    def solve_array(self, rows: np.ndarray) -> np.ndarray:
+        """``solve_rows`` on an array (K, 6) of finite rows (unchecked), one per configured
+        agent: new velocities (K, 2), in one compiled call where rvo2_native is available."""
+        if self._block is None or self._block.starts[-1] != len(self._radii):
+            self._block = BlockSolve([self], [len(self._radii)])
+        return self._block(rows)
 
     def solve_rows(
         self, rows: list[list[float]], wanted: int | None = None
@@ -230,3 +234,34 @@ class OrcaSolver:
         sim.doStep()
         get = sim.getAgentVelocity
         return [get(i) for i in range(len(rows) if wanted is None else wanted)]
+
+
+class BlockSolve:
+    """The solves of many ``OrcaSolver``s over consecutive blocks of one row array: block
+    j (``sizes[j]`` rows, one per agent of ``solvers[j]``) by ``solvers[j]``. One compiled
+    call for all where RVO2 can be called from it (socnav_mj.crowd.rvo2_native), else each
+    solver's ``solve_rows``: the same floats either way."""
+
+    def __init__(self, solvers: Sequence[OrcaSolver], sizes: Sequence[int]) -> None:
+        self.solvers = list(solvers)
+        self.starts = np.concatenate(([0], np.cumsum(sizes, dtype=np.int64)))
+        self._all = np.ones(len(self.solvers), dtype=bool)
+        self._sims = (
+            np.array([rvo2_native.address(s.sim) for s in self.solvers], dtype=np.uint64)
+            if rvo2_native.available()
+            else None
+        )
+
+    def __call__(self, rows: np.ndarray, stepping: np.ndarray | None = None) -> np.ndarray:
+        """New velocities (K, 2) from finite rows (K, 6) (px, py, vx, vy, ux, uy; unchecked);
+        zeros in the blocks where ``stepping`` (per solver, default all) is False."""
+        stepping = self._all if stepping is None else stepping
+        if self._sims is not None:
+            return rvo2_native.solve_blocks(self._sims, self.starts, stepping, rows)
+        listed = rows.tolist()
+        solved: list[tuple[float, float]] = []
+        for j, solver in enumerate(self.solvers):
+            s, e = int(self.starts[j]), int(self.starts[j + 1])
+            solved += solver.solve_rows(listed[s:e]) if stepping[j] else [(0.0, 0.0)] * (e - s)
+        # fromiter over the flattened pairs: ~3x cheaper than np.array on a list of tuples
+        return np.fromiter(chain.from_iterable(solved), float, 2 * len(solved)).reshape(-1, 2)
