@@ -21,7 +21,7 @@ import numpy as np
 
 import socnav_mj.sim as sim_module
 from socnav_mj.crowd import Crowd, CrowdSnapshot
-from socnav_mj.crowd.orca import OrcaSolver
+from socnav_mj.crowd.orca import BlockSolve
 from socnav_mj.env import SocNavEnv
 from socnav_mj.presets import ENVIRONMENTS, env_config
 from socnav_mj.scenarios import sample
@@ -120,17 +120,17 @@ def time_shares(name: str, model: str, steps: int) -> tuple[float, float]:
         def __getattr__(self, item):
             return getattr(self._real, item)
 
-    # every ORCA solve, the all-ORCA crowd's and the mixed crowd's, goes through solve_rows
-    real_mj, real_solve = sim_module.mujoco, OrcaSolver.solve_rows
+    # every ORCA solve, the all-ORCA crowd's and the mixed crowd's, goes through BlockSolve
+    real_mj, real_solve = sim_module.mujoco, BlockSolve.__call__
     proxy = _Mj(real_mj)
     solve = _Timed(real_solve)
     sim_module.mujoco = proxy
-    OrcaSolver.solve_rows = lambda self, *a: solve(self, *a)
+    BlockSolve.__call__ = lambda self, *a: solve(self, *a)
     try:
         env = SocNavEnv(name, human_model=model)
         spent = env_block(env, steps, {})
     finally:
-        sim_module.mujoco, OrcaSolver.solve_rows = real_mj, real_solve
+        sim_module.mujoco, BlockSolve.__call__ = real_mj, real_solve
     return proxy.mj_step.total / spent, solve.total / spent
 
 

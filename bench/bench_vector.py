@@ -6,10 +6,11 @@ step is one world's control step. Prints each block pair's ratio and the median;
 (issue 17) >= 4x at N = 32 with 5 humans (SimpleCircle), >= 2x with 20 (DenseSquare).
 MuJoCo's own step timer gives its share of each side's time, and from the vector env's
 share the ceiling: the ratio were everything but ``mj_step`` free in the vector env. The
-vector env's ORCA solves (RVO2's setters, ``doStep`` and getters, one simulator per world)
-are timed too, in a separate block (timing them adds a clock read per world-step): the
-floor column is the ratio were everything but ``mj_step`` and the ORCA solves free; the
-last column also keeps the resets' scenario sampling (the single env's generator calls).
+vector env's ORCA solves (RVO2's setters, ``doStep`` and getters, one simulator per
+world, all in one call a step: socnav_mj.crowd.orca.BlockSolve) are timed too, in a
+separate block: the floor column is the ratio were everything but ``mj_step`` and the
+ORCA solves free; the last column also keeps the resets' scenario sampling (the single
+env's generator calls).
 
     python bench/bench_vector.py                              # N = 1, 8, 32; both envs
     python bench/bench_vector.py --envs SimpleCircle --n 32 --blocks 7 --steps 200
@@ -27,6 +28,7 @@ import mujoco
 import numpy as np
 
 import socnav_mj.vector as vector_module
+from socnav_mj.crowd.orca import BlockSolve
 from socnav_mj.env import SocNavEnv
 from socnav_mj.vector import SocNavVectorEnv
 
@@ -93,9 +95,8 @@ def vector_shares(venv: SocNavVectorEnv, state: dict, steps: int) -> tuple[float
 
         return call
 
-    originals = [(crowd.orca, crowd.orca.solve_rows) for crowd in venv.crowd.crowds]
-    for orca, solve in originals:
-        orca.solve_rows = timed("orca", solve)
+    solve = BlockSolve.__call__  # every world's solves: one call a step
+    BlockSolve.__call__ = timed("orca", solve)
     sample = vector_module.sample
     vector_module.sample = timed("sample", sample)
     try:
@@ -104,8 +105,7 @@ def vector_shares(venv: SocNavVectorEnv, state: dict, steps: int) -> tuple[float
         total = time.perf_counter() - start
         return spent["orca"] / total, spent["sample"] / total
     finally:
-        for orca, solve in originals:
-            orca.solve_rows = solve
+        BlockSolve.__call__ = solve
         vector_module.sample = sample
 
 
