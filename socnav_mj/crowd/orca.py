@@ -121,6 +121,8 @@ class OrcaSolver:
         self._max_speeds = np.zeros(0)
         self._solved = np.zeros(0, dtype=bool)
         self._block: BlockSolve | None = None
+        self.address = rvo2_native.address(self.sim)
+        """The C++ simulator's address, for compiled solves (BlockSolve)."""
 
     def configure(
         self, radii: np.ndarray, max_speeds: np.ndarray, *, solved: np.ndarray | None = None
@@ -247,7 +249,7 @@ class BlockSolve:
         self.starts = np.concatenate(([0], np.cumsum(sizes, dtype=np.int64)))
         self._all = np.ones(len(self.solvers), dtype=bool)
         self._sims = (
-            np.array([rvo2_native.address(s.sim) for s in self.solvers], dtype=np.uint64)
+            np.array([s.address for s in self.solvers], dtype=np.uint64)
             if rvo2_native.available()
             else None
         )
