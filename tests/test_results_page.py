@@ -502,3 +502,16 @@ def test_shell_bench_finds_the_same_contacts_both_ways(capsys):
     assert "(same)" in head, out
     assert int(head.split("contacts ")[1].split(" /")[0]) > 0, out
     assert "mj_step" in out and "pairs/shells" in out
+
+
+def test_rvo2_native_bench_runs_both_paths_on_the_same_floats(capsys):
+    """bench/bench_rvo2_native.py prints a row per crowd size after checking that the
+    compiled path and rvo2's Python calls give the same velocities."""
+    script = _script("bench/bench_rvo2_native.py")
+    argv = ["bench_rvo2_native.py", "--worlds", "2", "--agents", "3", "7"]
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr("sys.argv", [*argv, "--rounds", "1", "--steps", "4"])
+        script.main()
+    rows = [line.split() for line in capsys.readouterr().out.splitlines()[1:]]
+    assert [r[:2] for r in rows] == [["2", "3"], ["2", "7"]]
+    assert all(r[6].endswith("x") and float(r[6][:-1]) > 0 for r in rows), rows
