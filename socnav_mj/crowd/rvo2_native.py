@@ -38,6 +38,9 @@ _SYMBOLS = {
     "num_agents": "_ZNK3RVO12RVOSimulator12getNumAgentsEv",
 }
 
+# the Python object header, then ``cdef RVOSimulator *thisptr``
+_WRAPPER_SIZE = object.__basicsize__ + ctypes.sizeof(ctypes.c_void_p)
+
 
 class EntryPoints(NamedTuple):
     """Addresses of the RVO2 member functions the kernel calls."""
@@ -54,7 +57,7 @@ def _entry_points() -> tuple[EntryPoints | None, str]:
     """The functions' addresses, or None and why not."""
     if os.environ.get("SOCNAV_RVO2_NATIVE", "1") == "0":
         return None, "SOCNAV_RVO2_NATIVE=0"
-    if rvo2.PyRVOSimulator.__basicsize__ != object.__basicsize__ + ctypes.sizeof(ctypes.c_void_p):
+    if rvo2.PyRVOSimulator.__basicsize__ != _WRAPPER_SIZE:
         return None, "rvo2.PyRVOSimulator holds more than the simulator pointer"
     try:
         lib = ctypes.CDLL(rvo2.__file__)
@@ -67,7 +70,10 @@ def _entry_points() -> tuple[EntryPoints | None, str]:
 
 
 def address(sim: rvo2.PyRVOSimulator) -> int:
-    """The C++ ``RVOSimulator*`` of a wrapper object (valid while ``sim`` lives)."""
+    """The C++ ``RVOSimulator*`` of a wrapper object (valid while ``sim`` lives); 0 where
+    the wrapper is not laid out as expected."""
+    if type(sim).__basicsize__ != _WRAPPER_SIZE:
+        return 0
     return ctypes.c_void_p.from_address(id(sim) + object.__basicsize__).value or 0
 
 
