@@ -124,6 +124,39 @@ def test_each_world_is_the_single_env(name, options):
     assert venv.world.state.pos.shape == (4, env.world.handles.n_agents, 2)
 
 
+@pytest.mark.parametrize("human_model", ["orca", "sf", "diverse"])
+def test_crowd_layout_refreshed_in_place_is_a_full_rebuild(human_model, monkeypatch):
+    """Restarts of the same shape (humans and models) rewrite their slices of the crowd
+    batch's layout instead of rebuilding it: the arrays are a fresh rebuild's."""
+    venv = SocNavVectorEnv("SimpleCircle", 6, human_model=human_model)
+    batch = venv.crowd
+    refreshed = []
+    real_refresh = type(batch)._refresh
+    monkeypatch.setattr(
+        type(batch), "_refresh", lambda self, k: (refreshed.append(k), real_refresh(self, k))
+    )
+    rng = np.random.default_rng(4)
+    obs, _ = venv.reset(seed=11)
+    for _ in range(80):
+        obs, *_ = venv.step(np.stack([policy(r, rng) for r in obs["robot"]]))
+    a = venv.world.handles[0].n_agents
+    if batch._layout_stale:  # the last step's autoresets: what the next step lays out
+        batch._layout(a)
+    if human_model != "diverse":  # a diverse restart rarely keeps every human's model
+        assert len(refreshed) >= 6
+    names = ["_rows", "_orca_rows", "_orca_out", "_orca_goals", "_orca_v_pref"]
+    kept = {n: getattr(batch, n).copy() for n in names}
+    kept_sf = None if batch._sf is None else {k: v.copy() for k, v in batch._sf.items()}
+    batch._built = False
+    batch._restarted = set(range(venv.num_envs))
+    batch._layout(a)
+    for n in names:
+        np.testing.assert_array_equal(getattr(batch, n), kept[n], err_msg=n)
+    assert (batch._sf is None) == (kept_sf is None) == (human_model == "orca")
+    for key, value in (kept_sf or {}).items():
+        np.testing.assert_array_equal(batch._sf[key], value, err_msg=key)
+
+
 @pytest.mark.parametrize(
     "config",
     [

@@ -42,6 +42,13 @@ class CrowdBatch:
         self._parts: list[tuple[np.ndarray, ...] | None] = [None] * n_worlds
         self._sf_parts: list[dict[str, np.ndarray] | None] = [None] * n_worlds
         self._restarted: set[int] = set()
+        # per world at the last full layout: (humans, their models) and its slices of the
+        # ORCA and Social Force agent arrays, so that a restart of the same shape only
+        # rewrites its goals, speeds and radii (_refresh)
+        self._shapes: list[tuple[int, bytes] | None] = [None] * n_worlds
+        self._orca_slices: list[slice | None] = [None] * n_worlds
+        self._sf_slices: list[slice | None] = [None] * n_worlds
+        self._built = False
 
     def start(self, k: int, scenario: Scenario) -> None:
         """World k's new episode."""
@@ -77,12 +84,25 @@ class CrowdBatch:
             c.v_pref[c.orca_idx],
         )
 
+    def _shape(self, k: int) -> tuple[int, bytes]:
+        """What world k's layout rows depend on: its number of humans and their models."""
+        c = self.crowds[k]
+        return c.n, c.models.tobytes()
+
     def _layout(self, n_agents: int) -> None:
         """The rows of every world's ORCA agents in the flattened (B * n_agents) state,
-        rebuilt after resets from each world's cached part."""
+        rebuilt after resets from each world's cached part; restarts of the same shape
+        (humans and models, e.g. every episode of an all-ORCA crowd of fixed size) only
+        rewrite their slices."""
         for k in self._restarted:
             self._parts[k] = self._world_layout(k, n_agents)
             self._sf_parts[k] = self._world_sf_part(k, n_agents)
+        if self._built and all(self._shapes[k] == self._shape(k) for k in self._restarted):
+            for k in self._restarted:
+                self._refresh(k)
+            self._restarted.clear()
+            self._layout_stale = False
+            return
         self._restarted.clear()
         parts = [(k, p) for k, p in enumerate(self._parts) if p is not None]
         sizes = [len(p[0]) for _, p in parts]
@@ -99,8 +119,29 @@ class CrowdBatch:
         else:
             self._rows = self._orca_rows = self._orca_out = np.zeros(0, dtype=np.int64)
             self._orca_goals, self._orca_v_pref = np.zeros((0, 2)), np.zeros(0)
+        self._orca_slices = [None] * len(self.crowds)
+        start = 0
+        for k, p in parts:
+            self._orca_slices[k] = slice(start, start + len(p[1]))
+            start += len(p[1])
         self._sf = self._social_force_layout()
+        self._shapes = [self._shape(k) for k in range(len(self.crowds))]
+        self._built = True
         self._layout_stale = False
+
+    def _refresh(self, k: int) -> None:
+        """Rewrite world k's goals, preferred speeds and radii in the layout (its rows are
+        those of the last full layout: same shape)."""
+        part, orca = self._parts[k], self._orca_slices[k]
+        if part is not None and orca is not None:
+            self._orca_goals[orca] = part[3]
+            self._orca_v_pref[orca] = part[4]
+        agents = self._sf_slices[k]
+        if self._sf is not None and agents is not None:
+            c = self.crowds[k]
+            self._sf["radii"][agents] = c._radii
+            self._sf["goals"][agents] = c._goals
+            self._sf["v_pref"][agents] = c._v_pref
 
     def _world_sf_part(self, k: int, n_agents: int) -> dict[str, np.ndarray] | None:
         """World k's part of its Social Force group (None without SF humans): the
@@ -123,12 +164,15 @@ class CrowdBatch:
         (within their world) and their rows among the agents seen, the attributes, and
         the output rows."""
         worlds = [k for k, part in enumerate(self._sf_parts) if part is not None]
+        self._sf_slices = [None] * len(self.crowds)
         if not worlds:
             return None
         parts = [self._sf_parts[k] for k in worlds]
         crowds = [self.crowds[k] for k in worlds]
         cat = np.concatenate
         agent_start = np.cumsum([0] + [len(p["rows"]) for p in parts])
+        for j, k in enumerate(worlds):
+            self._sf_slices[k] = slice(int(agent_start[j]), int(agent_start[j + 1]))
         per_world = [len(p["ti"]) for p in parts]
         targets = cat([p["ti"] for p in parts])
         return {
