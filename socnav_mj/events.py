@@ -21,7 +21,7 @@ def min_surface_distance(trace: np.ndarray, radii: np.ndarray, n_humans: int) ->
     CrowdNav's exact closest-approach check on its one 0.25 s segment.
 
     Compiled (socnav_mj.jit): one call instead of a handful of numpy calls on a (10, N, 2)
-    array, the same floats as ``batch_min_surface_distances``' numpy.
+    array, the same floats as the numpy form (tests/test_fast_paths.py).
 
     Args:
         trace: (S + 1, n_agents, 2) positions; agent 0 is the robot.
@@ -48,6 +48,7 @@ def min_surface_distance(trace: np.ndarray, radii: np.ndarray, n_humans: int) ->
     return best
 
 
+@kernel
 def batch_min_surface_distances(
     trace: np.ndarray, radii: np.ndarray, active: np.ndarray
 ) -> np.ndarray:
@@ -58,14 +59,31 @@ def batch_min_surface_distances(
         radii: (n_worlds, n_agents) radii in m; active: (n_worlds, n_agents) bool.
 
     Returns:
-        (n_worlds,) the minimum over present humans of ``min_surface_distances`` (the
-        same arithmetic per human), inf in a world without humans.
+        (n_worlds,) the minimum over present humans of ``min_surface_distance``'s term
+        (the same floats: sample 0 left out, the smallest squared centre distance, its
+        square root minus both radii), inf in a world without humans. Compiled
+        (socnav_mj.jit): numpy's form took ~8 calls on strided (S, B, N, 2) views.
     """
-    rel = trace[1:, :, 1:, :] - trace[1:, :, :1, :]
-    x, y = rel[..., 0], rel[..., 1]
-    centre = np.sqrt((x * x + y * y).min(axis=0))
-    gaps = centre - radii[:, 1:] - radii[:, :1]
-    return np.where(active[:, 1:], gaps, np.inf).min(axis=1, initial=np.inf)
+    n_worlds, n_agents = radii.shape
+    out = np.full(n_worlds, math.inf)
+    for k in range(n_worlds):
+        best = math.inf
+        robot = radii[k, 0]
+        for i in range(1, n_agents):
+            if not active[k, i]:
+                continue
+            closest = math.inf
+            for s in range(1, trace.shape[0]):
+                x = trace[s, k, i, 0] - trace[s, k, 0, 0]
+                y = trace[s, k, i, 1] - trace[s, k, 0, 1]
+                square = x * x + y * y
+                if square < closest:
+                    closest = square
+            gap = math.sqrt(closest) - radii[k, i] - robot
+            if gap < best:
+                best = gap
+        out[k] = best
+    return out
 
 
 def reached(position: np.ndarray, goal: np.ndarray, radius: float) -> bool:

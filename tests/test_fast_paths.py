@@ -176,6 +176,40 @@ def test_listed_contact_events_are_the_array_ones():
     assert all(v > 10 for v in seen.values()), seen
 
 
+def test_contact_events_of_many_worlds_are_each_worlds_own():
+    """The vector env's classification splits flags and pairs by world: each world's are
+    what its contacts alone give (``_listed_contact_events``)."""
+    rng = np.random.default_rng(5)
+    n_agents, n_worlds = 5, 4
+    per_world = np.array([NOT_AGENT] + list(range(n_agents)), dtype=np.int64)
+    owner = np.tile(per_world, n_worlds)  # world k's geoms: its wall, then its agents
+    world_of = np.repeat(np.arange(n_worlds), len(per_world))
+    world_of[owner == NOT_AGENT] = -1
+    seen = {"robot_human": 0, "robot_obstacle": 0, "pairs": 0}
+    for _ in range(200):
+        samples = []
+        for _s in range(int(rng.integers(1, 4))):
+            k = int(rng.integers(1, 9))
+            worlds = rng.integers(0, n_worlds, k)  # a contact stays within one world
+            local = rng.integers(0, len(per_world), (k, 2))
+            local[local[:, 0] == 0, 1] = rng.integers(1, len(per_world))  # an agent in each
+            samples.append((local + worlds[:, None] * len(per_world), rng.uniform(-0.05, 0.08, k)))
+        arrays = [(g.astype(np.int32), d < 0) for g, d in samples]
+        rh, ro, pairs = _contact_events(arrays, owner, world_of, n_agents, n_worlds)
+        for w in range(n_worlds):
+            listed = []
+            for g, d in samples:
+                mine = world_of[g].max(axis=1) == w
+                listed.append((g[mine].tolist(), d[mine].tolist()))
+            lrh, lro, lpairs = _listed_contact_events(listed, owner.tolist(), n_agents)
+            assert (lrh, lro) == (bool(rh[w]), bool(ro[w]))
+            np.testing.assert_array_equal(pairs[w], lpairs)
+            seen["robot_human"] += lrh
+            seen["robot_obstacle"] += lro
+            seen["pairs"] += len(lpairs) > 0
+    assert all(v > 10 for v in seen.values()), seen
+
+
 def test_min_surface_distance_by_hand():
     trace = np.zeros((3, 3, 2))  # start + 2 samples; robot, 2 humans
     trace[1:, 1] = [[3.0, 4.0], [0.6, 0.8]]  # human 1 at centre distances 5, 1
@@ -195,6 +229,32 @@ def test_min_surface_distance_is_the_per_human_numpy_minimum():
         x, y = rel[..., 0], rel[..., 1]
         each = np.sqrt((x * x + y * y).min(axis=0)) - radii[1 : n + 1] - radii[0]
         assert events.min_surface_distance(trace, radii, n) == each.min()
+
+
+def test_batch_min_surface_distances_are_the_numpy_form():
+    """The vector env's kernel against the numpy it replaced, worlds with random present
+    humans (some none), and against the single env's kernel where they are a prefix."""
+    rng = np.random.default_rng(8)
+    worlds_seen = 0
+    for _ in range(30):
+        b, a = int(rng.integers(1, 9)), int(rng.integers(1, 22))
+        trace = rng.uniform(-5, 5, (11, b, a, 2))
+        radii = rng.uniform(0.2, 0.4, (b, a))
+        active = rng.random((b, a)) < 0.7
+        rel = trace[1:, :, 1:, :] - trace[1:, :, :1, :]
+        x, y = rel[..., 0], rel[..., 1]
+        gaps = np.sqrt((x * x + y * y).min(axis=0)) - radii[:, 1:] - radii[:, :1]
+        ref = np.where(active[:, 1:], gaps, np.inf).min(axis=1, initial=np.inf)
+        got = events.batch_min_surface_distances(trace, radii, active)
+        np.testing.assert_array_equal(got, ref)
+        worlds_seen += int(np.isinf(ref).sum() < b)
+        n = int(rng.integers(0, a))
+        prefix = np.zeros((b, a), dtype=bool)
+        prefix[:, : n + 1] = True
+        got = events.batch_min_surface_distances(trace, radii, prefix)
+        for k in range(b):
+            assert got[k] == events.min_surface_distance(trace[:, k], radii[k], n)
+    assert worlds_seen > 20
 
 
 def test_heading_is_numpy_arctan2_of_the_command():
