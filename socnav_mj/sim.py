@@ -67,28 +67,56 @@ def _contact_events(
 ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     """Per world: robot-human contact, robot-obstacle contact and the sorted unique codes
     ``i * n_agents + j`` of touching human pairs, from the ``_contacts`` of all samples of
-    a step at once (the same flags as sample by sample, for a fraction of the numpy calls;
+    a step at once (the same flags as sample by sample, classified in one compiled call;
     the single env classifies its few contacts in Python: ``_listed_contact_events``)."""
-    robot_human = np.zeros(n_worlds, dtype=bool)
-    robot_obstacle = np.zeros(n_worlds, dtype=bool)
     pairs = [_NO_PAIRS] * n_worlds
     if not contacts:
-        return robot_human, robot_obstacle, pairs
+        return np.zeros(n_worlds, dtype=bool), np.zeros(n_worlds, dtype=bool), pairs
     geoms = np.concatenate([g for g, _ in contacts])
     touching = np.concatenate([t for _, t in contacts])
-    owners = geom_agent[geoms]
-    lo, hi = owners.min(axis=1), owners.max(axis=1)
-    world = geom_world[geoms].max(axis=1)
-    robot_human[world[(lo == 0) & (hi > 0)]] = True
-    robot_obstacle[world[(hi == 0) & (lo == NOT_AGENT)]] = True
-    humans = (lo > 0) & touching
-    if humans.any():
+    robot_human, robot_obstacle, unique = _classify_contacts(
+        geoms, touching, geom_agent, geom_world, n_agents, n_worlds
+    )
+    if len(unique):
         a2 = n_agents * n_agents
-        unique = np.unique((world[humans] * n_agents + lo[humans]) * n_agents + hi[humans])
-        world_of = unique // a2
-        for k in np.unique(world_of).tolist():
-            pairs[k] = unique[world_of == k] % a2
+        codes = unique % a2
+        # sorted by world: each world's codes are one run, found by one searchsorted
+        bounds = np.searchsorted(unique // a2, np.arange(n_worlds + 1)).tolist()
+        for k in range(n_worlds):
+            if bounds[k + 1] > bounds[k]:
+                pairs[k] = codes[bounds[k] : bounds[k + 1]].copy()
     return robot_human, robot_obstacle, pairs
+
+
+@kernel
+def _classify_contacts(
+    geoms: np.ndarray,
+    touching: np.ndarray,
+    geom_agent: np.ndarray,
+    geom_world: np.ndarray,
+    n_agents: int,
+    n_worlds: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``_contact_events``' flags per world and the sorted unique world-and-pair codes
+    ``(world * n_agents + i) * n_agents + j`` of touching human pairs, in one compiled pass
+    over the contacts (geoms (M, 2), touching (M,)): every contact holds an agent geom."""
+    robot_human = np.zeros(n_worlds, dtype=np.bool_)
+    robot_obstacle = np.zeros(n_worlds, dtype=np.bool_)
+    codes = np.empty(len(geoms), dtype=np.int64)
+    m = 0
+    for c in range(len(geoms)):
+        g1, g2 = geoms[c, 0], geoms[c, 1]
+        a, b = geom_agent[g1], geom_agent[g2]
+        lo, hi = min(a, b), max(a, b)
+        world = max(geom_world[g1], geom_world[g2])
+        if lo == 0 and hi > 0:
+            robot_human[world] = True
+        elif hi == 0 and lo == NOT_AGENT:
+            robot_obstacle[world] = True
+        elif lo > 0 and touching[c]:
+            codes[m] = (world * n_agents + lo) * n_agents + hi
+            m += 1
+    return robot_human, robot_obstacle, np.unique(codes[:m])
 
 
 class PhysicsEvents(NamedTuple):
