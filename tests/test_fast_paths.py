@@ -13,7 +13,7 @@ from socnav_mj import events
 from socnav_mj.config import CrowdConfig, OrcaConfig, SocialForceConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.crowd.crowd import mark_arrivals
-from socnav_mj.crowd.orca import orca_rows, preferred_velocities
+from socnav_mj.crowd.orca import gathered_orca_rows, orca_rows, preferred_velocities
 from socnav_mj.crowd.social_force import obstacle_forces, social_force_setpoints, worlds_setpoints
 from socnav_mj.env import SocNavEnv
 from socnav_mj.observation import agent_entries
@@ -48,6 +48,33 @@ def test_orca_rows_are_the_numpy_floats(unit, visible):
             expected = np.vstack([expected, np.concatenate([pos[0], vel[0], vel[0]])])
         np.testing.assert_array_equal(rows, expected)
         assert finite
+
+
+@pytest.mark.parametrize("unit", [True, False])
+def test_gathered_orca_rows_are_the_batch_numpy_floats(unit):
+    """The crowd batch's kernel against the numpy it replaced: gathered rows, current
+    velocities as preferences, the ORCA agents' preferred velocities."""
+    rng = np.random.default_rng(6)
+    cfg = OrcaConfig(unit_pref_speed=unit)
+    for _ in range(50):
+        m = int(rng.integers(2, 60))
+        pos, vel = rng.uniform(-5, 5, (m, 2)), rng.uniform(-1, 1, (m, 2))
+        rows = rng.choice(m, int(rng.integers(1, m + 1)), replace=False)
+        orca = np.sort(rng.choice(len(rows), int(rng.integers(0, len(rows) + 1)), replace=False))
+        goals = rng.uniform(-5, 5, (len(orca), 2))
+        near = rng.random(len(orca)) < 0.3  # some within the slowdown distance
+        goals[near] = pos[rows[orca[near]]] + rng.uniform(-0.2, 0.2, (int(near.sum()), 2))
+        v_pref = rng.uniform(0.5, 1.5, len(orca))
+        speeds = np.ones(len(orca)) if unit else v_pref
+        got, finite = gathered_orca_rows(pos, vel, rows, orca, goals, speeds, cfg.slowdown_distance)
+        p, v = pos[rows], vel[rows]
+        pref = v.copy()
+        pref[orca] = preferred_velocities(p[orca], goals, v_pref, cfg)
+        np.testing.assert_array_equal(got, np.hstack([p, v, pref]))
+        assert finite
+        bad = vel.copy()
+        bad[rows[-1], 0] = np.nan
+        assert not gathered_orca_rows(pos, bad, rows, orca, goals, speeds, 1.0)[1]
 
 
 def test_orca_rows_flag_non_finite_values():

@@ -14,7 +14,7 @@ import numpy as np
 
 from socnav_mj.config import CrowdConfig
 from socnav_mj.crowd.crowd import Crowd
-from socnav_mj.crowd.orca import BlockSolve, preferred_velocities
+from socnav_mj.crowd.orca import BlockSolve, gathered_orca_rows
 from socnav_mj.crowd.social_force import obstacle_forces, worlds_setpoints
 from socnav_mj.obstacles import Obstacle
 from socnav_mj.scenarios import Scenario
@@ -197,15 +197,15 @@ class CrowdBatch:
         out = np.zeros((b, self.n_max, 2))
         flat_out = out.reshape(-1, 2)
         if len(self._rows):
-            p = pos.reshape(-1, 2)[self._rows]
-            v = vel.reshape(-1, 2)[self._rows]
-            if not (np.isfinite(p).all() and np.isfinite(v).all()):
+            orca = self.cfg.orca  # Crowd.orca_preferences, for all worlds in one call
+            speeds = np.ones(len(self._orca_v_pref)) if orca.unit_pref_speed else self._orca_v_pref
+            rows, finite = gathered_orca_rows(
+                pos.reshape(-1, 2), vel.reshape(-1, 2), self._rows, self._orca_rows,
+                self._orca_goals, speeds, orca.slowdown_distance,
+            )  # fmt: skip
+            if not finite:
                 raise ValueError("ORCA input contains NaN or inf")
-            pref = v.copy()  # Crowd.orca_preferences, for all worlds at once
-            pref[self._orca_rows] = preferred_velocities(
-                p[self._orca_rows], self._orca_goals, self._orca_v_pref, self.cfg.orca
-            )
-            solved = self._solve(np.hstack([p, v, pref]), worlds[self._orca_worlds])
+            solved = self._solve(rows, worlds[self._orca_worlds])
             flat_out[self._orca_out] = solved[self._orca_rows]
         if self._sf is not None:
             self._social_forces(pos, vel, flat_out)

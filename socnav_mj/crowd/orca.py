@@ -102,6 +102,44 @@ def orca_rows(
     return rows, finite
 
 
+@kernel
+def gathered_orca_rows(
+    pos: np.ndarray,
+    vel: np.ndarray,
+    rows: np.ndarray,
+    orca_rows: np.ndarray,
+    goals: np.ndarray,
+    speeds: np.ndarray,
+    slowdown: float,
+) -> tuple[np.ndarray, bool]:
+    """RVO2's rows (px, py, vx, vy, ux, uy) of many worlds' agents at once (the crowd
+    batch's call): agent rows ``rows`` of the flattened states ``pos``, ``vel`` (M, 2),
+    every preference the current velocity except the ORCA agents' at ``orca_rows``, which
+    get ``preferred_velocities`` toward ``goals`` (Q, 2) at ``speeds`` (Q,) (ones with
+    ``unit_pref_speed``), with ``orca_rows``' floats (libm's hypot, then the same
+    divisions and products). Also whether every position and velocity is finite."""
+    state = np.empty((len(rows), 6))
+    finite = True
+    for j in range(len(rows)):
+        r = rows[j]
+        px, py, vx, vy = pos[r, 0], pos[r, 1], vel[r, 0], vel[r, 1]
+        if not (math.isfinite(px) and math.isfinite(py)):
+            finite = False
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            finite = False
+        state[j, 0], state[j, 1], state[j, 2], state[j, 3] = px, py, vx, vy
+        state[j, 4], state[j, 5] = vx, vy
+    for q in range(len(orca_rows)):
+        j = orca_rows[q]
+        x, y = goals[q, 0] - state[j, 0], goals[q, 1] - state[j, 1]
+        dist = math.hypot(x, y)
+        if dist > slowdown:  # else the full remaining vector
+            scale = speeds[q] / max(dist, 1e-12)
+            x, y = x * scale, y * scale
+        state[j, 4], state[j, 5] = x, y
+    return state, finite
+
+
 class OrcaSolver:
     """A reusable RVO2 simulator: agents are retuned when their number stays, re-added when
     it changes."""
