@@ -12,7 +12,7 @@ import pytest
 from socnav_mj import events
 from socnav_mj.config import CrowdConfig, OrcaConfig, SocialForceConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
-from socnav_mj.crowd.crowd import mark_arrivals
+from socnav_mj.crowd.crowd import mark_arrivals, mark_world_arrivals
 from socnav_mj.crowd.orca import gathered_orca_rows, orca_rows, preferred_velocities
 from socnav_mj.crowd.social_force import obstacle_forces, social_force_setpoints, worlds_setpoints
 from socnav_mj.env import SocNavEnv
@@ -75,6 +75,25 @@ def test_gathered_orca_rows_are_the_batch_numpy_floats(unit):
         bad = vel.copy()
         bad[rows[-1], 0] = np.nan
         assert not gathered_orca_rows(pos, bad, rows, orca, goals, speeds, 1.0)[1]
+
+
+def test_world_arrivals_are_the_batch_numpy_ones():
+    rng = np.random.default_rng(12)
+    marked = 0
+    for _ in range(40):
+        b, n = int(rng.integers(1, 9)), int(rng.integers(1, 21))
+        goals = rng.uniform(-5, 5, (b, n, 2))
+        pos = goals + rng.uniform(-0.6, 0.6, (b, n, 2))  # many near their goals
+        radii = rng.uniform(0.2, 0.4, (b, n))
+        present, worlds = rng.random((b, n)) < 0.8, rng.random(b) < 0.7
+        before = rng.random((b, n)) < 0.1
+        d = np.hypot(*np.moveaxis(pos - goals, -1, 0))
+        expected = before | ((d < radii) & present & worlds[:, None])
+        reached = before.copy()
+        mark_world_arrivals(pos, goals, radii, present, worlds, reached)
+        np.testing.assert_array_equal(reached, expected)
+        marked += int((expected & ~before).sum())
+    assert marked > 50
 
 
 def test_orca_rows_flag_non_finite_values():

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from socnav_mj.config import CrowdConfig
-from socnav_mj.crowd.crowd import Crowd
+from socnav_mj.crowd.crowd import Crowd, mark_world_arrivals
 from socnav_mj.crowd.orca import BlockSolve, gathered_orca_rows
 from socnav_mj.crowd.social_force import obstacle_forces, worlds_setpoints
 from socnav_mj.obstacles import Obstacle
@@ -244,5 +244,6 @@ class CrowdBatch:
 
     def mark_arrivals(self, human_pos: np.ndarray, worlds: np.ndarray) -> None:
         """``Crowd.mark_arrivals`` of the flagged worlds; ``human_pos`` (B, n_max, 2)."""
-        d = np.hypot(*np.moveaxis(human_pos - self._goals, -1, 0))
-        self.reached |= (d < self._radii) & self._present & worlds[:, None]
+        mark_world_arrivals(
+            human_pos, self._goals, self._radii, self._present, worlds, self.reached
+        )

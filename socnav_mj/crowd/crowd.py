@@ -41,6 +41,27 @@ def mark_arrivals(
             reached[i] = True
 
 
+@kernel
+def mark_world_arrivals(
+    human_pos: np.ndarray,
+    goals: np.ndarray,
+    radii: np.ndarray,
+    present: np.ndarray,
+    worlds: np.ndarray,
+    reached: np.ndarray,
+) -> None:
+    """``mark_arrivals`` of many worlds (B, n_max, ...; the crowd batch's call): present
+    humans of the flagged worlds (B,) only."""
+    for k in range(len(worlds)):
+        if not worlds[k]:
+            continue
+        for i in range(radii.shape[1]):
+            if present[k, i]:
+                dx = human_pos[k, i, 0] - goals[k, i, 0]
+                if math.hypot(dx, human_pos[k, i, 1] - goals[k, i, 1]) < radii[k, i]:
+                    reached[k, i] = True
+
+
 @dataclass(frozen=True)
 class CrowdSnapshot:
     """One instant of the world as the crowd sees it. Humans (N, 2), robot (2,); m, m/s."""
