@@ -5,8 +5,9 @@ the arithmetic itself; a loop compiled by numba does the same operations in one 
 (issue 17). A kernel keeps the numpy form's floats bit for bit: numba's default (no
 fastmath) neither reassociates sums nor fuses multiply-adds, and kernels use only
 correctly rounded operations (+ - * / sqrt) and the C library's ``hypot``, ``exp``, ``cos``
-and ``sin``, which numpy and Python's ``math`` call too (numpy's float64 ``exp`` has its
-own loop only on AVX-512 CPUs). A kernel given a ``numpy.random.Generator`` draws from it
+and ``sin``, which numpy calls too (numpy's float64 ``exp`` has its own loop only on
+AVX-512 CPUs), as does Python's ``math`` except for ``hypot``: CPython computes its own,
+which can differ in the last bit, so code that must match a kernel uses numpy's. A kernel given a ``numpy.random.Generator`` draws from it
 (numba's ``random()`` is NumPy's, on the same bit generator state).
 tests/test_fast_paths.py holds each kernel to the numpy form it replaces, and
 tests/test_physics.py the divergence check to every warning and non-finite value.
