@@ -7,8 +7,9 @@ fastmath) neither reassociates sums nor fuses multiply-adds, and kernels use onl
 correctly rounded operations (+ - * / sqrt) and the C library's ``hypot``, ``exp``, ``cos``
 and ``sin``, which numpy calls too (numpy's float64 ``exp`` has its own loop only on
 AVX-512 CPUs), as does Python's ``math`` except for ``hypot``: CPython computes its own,
-which can differ in the last bit, so code that must match a kernel uses numpy's. A kernel given a ``numpy.random.Generator`` draws from it
-(numba's ``random()`` is NumPy's, on the same bit generator state).
+which can differ in the last bit, so code that must match a kernel uses numpy's. A
+kernel given a ``numpy.random.Generator`` draws from it (numba's ``random()`` is NumPy's,
+on the same bit generator state).
 tests/test_fast_paths.py holds each kernel to the numpy form it replaces, and
 tests/test_physics.py the divergence check to every warning and non-finite value.
 
