@@ -13,7 +13,7 @@ from socnav_mj import events
 from socnav_mj.config import CrowdConfig, OrcaConfig, SocialForceConfig
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.crowd.crowd import mark_arrivals, mark_world_arrivals
-from socnav_mj.crowd.orca import gathered_orca_rows, orca_rows, preferred_velocities
+from socnav_mj.crowd.orca import orca_rows, preferred_velocities
 from socnav_mj.crowd.social_force import obstacle_forces, social_force_setpoints, worlds_setpoints
 from socnav_mj.env import SocNavEnv
 from socnav_mj.observation import agent_entries
@@ -39,7 +39,8 @@ def test_orca_rows_are_the_numpy_floats(unit, visible):
         goals[0] = pos[1]
         v_pref = rng.uniform(0.5, 1.5, n)
         speeds = np.ones(n) if unit else v_pref
-        rows, finite = orca_rows(pos, vel, goals, speeds, cfg.slowdown_distance, visible)
+        seen = np.arange(1, n + 1 + visible) % (n + 1)  # the single env's: humans, robot
+        rows, finite = orca_rows(pos, vel, seen, np.arange(n), goals, speeds, cfg.slowdown_distance)
         humans = pos[1 : n + 1]
         expected = np.hstack(
             [humans, vel[1 : n + 1], preferred_velocities(humans, goals, v_pref, cfg)]
@@ -51,8 +52,8 @@ def test_orca_rows_are_the_numpy_floats(unit, visible):
 
 
 @pytest.mark.parametrize("unit", [True, False])
-def test_gathered_orca_rows_are_the_batch_numpy_floats(unit):
-    """The crowd batch's kernel against the numpy it replaced: gathered rows, current
+def test_orca_rows_are_the_batch_numpy_floats(unit):
+    """The crowd batch's call against the numpy it replaced: gathered rows, current
     velocities as preferences, the ORCA agents' preferred velocities."""
     rng = np.random.default_rng(6)
     cfg = OrcaConfig(unit_pref_speed=unit)
@@ -66,7 +67,7 @@ def test_gathered_orca_rows_are_the_batch_numpy_floats(unit):
         goals[near] = pos[rows[orca[near]]] + rng.uniform(-0.2, 0.2, (int(near.sum()), 2))
         v_pref = rng.uniform(0.5, 1.5, len(orca))
         speeds = np.ones(len(orca)) if unit else v_pref
-        got, finite = gathered_orca_rows(pos, vel, rows, orca, goals, speeds, cfg.slowdown_distance)
+        got, finite = orca_rows(pos, vel, rows, orca, goals, speeds, cfg.slowdown_distance)
         p, v = pos[rows], vel[rows]
         pref = v.copy()
         pref[orca] = preferred_velocities(p[orca], goals, v_pref, cfg)
@@ -74,7 +75,7 @@ def test_gathered_orca_rows_are_the_batch_numpy_floats(unit):
         assert finite
         bad = vel.copy()
         bad[rows[-1], 0] = np.nan
-        assert not gathered_orca_rows(pos, bad, rows, orca, goals, speeds, 1.0)[1]
+        assert not orca_rows(pos, bad, rows, orca, goals, speeds, 1.0)[1]
 
 
 def test_world_arrivals_are_the_batch_numpy_ones():
@@ -98,12 +99,13 @@ def test_world_arrivals_are_the_batch_numpy_ones():
 
 def test_orca_rows_flag_non_finite_values():
     pos, vel, goals = np.zeros((3, 2)), np.zeros((3, 2)), np.ones((2, 2))
+    seen, humans = np.array([1, 2, 0]), np.arange(2)
     for array, row in ((pos, 2), (vel, 0), (goals, 1)):
         bad = array.copy()
         bad[row, 1] = np.inf if array is vel else np.nan
-        args = [bad if a is array else a for a in (pos, vel, goals)]
-        assert not orca_rows(*args, np.ones(2), 1.0, True)[1]
-    assert orca_rows(pos, vel, goals, np.ones(2), 1.0, True)[1]
+        pv_goals = [bad if a is array else a for a in (pos, vel, goals)]
+        assert not orca_rows(*pv_goals[:2], seen, humans, pv_goals[2], np.ones(2), 1.0)[1]
+    assert orca_rows(pos, vel, seen, humans, goals, np.ones(2), 1.0)[1]
 
 
 def test_mark_arrivals_is_the_numpy_comparison():

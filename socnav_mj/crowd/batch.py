@@ -14,7 +14,7 @@ import numpy as np
 
 from socnav_mj.config import CrowdConfig
 from socnav_mj.crowd.crowd import Crowd, mark_world_arrivals
-from socnav_mj.crowd.orca import BlockSolve, gathered_orca_rows
+from socnav_mj.crowd.orca import BlockSolve, orca_rows
 from socnav_mj.crowd.social_force import obstacle_forces, worlds_setpoints
 from socnav_mj.obstacles import Obstacle
 from socnav_mj.scenarios import Scenario
@@ -199,7 +199,7 @@ class CrowdBatch:
         if len(self._rows):
             orca = self.cfg.orca  # Crowd.orca_preferences, for all worlds in one call
             speeds = np.ones(len(self._orca_v_pref)) if orca.unit_pref_speed else self._orca_v_pref
-            rows, finite = gathered_orca_rows(
+            rows, finite = orca_rows(
                 pos.reshape(-1, 2), vel.reshape(-1, 2), self._rows, self._orca_rows,
                 self._orca_goals, speeds, orca.slowdown_distance,
             )  # fmt: skip

@@ -141,8 +141,8 @@ class Crowd:
         if self._all_orca:  # RVO2's rows from one compiled call: no gathers
             orca = self.cfg.orca
             rows, finite = orca_rows(
-                agent_pos, agent_vel, self.goals, self._orca_speeds, orca.slowdown_distance,
-                self.cfg.robot_visible,
+                agent_pos, agent_vel, self._world_rows, self.orca_idx, self.goals,
+                self._orca_speeds, orca.slowdown_distance,
             )  # fmt: skip
             if not finite:
                 raise ValueError("ORCA input contains NaN or inf")

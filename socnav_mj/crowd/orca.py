@@ -63,47 +63,6 @@ def preferred_velocities(
 
 @kernel
 def orca_rows(
-    agent_pos: np.ndarray,
-    agent_vel: np.ndarray,
-    goals: np.ndarray,
-    speeds: np.ndarray,
-    slowdown: float,
-    robot_visible: bool,
-) -> tuple[np.ndarray, bool]:
-    """RVO2's rows (px, py, vx, vy, ux, uy) of an all-ORCA crowd, from a world's agent arrays
-    (n_agents, 2; row 0 the robot, rows 1..N the humans): each human with its
-    ``preferred_velocities`` preference (the same floats: libm's hypot, as numpy's, then
-    the same divisions and products), then the robot when visible, its current velocity as
-    its preference. ``speeds`` (N,) are the humans' preferred speeds (ones with
-    ``unit_pref_speed``). Compiled (socnav_mj.jit): the single env's per-step call.
-
-    Returns the rows (K, 6) and whether every value in them is finite (RVO2 must never see
-    NaN or inf)."""
-    n = goals.shape[0]
-    rows = np.empty((n + 1 if robot_visible else n, 6))
-    for i in range(n):
-        px, py = agent_pos[i + 1, 0], agent_pos[i + 1, 1]
-        x, y = goals[i, 0] - px, goals[i, 1] - py
-        dist = math.hypot(x, y)
-        if dist > slowdown:  # else the full remaining vector
-            scale = speeds[i] / max(dist, 1e-12)
-            x, y = x * scale, y * scale
-        rows[i, 0], rows[i, 1] = px, py
-        rows[i, 2], rows[i, 3] = agent_vel[i + 1, 0], agent_vel[i + 1, 1]
-        rows[i, 4], rows[i, 5] = x, y
-    if robot_visible:
-        rows[n, 0], rows[n, 1] = agent_pos[0, 0], agent_pos[0, 1]
-        rows[n, 2], rows[n, 4] = agent_vel[0, 0], agent_vel[0, 0]
-        rows[n, 3], rows[n, 5] = agent_vel[0, 1], agent_vel[0, 1]
-    finite = True
-    for value in rows.ravel():
-        if not math.isfinite(value):
-            finite = False
-    return rows, finite
-
-
-@kernel
-def gathered_orca_rows(
     pos: np.ndarray,
     vel: np.ndarray,
     rows: np.ndarray,
@@ -112,23 +71,26 @@ def gathered_orca_rows(
     speeds: np.ndarray,
     slowdown: float,
 ) -> tuple[np.ndarray, bool]:
-    """RVO2's rows (px, py, vx, vy, ux, uy) of many worlds' agents at once (the crowd
-    batch's call): agent rows ``rows`` of the flattened states ``pos``, ``vel`` (M, 2),
-    every preference the current velocity except the ORCA agents' at ``orca_rows``, which
-    get ``preferred_velocities`` toward ``goals`` (Q, 2) at ``speeds`` (Q,) (ones with
-    ``unit_pref_speed``), with ``orca_rows``' floats (libm's hypot, then the same
-    divisions and products). Also whether every position and velocity is finite."""
+    """RVO2's rows (px, py, vx, vy, ux, uy) of the agents at ``rows`` of the states
+    ``pos``, ``vel`` (M, 2): a world's (the single env: its humans, then the robot when
+    visible) or many worlds' flattened ones (the crowd batch). Every preference is the
+    agent's current velocity except the ORCA agents' at ``orca_rows``, which get
+    ``preferred_velocities`` toward ``goals`` (Q, 2) at ``speeds`` (Q,) (ones with
+    ``unit_pref_speed``) with the same floats: libm's hypot, as numpy's, then the same
+    divisions and products. Compiled (socnav_mj.jit): every env's per-step call.
+
+    Returns the rows (K, 6) and whether every value in them is finite (RVO2 must never see
+    NaN or inf)."""
     state = np.empty((len(rows), 6))
-    finite = True
     for j in range(len(rows)):
         r = rows[j]
-        px, py, vx, vy = pos[r, 0], pos[r, 1], vel[r, 0], vel[r, 1]
-        if not (math.isfinite(px) and math.isfinite(py)):
-            finite = False
-        if not (math.isfinite(vx) and math.isfinite(vy)):
-            finite = False
-        state[j, 0], state[j, 1], state[j, 2], state[j, 3] = px, py, vx, vy
-        state[j, 4], state[j, 5] = vx, vy
+        state[j, 0], state[j, 1], state[j, 2], state[j, 3] = (
+            pos[r, 0],
+            pos[r, 1],
+            vel[r, 0],
+            vel[r, 1],
+        )
+        state[j, 4], state[j, 5] = vel[r, 0], vel[r, 1]
     for q in range(len(orca_rows)):
         j = orca_rows[q]
         x, y = goals[q, 0] - state[j, 0], goals[q, 1] - state[j, 1]
@@ -137,6 +99,10 @@ def gathered_orca_rows(
             scale = speeds[q] / max(dist, 1e-12)
             x, y = x * scale, y * scale
         state[j, 4], state[j, 5] = x, y
+    finite = True
+    for value in state.ravel():
+        if not math.isfinite(value):
+            finite = False
     return state, finite
 
 
@@ -258,13 +224,10 @@ class OrcaSolver:
             self._block = BlockSolve([self], [len(self._radii)])
         return self._block(rows)
 
-    def solve_rows(
-        self, rows: list[list[float]], wanted: int | None = None
-    ) -> list[tuple[float, float]]:
+    def solve_rows(self, rows: list[list[float]]) -> list[tuple[float, float]]:
         """``solve`` on plain rows (px, py, vx, vy, ux, uy), one per configured agent, all
-        finite (unchecked): the batch path (socnav_mj.crowd.batch) gathers many worlds'
-        rows in one ``tolist``. Returns the first ``wanted`` agents' velocities (all by
-        default)."""
+        finite (unchecked), through rvo2's own Python calls: ``BlockSolve``'s fallback
+        and the reference its compiled path is held to."""
         sim = self.sim
         set_p, set_v, set_pv = sim.setAgentPosition, sim.setAgentVelocity, sim.setAgentPrefVelocity
         for i, (px, py, vx, vy, ux, uy) in enumerate(rows):
@@ -273,7 +236,7 @@ class OrcaSolver:
             set_pv(i, (ux, uy))
         sim.doStep()
         get = sim.getAgentVelocity
-        return [get(i) for i in range(len(rows) if wanted is None else wanted)]
+        return [get(i) for i in range(len(rows))]
 
 
 class BlockSolve:
