@@ -109,9 +109,13 @@ OUTCOME_CODES = (None, Outcome.COLLISION, Outcome.SUCCESS, Outcome.TIMEOUT)
 def batch_outcome(
     collision: np.ndarray, success: np.ndarray, time: np.ndarray, time_limit: float
 ) -> np.ndarray:
-    """``outcome`` of many worlds (arrays (n,)) as int codes into ``OUTCOME_CODES``."""
-    timeout = time >= time_limit - 1e-9
-    return np.select([collision, success, timeout], [1, 2, 3], 0)
+    """``outcome`` of many worlds (arrays (n,)) as int codes into ``OUTCOME_CODES``: a
+    collision before a success before a timeout (masks written in reverse order of
+    precedence; ``np.select`` costs ~5x more on 32 worlds)."""
+    code = np.where(time >= time_limit - 1e-9, 3, 0)
+    code[success] = 2
+    code[collision] = 1
+    return code
 
 
 def crowdnav_collision(

@@ -169,3 +169,17 @@ def test_crowdnav_collision_hand_values():
     radii = np.array([0.6, 0.4, 0.6, 0.6])
     # 1 -> 0.5 m (< 0.6, not < 0.4); passing at 1 m; 1 -> -1 m through the origin
     assert crowdnav_collision(rel, rel_vel, radii, 0.25).tolist() == [True, False, False, True]
+
+
+def test_batch_outcome_precedence_by_hand():
+    from socnav_mj.events import OUTCOME_CODES, batch_outcome
+
+    collision = np.array([False, True, False, False, True, False])
+    success = np.array([False, True, True, False, False, False])
+    time = np.array([1.0, 30.0, 30.0, 30.0, 2.0, 25.0 - 1e-10])
+    codes = batch_outcome(collision, success, time, 25.0)
+    # a collision beats a success beats a timeout; the limit is reached 1e-9 s early
+    assert codes.tolist() == [0, 1, 2, 3, 1, 3]
+    assert [None if OUTCOME_CODES[c] is None else OUTCOME_CODES[c].value for c in codes] == [
+        None, "collision", "success", "timeout", "collision", "timeout"
+    ]  # fmt: skip
