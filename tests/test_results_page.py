@@ -504,6 +504,18 @@ def test_shell_bench_finds_the_same_contacts_both_ways(capsys):
     assert "mj_step" in out and "pairs/shells" in out
 
 
+def test_world_layout_bench_finds_the_same_contacts_in_a_row_and_a_grid(capsys):
+    """bench/bench_world_layout.py compares layouts that touch alike: 5 worlds are a 3 x 2
+    grid or a row out to 400 m, with the same contacts."""
+    script = _script("bench/bench_world_layout.py")
+    script.compare("DenseSquare", 5, blocks=1, reps=10)
+    out = capsys.readouterr().out
+    head = out.splitlines()[0]
+    assert "out to 200 m (grid) / 400 m (row)" in head and "(same)" in head, out
+    assert int(head.split("contacts ")[1].split(" /")[0]) > 0, out
+    assert "mj_collision" in out and "grid/row" in out
+
+
 def test_rvo2_native_bench_runs_both_paths_on_the_same_floats(capsys):
     """bench/bench_rvo2_native.py prints a row per crowd size after checking that the
     compiled path and rvo2's Python calls give the same velocities."""

@@ -3,8 +3,9 @@
 Where float noise may differ, and why (socnav_mj.vector): MuJoCo picks the contact
 solver's warm start by comparing costs summed over the whole model, so a world's solve
 may start from the other guess and converge to the same velocities within ~1e-14 m/s;
-worlds k > 0 sit 100 m or more off the origin, where contact geometry and rays are
-computed in global coordinates (ulp 1.4e-14 m); and human-human contacts come from
+world k sits k x 100 m along x (a row: socnav_mj.world.builder.build_vector_world),
+where contact geometry and rays are computed in global coordinates (ulp 4.5e-13 m at
+world 31); and human-human contacts come from
 shells, found by MuJoCo's broad phase, in another order than the single env's explicit
 pairs. Positions are compared to 1e-9 m, the float32 observations to 1e-6, and outcomes,
 episode lengths and contacts must be identical.
@@ -197,8 +198,11 @@ def test_next_step_autoreset_when_every_world_resets_at_once():
     assert assert_same(single, vector) >= 2
 
 
-def test_positions_agree_in_float64_through_contacts():
-    venv = SocNavVectorEnv("DenseSquare", num_envs=3)
+@pytest.mark.parametrize("spacing", [None, 1600.0])
+def test_positions_agree_in_float64_through_contacts(spacing):
+    # 1,600 m apart, world 2 sits 3.2 km out: where world 32 of a default row would be
+    venv = SocNavVectorEnv("DenseSquare", num_envs=3, spacing=spacing)
+    assert venv.world.origins[-1].tolist() == [2 * venv.spacing, 0.0]
     venv.reset(seed=7)
     envs = [SocNavEnv("DenseSquare") for _ in range(3)]
     for k, e in enumerate(envs):
@@ -216,6 +220,21 @@ def test_positions_agree_in_float64_through_contacts():
         if te.any() or tr.any():
             break
     assert contacts > 0  # contacts (within the pairs' margin): the solver ran
+
+
+def test_worlds_sit_in_a_row_unless_a_grid_is_asked_for():
+    cfg = PhysicsConfig()
+    row = build_vector_world(5, 1, cfg, spacing=30.0)
+    grid = build_vector_world(5, 1, cfg, spacing=30.0, grid=True)
+    assert row.origins.tolist() == [[30.0 * k, 0.0] for k in range(5)]
+    assert grid.origins.tolist() == [[0, 0], [30, 0], [60, 0], [0, 30], [30, 30]]
+    for w in (row, grid):  # world-local joints: the robot's body sits at origin + pos
+        w.state.reset_world(
+            3, np.array([[1.0, 2.0], [0.0, 0.0]]), np.full(2, 0.3), np.ones(2, bool)
+        )
+        mujoco.mj_forward(w.model, w.data)
+        robot_body = w.handles[3].body_ids[0]
+        assert w.data.xpos[robot_body, :2].tolist() == (w.origins[3] + [1.0, 2.0]).tolist()
 
 
 @pytest.mark.parametrize("radii", [(0.3, 0.3), (0.45, 0.25), (0.5, 0.5)])

@@ -317,10 +317,14 @@ def build_vector_world(
     arena: mujoco.MjSpec | None = None,
     spacing: float = WORLD_SPACING,
     shells: bool = True,
+    grid: bool = False,
 ) -> VectorWorld:
     """Compile ``n_worlds`` copies of ``build_world(n_max, cfg, arena=arena)`` into one
-    model, on a square grid ``spacing`` apart. Contacts stay within a world: worlds are far
-    apart and only shells touch shells. ``shells=False`` lists each world's human pairs
+    model, in a row along x ``spacing`` apart. Contacts stay within a world: worlds are far
+    apart and only shells touch shells. A row, not a square grid: MuJoCo's broadphase sweeps
+    along the main axis of all geoms' spread, and in a row no two worlds overlap along it
+    (``grid=True``, the earlier layout, puts a column's worlds into one sweep: a third more
+    collision time, bench/bench_world_layout.py). ``shells=False`` lists each world's human pairs
     instead, as the single world does (the same contacts, slower: bench/bench_shells.py)."""
     if n_worlds < 1:
         raise ConfigError(f"a vector world needs at least 1 world, got {n_worlds}")
@@ -328,7 +332,7 @@ def build_vector_world(
     parent = mujoco.MjSpec.from_file(str(arena_path()))
     prepare_scene_geoms(parent, cfg.wall_margin)
     walls = False
-    cols = math.ceil(math.sqrt(n_worlds))
+    cols = math.ceil(math.sqrt(n_worlds)) if grid else n_worlds
     origins = spacing * np.array([[k % cols, k // cols] for k in range(n_worlds)], dtype=float)
     for k, (x, y) in enumerate(origins):
         child = _obstacles_only(arena) if arena is not None else mujoco.MjSpec()
