@@ -10,6 +10,7 @@ reset it.
 
 from __future__ import annotations
 
+import ctypes
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -58,22 +59,98 @@ def _contacts(data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
     return con.geom.copy(), con.dist < 0
 
 
+class ContactBuffer:
+    """The contacts of every sample of a step, gathered without building MjData's contact
+    wrapper each sample (~4 us, a tenth of a 32-world step's Python): MuJoCo keeps its
+    contacts at the start of the arena (``d->contact = d->arena``, engine_memory.h), so
+    views of ``dist`` and ``geom`` over the whole arena, bound once from the first sample
+    with two or more contacts (their stride is ``sizeof(mjContact)``) and checked against
+    the wrapper there, read any later sample's ``ncon`` rows in one compiled call. Until
+    bound, or when the check fails, samples go through ``_contacts``."""
+
+    def __init__(self, data: mujoco.MjData) -> None:
+        self._data = data  # the views read its arena: keep it alive
+        self._views: tuple[np.ndarray, np.ndarray] | None = None
+        self._unbound = True
+        self.geoms = np.empty((256, 2), dtype=np.int32)
+        self.touching = np.empty(256, dtype=np.bool_)
+        self.count = 0
+
+    def clear(self) -> None:
+        self.count = 0
+
+    def add(self, ncon: int) -> None:
+        """Append the ``ncon`` contacts of the sample just stepped."""
+        if self.count + ncon > len(self.touching):
+            grow = max(2 * len(self.touching), self.count + ncon)
+            self.geoms = np.resize(self.geoms, (grow, 2))
+            self.touching = np.resize(self.touching, grow)
+        if self._views is None:
+            if self._unbound and ncon >= 2:
+                self._views = self._bind()
+            if self._views is None:
+                geoms, touching = _contacts(self._data)
+                self.geoms[self.count : self.count + ncon] = geoms
+                self.touching[self.count : self.count + ncon] = touching
+                self.count += ncon
+                return
+        dist, geom = self._views
+        self.count = _copy_contacts(ncon, dist, geom, self.geoms, self.touching, self.count)
+
+    def _bind(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """Views (capacity,) dist and (capacity, 2) geom over the arena, or None (for good)
+        where they do not read what the wrapper does."""
+        self._unbound = False
+        con = self._data.contact
+        dist, geom = con.dist, con.geom
+        size = dist.strides[0]
+        base, geom_offset = dist.ctypes.data, geom.ctypes.data - dist.ctypes.data
+        capacity = self._data.narena // size
+        if not (0 < geom_offset <= size - 8 and geom.strides == (size, 4) and capacity >= 2):
+            return None
+        memory = (ctypes.c_char * (capacity * size)).from_address(base)
+        views = (
+            np.ndarray((capacity,), np.float64, memory, 0, (size,)),
+            np.ndarray((capacity, 2), np.int32, memory, geom_offset, (size, 4)),
+        )
+        n = self._data.ncon
+        same = np.array_equal(views[0][:n], dist) and np.array_equal(views[1][:n], geom)
+        return views if same else None
+
+
+@kernel
+def _copy_contacts(
+    ncon: int,
+    dist: np.ndarray,
+    geom: np.ndarray,
+    geoms_out: np.ndarray,
+    touching_out: np.ndarray,
+    count: int,
+) -> int:
+    """Rows ``count ..`` of the outputs from the first ``ncon`` contacts; the new count."""
+    for c in range(ncon):
+        geoms_out[count + c, 0] = geom[c, 0]
+        geoms_out[count + c, 1] = geom[c, 1]
+        touching_out[count + c] = dist[c] < 0.0
+    return count + ncon
+
+
 def _contact_events(
-    contacts: list[tuple[np.ndarray, np.ndarray]],
+    geoms: np.ndarray,
+    touching: np.ndarray,
     geom_agent: np.ndarray,
     geom_world: np.ndarray,
     n_agents: int,
     n_worlds: int,
 ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     """Per world: robot-human contact, robot-obstacle contact and the sorted unique codes
-    ``i * n_agents + j`` of touching human pairs, from the ``_contacts`` of all samples of
-    a step at once (the same flags as sample by sample, classified in one compiled call;
-    the single env classifies its few contacts in Python: ``_listed_contact_events``)."""
+    ``i * n_agents + j`` of touching human pairs, from the contacts (M, 2) geom pairs and
+    (M,) touching flags of all samples of a step at once (the same flags as sample by
+    sample, classified in one compiled call; the single env classifies its few contacts
+    in Python: ``_listed_contact_events``)."""
     pairs = [_NO_PAIRS] * n_worlds
-    if not contacts:
+    if not len(touching):
         return np.zeros(n_worlds, dtype=bool), np.zeros(n_worlds, dtype=bool), pairs
-    geoms = np.concatenate([g for g, _ in contacts])
-    touching = np.concatenate([t for _, t in contacts])
     robot_human, robot_obstacle, unique = _classify_contacts(
         geoms, touching, geom_agent, geom_world, n_agents, n_worlds
     )
@@ -227,6 +304,7 @@ class VectorSimulator:
         self.n_samples = world.n_substeps // world.sample_stride
         self._n_agents = world.handles[0].n_agents
         self._warnings = np.zeros(len(_DIVERGENCE), dtype=np.int64)
+        self._contacts = ContactBuffer(world.data)
 
     def step(self, setpoints: np.ndarray) -> VectorEvents:
         """Velocity setpoints (n_worlds, n_agents, 2) in m/s for one control step."""
@@ -236,12 +314,14 @@ class VectorSimulator:
         trace = np.empty((self.n_samples + 1, n_worlds, a, 2))
         trace[0] = state.pos
         state.ctrl[:] = setpoints
-        contacts: list[tuple[np.ndarray, np.ndarray]] = []
+        contacts = self._contacts
+        contacts.clear()
         for k in range(self.n_samples):
             mujoco.mj_step(model, data, self.stride)
             trace[k + 1] = state.pos
-            if data.ncon:
-                contacts.append(_contacts(data))
+            ncon = data.ncon
+            if ncon:
+                contacts.add(ncon)
         warnings = data.warning.number[_DIVERGENCE]
         if (warnings > self._warnings).any() or not np.isfinite(trace[-1]).all():
             raise SimulationError(
@@ -249,7 +329,8 @@ class VectorSimulator:
                 "lower physics.timestep or check the scene"
             )
         self._warnings = warnings.copy()
+        m = contacts.count
         robot_human, robot_obstacle, pairs = _contact_events(
-            contacts, w.geom_agent, w.geom_world, a, n_worlds
+            contacts.geoms[:m], contacts.touching[:m], w.geom_agent, w.geom_world, a, n_worlds
         )
         return VectorEvents(trace, robot_human, robot_obstacle, pairs)

@@ -211,8 +211,11 @@ def test_listed_contact_events_are_the_array_ones():
             dist = rng.uniform(-0.05, 0.08, k)
             samples.append((geoms, dist))
         one_world = np.zeros(len(owner), dtype=np.int64)
-        arrays = [(g, d < 0) for g, d in samples]
-        rh, ro, pairs = _contact_events(arrays, owner, one_world, n_agents, 1)
+        geoms, touching = (
+            np.concatenate([g for g, _ in samples]),
+            np.concatenate([d < 0 for _, d in samples]),
+        )
+        rh, ro, pairs = _contact_events(geoms, touching, owner, one_world, n_agents, 1)
         listed = [(g.tolist(), d.tolist()) for g, d in samples]
         lrh, lro, lpairs = _listed_contact_events(listed, owner.tolist(), n_agents)
         assert (lrh, lro) == (bool(rh[0]), bool(ro[0]))
@@ -242,8 +245,9 @@ def test_contact_events_of_many_worlds_are_each_worlds_own():
             local = rng.integers(0, len(per_world), (k, 2))
             local[local[:, 0] == 0, 1] = rng.integers(1, len(per_world))  # an agent in each
             samples.append((local + worlds[:, None] * len(per_world), rng.uniform(-0.05, 0.08, k)))
-        arrays = [(g.astype(np.int32), d < 0) for g, d in samples]
-        rh, ro, pairs = _contact_events(arrays, owner, world_of, n_agents, n_worlds)
+        geoms = np.concatenate([g.astype(np.int32) for g, _ in samples])
+        touching = np.concatenate([d < 0 for _, d in samples])
+        rh, ro, pairs = _contact_events(geoms, touching, owner, world_of, n_agents, n_worlds)
         for w in range(n_worlds):
             listed = []
             for g, d in samples:
@@ -469,3 +473,51 @@ def test_kernel_compiles_in_memory_without_a_cache_directory(monkeypatch):
         return 2.0 * x
 
     assert twice(1.5) == 3.0
+
+
+@pytest.mark.parametrize("bind", [True, False])
+def test_contact_buffer_gathers_what_the_contact_wrapper_holds(bind, monkeypatch):
+    """sim.ContactBuffer reads MjData's contacts through views bound once over the arena
+    (or, unbound, through the wrapper): every sample's geoms and touching flags, in order,
+    are those ``_contacts`` copies, over steps with 0 to many contacts."""
+    import mujoco
+
+    from socnav_mj.sim import ContactBuffer, _contacts
+    from socnav_mj.world.builder import build_vector_world
+
+    if not bind:
+        monkeypatch.setattr(ContactBuffer, "_bind", lambda self: None)
+    cfg = env_config("DenseSquare")
+    world = build_vector_world(3, cfg.capacity, cfg.physics)
+    rng = np.random.default_rng(3)
+    for k in range(3):
+        scenario = sample(rng, cfg.scenario)
+        world.state.reset_world(k, *scenario.agent_layout(world.handles[k].n_agents))
+    buffer = ContactBuffer(world.data)
+    buffer.geoms, buffer.touching = buffer.geoms[:4], buffer.touching[:4]  # make it grow
+    sizes, touched = [], 0
+    for _ in range(60):
+        world.state.ctrl[:] = rng.normal(0.0, 1.5, world.state.ctrl.shape)
+        buffer.clear()
+        expected_geoms, expected_touching = [], []
+        for _sample in range(4):
+            mujoco.mj_step(world.model, world.data, 1)
+            if world.data.ncon:
+                buffer.add(world.data.ncon)
+                g, t = _contacts(world.data)
+                expected_geoms.append(g)
+                expected_touching.append(t)
+        sizes.append(buffer.count)
+        touched += int(buffer.touching[: buffer.count].sum())
+        if expected_geoms:
+            np.testing.assert_array_equal(
+                buffer.geoms[: buffer.count], np.concatenate(expected_geoms)
+            )
+            np.testing.assert_array_equal(
+                buffer.touching[: buffer.count], np.concatenate(expected_touching)
+            )
+        else:
+            assert buffer.count == 0
+    assert min(sizes) == 0 and max(sizes) > 4 and sum(sizes) > 50, sizes
+    assert 0 < touched < sum(sizes)  # touching and margin-only contacts both seen
+    assert (buffer._views is not None) == bind
