@@ -76,6 +76,10 @@ class ContactBuffer:
         self.touching = np.empty(256, dtype=np.bool_)
         self.count = 0
 
+    def __getstate__(self) -> dict:
+        """A copy (deepcopy, pickle) binds anew: the views read this MjData's arena only."""
+        return {**self.__dict__, "_views": None, "_unbound": True}
+
     def clear(self) -> None:
         self.count = 0
 

@@ -2,6 +2,7 @@
 the same floats as the numpy forms they replace (issue 17: a step may get cheaper, its
 results may not change)."""
 
+import copy
 import math
 import subprocess
 import sys
@@ -521,3 +522,5 @@ def test_contact_buffer_gathers_what_the_contact_wrapper_holds(bind, monkeypatch
     assert min(sizes) == 0 and max(sizes) > 4 and sum(sizes) > 50, sizes
     assert 0 < touched < sum(sizes)  # touching and margin-only contacts both seen
     assert (buffer._views is not None) == bind
+    twin = copy.deepcopy(buffer)  # a copy's views would read the original's arena
+    assert twin._views is None and twin._unbound and twin._data is not buffer._data
