@@ -524,3 +524,45 @@ def test_contact_buffer_gathers_what_the_contact_wrapper_holds(bind, monkeypatch
     assert (buffer._views is not None) == bind
     twin = copy.deepcopy(buffer)  # a copy's views would read the original's arena
     assert twin._views is None and twin._unbound and twin._data is not buffer._data
+
+
+def _numpy_set_radii(model, handles, radii):
+    """The numpy form that socnav_mj.world.state.set_radii compiled (its reference)."""
+    cap, vis, shell = handles.collider_geoms, handles.visual_geoms, handles.shell_geoms
+    for geoms, r in ((cap, radii), (shell, radii[1:])):
+        if len(geoms):
+            half_cap = model.geom_size[geoms, 1]
+            model.geom_size[geoms, 0] = r
+            model.geom_rbound[geoms] = r + half_cap
+            model.geom_aabb[geoms, 3], model.geom_aabb[geoms, 4] = r, r
+            model.geom_aabb[geoms, 5] = r + half_cap
+    if len(vis):
+        half_vis = model.geom_size[vis, 1]
+        model.geom_size[vis, 0] = radii
+        model.geom_rbound[vis] = np.hypot(radii, half_vis)
+        model.geom_aabb[vis, 3], model.geom_aabb[vis, 4] = radii, radii
+        model.geom_aabb[vis, 5] = half_vis
+
+
+@pytest.mark.parametrize("vector", [False, True])
+def test_set_radii_writes_the_numpy_forms_floats(vector):
+    """Capsules, shells (vector worlds) and visual cylinders (single worlds) get the same
+    sizes and bounds, bit for bit, as the numpy form writes."""
+    from socnav_mj.config import PhysicsConfig
+    from socnav_mj.world.builder import build_vector_world, build_world
+    from socnav_mj.world.state import set_radii
+
+    cfg = PhysicsConfig()
+    worlds = [build_vector_world(2, 4, cfg) if vector else build_world(4, cfg) for _ in "ab"]
+    handles = [w.handles[1] if vector else w.handles for w in worlds]
+    assert (len(handles[0].shell_geoms) > 0) == vector != (len(handles[0].visual_geoms) > 0)
+    rng = np.random.default_rng(8)
+    fields = ("geom_size", "geom_rbound", "geom_aabb")
+    for _ in range(20):
+        radii = rng.uniform(0.1, 0.9, 5)
+        set_radii(worlds[0].model, handles[0], radii)
+        _numpy_set_radii(worlds[1].model, handles[1], radii)
+        for f in fields:
+            assert getattr(worlds[0].model, f).tobytes() == getattr(worlds[1].model, f).tobytes()
+    geoms = handles[0].collider_geoms
+    assert worlds[0].model.geom_size[geoms, 0].tolist() == radii.tolist()
