@@ -149,7 +149,9 @@ class SocNavEnv(gym.Env):
         self.time += self.dt
         vx, vy = v.tolist()
         if not self.unicycle and (vx != 0.0 or vy != 0.0):
-            self.theta = math.atan2(vy, vx)  # libm's, as numpy's arctan2 of a float64
+            # libm's atan2: numpy's float64 arctan2 is the same except on AVX-512 CPUs, where
+            # numpy has its own SIMD loop (1 ulp apart at times); the vector env uses libm's too
+            self.theta = math.atan2(vy, vx)
 
         pos = self.world.state.pos
         d_min = events.min_surface_distance(ev.trace, self._radii, n)

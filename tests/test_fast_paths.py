@@ -310,7 +310,10 @@ def test_batch_min_surface_distances_are_the_numpy_form():
     assert worlds_seen > 20
 
 
-def test_heading_is_numpy_arctan2_of_the_command():
+def test_heading_is_libm_atan2_of_the_command():
+    """The holonomic robot faces its command: libm's atan2 (math.atan2), which numpy's
+    float64 arctan2 equals except on AVX-512 CPUs (numpy's own SIMD loop, 1 ulp off at
+    times): this machine-independent choice is what both envs compute."""
     env = SocNavEnv("SimpleCircle")
     env.reset(seed=5)
     rng = np.random.default_rng(5)
@@ -318,7 +321,7 @@ def test_heading_is_numpy_arctan2_of_the_command():
         action = rng.uniform(-1, 1, 2)
         _, _, term, trunc, _ = env.step(action)
         v = env.robot_command
-        assert env.theta == float(np.arctan2(v[1], v[0]))
+        assert env.theta == math.atan2(v[1], v[0])
         if term or trunc:
             env.reset(seed=6)
 
