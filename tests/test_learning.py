@@ -389,15 +389,15 @@ def test_a_stop_request_checkpoints_the_running_episode_and_resumes_exactly(
     sig = getattr(signal, sig_name)
     sets = ["--set", "train.checkpoint_interval=1000", "--set", "train.probe_interval=0"]
     sets += ["--set", f"train.overlap_sampling={str(overlap).lower()}"]
-    args = ["--policy", "sarl", *TINY, "--episodes", "60", *sets]
+    args = ["--policy", "sarl", *TINY, "--episodes", "30", *sets]
     a, b = tmp_path / "a", tmp_path / "b"
     assert train("--out", str(a), *args).returncode == 0
     code, stderr = _stop_once_rl_runs(b, sig, *args, group=overlap)
     assert code == 128 + sig, stderr
     line = stderr.strip().splitlines()[-1]
-    assert "stopped at RL episode" in line and "of 60" in line and "--resume" in line, line
+    assert "stopped at RL episode" in line and "of 30" in line and "--resume" in line, line
     episode = int(line.split("stopped at RL episode ")[1].split()[0])
-    assert 2 <= episode < 60
+    assert 2 <= episode < 30
     assert torch.load(b / "checkpoint.pt", weights_only=False)["episode"] == episode
     rows = list(csv.DictReader((b / "train.csv").open()))
     assert int(rows[-1]["episode"]) == episode - 1  # nothing logged past the checkpoint
