@@ -283,7 +283,7 @@ class SocNavVectorEnv(VectorEnv):
                     self._start_episode(k)
                 fresh = self._observations(done)
                 for key in obs:
-                    obs[key][done] = fresh[key][done]
+                    obs[key][done] = fresh[key]
         every = np.ones(n, dtype=bool)  # every world reports every key (one shared mask)
         for key in list(info):
             if not key.startswith("_") and key not in ("final_obs", "final_info"):
@@ -318,36 +318,40 @@ class SocNavVectorEnv(VectorEnv):
         )
 
     def _observations(self, worlds: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Every world's observation; with ``worlds`` (bool (N,)) only those worlds' sensors
-        are read (a noisy lidar draws from its world's generator once per observation, as
-        the single env does), the other rows are placeholders."""
+        """Every world's observation, or with ``worlds`` (bool (N,)) the flagged worlds'
+        only, in world order (after resets: a noisy lidar draws from its world's generator
+        once per observation, as the single env does). Each row is its world's own
+        arithmetic, whatever the batch."""
         pos, vel = self.world.state.pos, self.world.state.vel
-        present = self._active[:, 1:]
-        which = range(self.num_envs) if worlds is None else np.flatnonzero(worlds).tolist()
+        rows = slice(None) if worlds is None else np.flatnonzero(worlds)
+        which = range(self.num_envs) if worlds is None else rows.tolist()
+        if worlds is not None:
+            pos, vel = pos[rows], vel[rows]
+        present = self._active[rows, 1:]
         visible = None
         if self.cfg.sensors.partial:
             visible = present.copy()
-            for k in which:
+            for j, k in enumerate(which):
                 n = self.scenarios[k].n_humans
-                visible[k, :n] = self._visible(k)
+                visible[j, :n] = self._visible(k)
         lidar = None
         cfg = self.cfg.sensors.lidar
         if self._rays is not None and cfg.enabled:
-            lidar = np.full((self.num_envs, len(self._beams)), cfg.range, dtype=np.float32)
-            for k in which:
+            lidar = np.full((len(which), len(self._beams)), cfg.range, dtype=np.float32)
+            for j, k in enumerate(which):
                 dist = self._rays[k].cast(0, self._beams, cfg.height, cfg.range)[0]
-                lidar[k] = observation.lidar_reading(dist, cfg, self._sensor_rngs[k])
+                lidar[j] = observation.lidar_reading(dist, cfg, self._sensor_rngs[k])
         points = self._obstacle_set.nearest(pos[:, 0]) if self.obstacles else None
         return observation.make_observations(
             pos[:, 0],
             vel[:, 0],
-            self._robot_radius,
-            self._goals,
-            self._v_pref,
-            self.theta,
+            self._robot_radius[rows],
+            self._goals[rows],
+            self._v_pref[rows],
+            self.theta[rows],
             pos[:, 1:],
             vel[:, 1:],
-            self._radii[:, 1:],
+            self._radii[rows, 1:],
             present if visible is None else visible,
             obstacle_points=points,
             obstacle_radius=self.cfg.physics.wall_margin,

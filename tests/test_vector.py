@@ -352,3 +352,28 @@ def test_ppo_learns_through_the_adapter():
     assert model.num_timesteps >= 256
     action, _ = model.predict(venv.reset(), deterministic=True)
     assert action.shape == (4, 2)
+
+
+@pytest.mark.parametrize(
+    "config",
+    [
+        {},
+        {"sensors": {"fov_deg": 150.0, "occlusion": True, "lidar": {"enabled": True, "beams": 16}}},
+    ],
+)
+def test_observations_of_some_worlds_are_their_rows_of_all(config):
+    """After resets only the reset worlds' observations are computed (same_step): each row
+    is bit for bit its row of the whole batch, sensors (field of view, occlusion, a
+    noiseless lidar) included."""
+    venv = SocNavVectorEnv("Corridor", num_envs=5, config=config)
+    venv.reset(seed=3)
+    rng = np.random.default_rng(1)
+    for _ in range(8):
+        venv.step(rng.uniform(-1, 1, (5, 2)))
+        worlds = rng.random(5) < 0.5
+        worlds[int(rng.integers(5))] = True
+        every, some = venv._observations(), venv._observations(worlds)
+        assert sorted(every) == sorted(some)
+        for key in every:
+            assert some[key].tobytes() == every[key][worlds].tobytes(), key
+    assert every["robot"].shape[0] == 5 and 1 <= some["robot"].shape[0] <= 5
