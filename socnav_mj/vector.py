@@ -272,12 +272,8 @@ class SocNavVectorEnv(VectorEnv):
         else:
             obs = self._observations()
             if done.any():
-                info["final_obs"] = _object_array(
-                    [_world(obs, k) if done[k] else None for k in range(n)]
-                )
-                info["final_info"] = _object_array(
-                    [_world(info, k) if done[k] else None for k in range(n)]
-                )
+                info["final_obs"] = _worlds(obs, done)
+                info["final_info"] = _worlds(info, done)
                 info["_final_obs"] = info["_final_info"] = done.copy()
                 for k in np.flatnonzero(done).tolist():
                     self._start_episode(k)
@@ -399,9 +395,18 @@ def _object_array(items: list) -> np.ndarray:
 
 
 def _world(batch: dict[str, np.ndarray], k: int) -> dict[str, Any]:
-    """World k's entries of a batched dict (its private ``_`` masks left out)."""
+    """World k's entries of a batched dict (its private ``_`` masks left out): copies of
+    its rows, its scalars as they are (a 1-D array's element is already a new scalar)."""
     return {
-        key: np.copy(v[k]) if v.dtype != object else v[k]
+        key: v[k].copy() if v.ndim > 1 else v[k]
         for key, v in batch.items()
         if not key.startswith("_") and key not in ("final_obs", "final_info")
     }
+
+
+def _worlds(batch: dict[str, np.ndarray], done: np.ndarray) -> np.ndarray:
+    """Object array (N,): ``_world(batch, k)`` where ``done[k]``, None elsewhere."""
+    out = np.full(len(done), None, dtype=object)
+    for k in np.flatnonzero(done).tolist():
+        out[k] = _world(batch, k)
+    return out

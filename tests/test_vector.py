@@ -377,3 +377,32 @@ def test_observations_of_some_worlds_are_their_rows_of_all(config):
         for key in every:
             assert some[key].tobytes() == every[key][worlds].tobytes(), key
     assert every["robot"].shape[0] == 5 and 1 <= some["robot"].shape[0] <= 5
+
+
+def test_same_step_final_entries_are_the_ending_worlds_own():
+    """same_step autoreset: ``final_obs[k]`` / ``final_info[k]`` hold world k's last
+    observation and info (copies, not views of the batch), None for worlds going on."""
+    venv = SocNavVectorEnv("SimpleCircle", num_envs=4, autoreset_mode="same_step", n_humans=2)
+    venv.reset(seed=2)
+    rng = np.random.default_rng(0)
+    ended = 0
+    for _ in range(120):
+        obs, r, te, tr, info = venv.step(rng.uniform(-1, 1, (4, 2)))
+        done = te | tr
+        if not done.any():
+            assert "final_obs" not in info
+            continue
+        for k in range(4):
+            final_obs, final_info = info["final_obs"][k], info["final_info"][k]
+            if not done[k]:
+                assert final_obs is None and final_info is None
+                continue
+            ended += 1
+            assert final_info["outcome"] == info["outcome"][k] != None  # noqa: E711
+            assert final_info["time"] == info["time"][k] > 0
+            assert final_info["reward_success"] == info["reward_success"][k]
+            assert sorted(final_obs) == sorted(obs)
+            before = final_obs["robot"].copy()
+            obs["robot"][k] = 123.0  # the batch is the next episode's, and not shared
+            assert (final_obs["robot"] == before).all() and not (before == 123.0).all()
+    assert ended >= 4
