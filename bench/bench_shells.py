@@ -36,13 +36,15 @@ def walked_state(worlds: list[VectorWorld], env_name: str, seed: int) -> None:
     rng = np.random.default_rng(seed)
     scenarios = [sample(rng, cfg.scenario) for _ in range(worlds[0].n_worlds)]
     for w in worlds:
+        setpoints = np.zeros_like(w.state.ctrl)
         for k, sc in enumerate(scenarios):
             w.state.reset_world(k, *sc.agent_layout(n_agents))
             goals = np.zeros((n_agents, 2))
             goals[0], goals[1 : sc.n_humans + 1] = sc.robot_goal, sc.human_goals
             heading = goals - w.state.pos[k]
             norm = np.maximum(np.linalg.norm(heading, axis=1, keepdims=True), 1e-9)
-            w.state.ctrl[k] = np.where(goals.any(axis=1)[:, None], heading / norm, 0.0)
+            setpoints[k] = np.where(goals.any(axis=1)[:, None], heading / norm, 0.0)
+        w.state.set_setpoints(setpoints)
         mujoco.mj_step(w.model, w.data, 40)
 
 

@@ -317,7 +317,7 @@ class VectorSimulator:
         n_worlds, a = w.n_worlds, self._n_agents
         trace = np.empty((self.n_samples + 1, n_worlds, a, 2))
         trace[0] = state.pos
-        state.ctrl[:] = setpoints
+        state.set_setpoints(setpoints)
         contacts = self._contacts
         contacts.clear()
         for k in range(self.n_samples):

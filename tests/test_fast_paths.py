@@ -501,7 +501,7 @@ def test_contact_buffer_gathers_what_the_contact_wrapper_holds(bind, monkeypatch
     buffer.geoms, buffer.touching = buffer.geoms[:4], buffer.touching[:4]  # make it grow
     sizes, touched = [], 0
     for _ in range(60):
-        world.state.ctrl[:] = rng.normal(0.0, 1.5, world.state.ctrl.shape)
+        world.state.set_setpoints(rng.normal(0.0, 1.5, world.state.ctrl.shape))
         buffer.clear()
         expected_geoms, expected_touching = [], []
         for _sample in range(4):

@@ -516,6 +516,18 @@ def test_world_layout_bench_finds_the_same_contacts_in_a_row_and_a_grid(capsys):
     assert "mj_collision" in out and "grid/row" in out
 
 
+def test_actuation_bench_checks_both_worlds_end_bit_for_bit_alike(capsys):
+    """bench/bench_actuation.py times the actuated and the damped vector world only after
+    a control step from the walked state ends in the same floats in both."""
+    script = _script("bench/bench_actuation.py")
+    assert script.compare("DenseSquare", 3, blocks=1, reps=10) is True
+    out = capsys.readouterr().out
+    head = out.splitlines()[0]
+    assert "126 actuators / 0" in head and "bit for bit the same" in head, out
+    assert int(head.split("; ")[1].split()[0]) > 0, out  # contacts in the walked state
+    assert "actuators/damping" in out
+
+
 def test_rvo2_native_bench_runs_both_paths_on_the_same_floats(capsys):
     """bench/bench_rvo2_native.py prints a row per crowd size after checking that the
     compiled path and rvo2's Python calls give the same velocities."""

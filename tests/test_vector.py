@@ -237,6 +237,42 @@ def test_worlds_sit_in_a_row_unless_a_grid_is_asked_for():
         assert w.data.xpos[robot_body, :2].tolist() == (w.origins[3] + [1.0, 2.0]).tolist()
 
 
+@pytest.mark.parametrize("name", ["DenseSquare", "Corridor"])
+def test_damped_joints_move_the_agents_as_velocity_actuators_do(name):
+    """A vector world has no actuators: joint damping kv plus the applied force kv u give
+    the actuators' kv (u - v), and the same floats, over control steps with contacts (and
+    walls): qpos, qvel and the contact forces bit for bit."""
+    from socnav_mj.env_setup import resolve_env
+    from socnav_mj.scenarios import sample
+
+    cfg, scene = resolve_env(name)
+    kw = {"arena": scene.spec} if scene is not None else {}
+    worlds = [
+        build_vector_world(3, cfg.capacity, cfg.physics, actuated=a, **kw) for a in (True, False)
+    ]
+    assert (worlds[0].model.nu, worlds[1].model.nu) == (6 * (cfg.capacity + 1), 0)
+    rng = np.random.default_rng(2)
+    obstacles = scene.obstacles() if scene is not None else []
+    for k in range(3):
+        layout = sample(rng, cfg.scenario, obstacles).agent_layout(cfg.capacity + 1)
+        for w in worlds:
+            w.state.reset_world(k, *layout)
+    contacts = 0
+    for _ in range(25):
+        setpoints = rng.normal(0.0, 1.5, worlds[0].state.ctrl.shape)
+        for w in worlds:
+            w.state.set_setpoints(setpoints)
+            mujoco.mj_step(w.model, w.data, 10)
+        a, b = worlds[0].data, worlds[1].data
+        assert a.qpos.tobytes() == b.qpos.tobytes() and a.qvel.tobytes() == b.qvel.tobytes()
+        assert a.efc_force.tobytes() == b.efc_force.tobytes()
+        contacts += a.ncon
+    assert contacts > 25
+    for k in range(3):  # a reset world's applied force goes with its setpoints
+        worlds[1].state.reset_world(k, *layout)
+    assert not worlds[1].data.qfrc_applied.any() and not worlds[1].state.ctrl.any()
+
+
 @pytest.mark.parametrize("radii", [(0.3, 0.3), (0.45, 0.25), (0.5, 0.5)])
 @pytest.mark.parametrize("gap", [-0.03, 0.01, 0.05, 0.079])
 def test_human_shells_make_the_contacts_of_human_pairs(radii, gap):

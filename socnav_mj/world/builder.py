@@ -98,6 +98,7 @@ def _add_agent(
     cfg: PhysicsConfig,
     *,
     visual: bool = True,
+    actuated: bool = True,
 ) -> None:
     half = cfg.agent_height / 2
     body = spec.worldbody.add_body(name=name, pos=[0, 0, half])
@@ -120,6 +121,9 @@ def _add_agent(
         _add_visual(body, name + VISUAL, half, rgba)
     kv = mass / cfg.actuator_time_constant
     for suffix in ("_x", "_y"):
+        if not actuated:  # the actuator's -kv v as the joint's damping (VectorState applies kv u)
+            spec.joint(name + suffix).damping = [kv, 0.0, 0.0]
+            continue
         act = spec.add_actuator(
             name=name + "_v" + suffix[1], target=name + suffix, trntype=mujoco.mjtTrn.mjTRN_JOINT
         )
@@ -193,13 +197,15 @@ def _add_crowd(
     *,
     visual: bool = True,
     shells: bool = False,
+    actuated: bool = True,
 ) -> None:
     robot_bits = (ROBOT_CONTYPE, ROBOT_CONAFFINITY)
-    _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, robot_bits, cfg, visual=visual)
+    agent = {"visual": visual, "actuated": actuated}
+    _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, robot_bits, cfg, **agent)
     humans = [HUMAN.format(i) for i in range(n_max)]
     human_bits = (HUMAN_CONTYPE, HUMAN_CONAFFINITY)
     for name in humans:
-        _add_agent(spec, name, cfg.human_mass, HUMAN_RGBA, human_bits, cfg, visual=visual)
+        _add_agent(spec, name, cfg.human_mass, HUMAN_RGBA, human_bits, cfg, **agent)
         if shells:
             _add_shell(spec.body(name), name, cfg)
     if not shells:
@@ -318,13 +324,18 @@ def build_vector_world(
     spacing: float = WORLD_SPACING,
     shells: bool = True,
     grid: bool = False,
+    actuated: bool = False,
 ) -> VectorWorld:
     """Compile ``n_worlds`` copies of ``build_world(n_max, cfg, arena=arena)`` into one
     model, in a row along x ``spacing`` apart. Contacts stay within a world: worlds are far
     apart and only shells touch shells. A row, not a square grid: MuJoCo's broadphase sweeps
     along the main axis of all geoms' spread, and in a row no two worlds overlap along it
     (``grid=True``, the earlier layout, puts a column's worlds into one sweep: a third more
-    collision time, bench/bench_world_layout.py). ``shells=False`` lists each world's human pairs
+    collision time, bench/bench_world_layout.py). Without velocity actuators: each slide
+    joint carries its actuator's damping kv and ``VectorState`` applies the force kv u of
+    a setpoint u, the actuator's force kv (u - v) bit for bit (nothing else acts along a
+    horizontal slide) at a sixth less ``mj_step`` (``actuated=True`` builds the
+    actuators, for bench/bench_actuation.py). ``shells=False`` lists each world's human pairs
     instead, as the single world does (the same contacts, slower: bench/bench_shells.py)."""
     if n_worlds < 1:
         raise ConfigError(f"a vector world needs at least 1 world, got {n_worlds}")
@@ -338,7 +349,7 @@ def build_vector_world(
         child = _obstacles_only(arena) if arena is not None else mujoco.MjSpec()
         walls = prepare_scene_geoms(child, cfg.wall_margin) > 0
         # nothing renders a vector world; humans touch through shells (_add_shell)
-        _add_crowd(child, n_max, cfg, visual=False, shells=shells)
+        _add_crowd(child, n_max, cfg, visual=False, shells=shells, actuated=actuated)
         frame = parent.worldbody.add_frame(pos=[x, y, 0])
         parent.attach(child, prefix=world_prefix(k), frame=frame)
     # Off with or without walls: the midphase would bound a human's collider and shell by

@@ -25,6 +25,8 @@ class Handles:
         n_agents: 1 + n_max.
         qpos_start, dof_start, ctrl_start: first address of the agents' contiguous
             (x, y) blocks in qpos, qvel and ctrl; agent k occupies [start + 2k, start + 2k + 2).
+            ``ctrl_start`` is -1 in a model without the agents' actuators (a vector world:
+            socnav_mj.world.builder.build_vector_world).
         collider_geoms: (n_agents,) geom id of each agent's contact capsule.
         visual_geoms: (n_agents,) geom id of each agent's visual cylinder; empty in a
             model built without them (a vector world).
@@ -59,9 +61,12 @@ class Handles:
         jy = [model.joint(n + "_y").id for n in names]
         qpos = np.stack([model.jnt_qposadr[jx], model.jnt_qposadr[jy]], axis=1).ravel()
         dofs = np.stack([model.jnt_dofadr[jx], model.jnt_dofadr[jy]], axis=1).ravel()
-        acts = np.array(
-            [[model.actuator(n + "_vx").id, model.actuator(n + "_vy").id] for n in names]
-        ).ravel()
+        act_ids = [
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n + v)
+            for n in names
+            for v in ("_vx", "_vy")
+        ]
+        acts = np.array(act_ids if min(act_ids) >= 0 else [-1], dtype=np.int64)  # -1: none
         for what, addr in (("qpos", qpos), ("dof", dofs), ("actuator", acts)):
             if not np.array_equal(addr, addr[0] + np.arange(len(addr))):
                 raise RuntimeError(

@@ -119,25 +119,41 @@ def _take_part(
 
 
 class VectorState:
-    """Views of the agent blocks of N worlds in one MjData: ``pos``, ``vel`` and ``ctrl``
-    are (N, n_agents, 2), world k's agents in row k (socnav_mj.world.builder lays each
-    world's agents out contiguously, world after world)."""
+    """Views of the agent blocks of N worlds in one MjData: ``pos`` and ``vel`` are
+    (N, n_agents, 2), world k's agents in row k (socnav_mj.world.builder lays each world's
+    agents out contiguously, world after world); ``ctrl`` holds the velocity setpoints.
+
+    A vector world has no actuators (builder.build_vector_world): its slide joints carry
+    the actuators' damping kv, and ``set_setpoints`` writes the force kv u of a setpoint u
+    to ``qfrc_applied``, so MuJoCo sums the actuator's kv u - kv v from the same two terms.
+    Built with actuators, ``ctrl`` is MjData's ctrl, as in ``AgentState``.
+    """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, handles: list[Handles]) -> None:
         n, a = len(handles), handles[0].n_agents
         q0, d0, c0 = handles[0].qpos_start, handles[0].dof_start, handles[0].ctrl_start
+        actuated = c0 >= 0
         for k, h in enumerate(handles):
             if (h.qpos_start, h.dof_start, h.ctrl_start) != (
                 q0 + 2 * a * k,
                 d0 + 2 * a * k,
-                c0 + 2 * a * k,
+                c0 + 2 * a * k if actuated else -1,
             ):
                 raise RuntimeError("the worlds' agent blocks are not contiguous; builder broke")
         self.model, self.data, self.handles = model, data, handles
+        dofs = slice(d0, d0 + 2 * a * n)
         self.pos = data.qpos[q0 : q0 + 2 * a * n].reshape(n, a, 2)
-        self.vel = data.qvel[d0 : d0 + 2 * a * n].reshape(n, a, 2)
-        self.ctrl = data.ctrl[c0 : c0 + 2 * a * n].reshape(n, a, 2)
-        self._warmstart = data.qacc_warmstart[d0 : d0 + 2 * a * n].reshape(n, a, 2)
+        self.vel = data.qvel[dofs].reshape(n, a, 2)
+        self._applied: np.ndarray | None = None
+        if actuated:
+            self.ctrl = data.ctrl[c0 : c0 + 2 * a * n].reshape(n, a, 2)
+        else:
+            self.ctrl = np.zeros((n, a, 2))
+            self._applied = data.qfrc_applied[dofs].reshape(n, a, 2)
+            self._gain = model.dof_damping[dofs].reshape(n, a, 2).copy()  # kv = m / tau
+            if not (self._gain > 0).all():
+                raise RuntimeError("a vector world's agent joint has no damping; builder broke")
+        self._warmstart = data.qacc_warmstart[dofs].reshape(n, a, 2)
         geoms = handles[0].collider_geoms
         self._bits = (
             model.geom_contype[geoms].copy(),
@@ -145,6 +161,12 @@ class VectorState:
             model.geom_rgba[geoms, 3].copy(),
         )
         self._taking_part: list[tuple[bytes, bytes] | None] = [None] * n
+
+    def set_setpoints(self, setpoints: np.ndarray) -> None:
+        """Velocity setpoints (N, n_agents, 2) in m/s for every world."""
+        self.ctrl[:] = setpoints
+        if self._applied is not None:
+            np.multiply(self._gain, self.ctrl, out=self._applied)
 
     def reset_world(
         self, k: int, positions: np.ndarray, radii: np.ndarray, active: np.ndarray
@@ -158,6 +180,8 @@ class VectorState:
         self.pos[k] = park(positions, active)
         self.vel[k] = 0.0
         self.ctrl[k] = 0.0
+        if self._applied is not None:
+            self._applied[k] = 0.0
         self._warmstart[k] = 0.0
         self._taking_part[k] = _take_part(
             self.model, self.handles[k], active, radii, self._bits, self._taking_part[k]

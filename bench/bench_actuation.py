@@ -1,0 +1,95 @@
+"""Vector worlds driven by velocity actuators against damped joints with applied forces.
+
+A velocity actuator of gain kv pushes its slide joint with kv (u - v) for a setpoint u.
+A vector world (socnav_mj.world.builder.build_vector_world) has no actuators: each joint
+carries the damping kv and ``VectorState.set_setpoints`` applies kv u, so MuJoCo adds the
+same two terms (nothing else acts along a horizontal slide: gravity is vertical, slides
+have no Coriolis terms) and skips its actuator stages. This builds the same vector world
+both ways (``actuated=True`` for the actuators), puts both in the same walked state
+(bench_shells.walked_state), checks that a control step from it ends in the same qpos
+and qvel bit for bit, and times ``mj_step`` over control steps restarted from that state,
+in alternating blocks. Prints microseconds per physics step and the actuators / damping
+ratio (> 1: damping faster).
+
+    python bench/bench_actuation.py                       # DenseSquare and SimpleCircle, N = 32
+    python bench/bench_actuation.py --envs SimpleCircle --n 8 32 --blocks 9
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_shells import walked_state  # noqa: E402
+
+from socnav_mj.env_setup import resolve_env  # noqa: E402
+from socnav_mj.world.builder import VectorWorld, build_vector_world  # noqa: E402
+
+
+def control_step(w: VectorWorld, start: tuple[np.ndarray, ...], setpoints: np.ndarray) -> float:
+    """Seconds of one control step (10 physics steps) from ``start`` (qpos, qvel, warm
+    start) under ``setpoints``."""
+    qpos, qvel, warm = start
+    w.data.qpos[:], w.data.qvel[:], w.data.qacc_warmstart[:] = qpos, qvel, warm
+    w.state.set_setpoints(setpoints)
+    t = time.perf_counter()
+    mujoco.mj_step(w.model, w.data, 10)
+    return time.perf_counter() - t
+
+
+def compare(env_name: str, n: int, blocks: int, reps: int) -> bool:
+    cfg, scene = resolve_env(env_name)
+    kw = {"arena": scene.spec} if scene is not None else {}
+    worlds = {
+        "actuators": build_vector_world(n, cfg.capacity, cfg.physics, actuated=True, **kw),
+        "damping": build_vector_world(n, cfg.capacity, cfg.physics, **kw),
+    }
+    walked_state(list(worlds.values()), env_name, seed=0)
+    w0 = worlds["actuators"]
+    start = (w0.data.qpos.copy(), w0.data.qvel.copy(), w0.data.qacc_warmstart.copy())
+    setpoints = np.random.default_rng(1).normal(0.0, 1.0, w0.state.ctrl.shape)
+    ends = []
+    for w in worlds.values():
+        control_step(w, start, setpoints)
+        ends.append((w.data.qpos.copy(), w.data.qvel.copy(), w.data.ncon))
+    same = all(np.array_equal(a, b) for a, b in zip(ends[0][:2], ends[1][:2], strict=True))
+    verdict = "bit for bit the same" if same else "DIFFERENTLY"
+    print(
+        f"{env_name} N = {n}: {w0.model.nu} actuators / {worlds['damping'].model.nu}; "
+        f"{ends[0][2]} contacts; a control step ends {verdict}"
+    )
+    times: dict[str, list[float]] = {name: [] for name in worlds}
+    for b in range(blocks):
+        for name in worlds if b % 2 == 0 else reversed(worlds):
+            spent = sum(control_step(worlds[name], start, setpoints) for _ in range(reps // 10))
+            times[name].append(spent / (reps // 10 * 10) * 1e6)
+    ratios = [a / d for a, d in zip(times["actuators"], times["damping"], strict=True)]
+    print(
+        f"  mj_step       actuators {statistics.median(times['actuators']):7.1f} us  "
+        f"damping {statistics.median(times['damping']):7.1f} us  "
+        f"actuators/damping {statistics.median(ratios):.2f}x  "
+        f"({' '.join(f'{r:.2f}' for r in ratios)})"
+    )
+    return same
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--envs", nargs="+", default=["DenseSquare", "SimpleCircle"])
+    ap.add_argument("--n", nargs="+", type=int, default=[32])
+    ap.add_argument("--blocks", type=int, default=7, help="alternating block pairs")
+    ap.add_argument("--reps", type=int, default=200, help="physics steps per block")
+    args = ap.parse_args()
+    same = [compare(e, n, args.blocks, args.reps) for e in args.envs for n in args.n]
+    return 0 if all(same) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
