@@ -151,3 +151,39 @@ def test_diverged_reads_the_watched_warnings_and_every_position():
         off = pos.copy()
         off[5, 1] = bad
         assert diverged(counts, _DIVERGENCE, off)
+
+
+@pytest.mark.parametrize("scene", [None, "corridor"])
+def test_damping_and_applied_force_are_the_velocity_actuators_floats(scene):
+    """Agents are driven by joint damping kv plus the applied force kv u instead of SPEC's
+    velocity actuators (builder, state.velocity_drive): over random setpoints, contacts
+    between humans (pairs), with the robot and with walls, the state, the contact forces
+    and the events are the actuated world's bit for bit."""
+    from socnav_mj.world.scene import Scene, scene_path
+
+    arena = Scene.load(scene_path(scene)).spec if scene else None
+    cfg = PhysicsConfig()
+    worlds = [build_world(6, cfg, arena=arena, actuated=a) for a in (True, False)]
+    assert (worlds[0].model.nu, worlds[1].model.nu) == (14, 0)
+    rng = np.random.default_rng(4)
+    positions = rng.uniform(-1.5, 1.5, (7, 2))
+    for w in worlds:
+        w.state.reset(positions, np.full(7, 0.3), np.ones(7, dtype=bool))
+    sims = [Simulator(w) for w in worlds]
+    contacts = walls = 0
+    for _ in range(40):
+        setpoints = rng.normal(0.0, 1.5, (7, 2))
+        a, b = (sim.step(setpoints) for sim in sims)
+        assert a.trace.tobytes() == b.trace.tobytes()
+        assert (a.robot_human_contact, a.robot_obstacle_contact) == (
+            b.robot_human_contact,
+            b.robot_obstacle_contact,
+        )
+        np.testing.assert_array_equal(a.human_pairs, b.human_pairs)
+        da, db = worlds[0].data, worlds[1].data
+        assert da.qvel.tobytes() == db.qvel.tobytes()
+        assert da.efc_force.tobytes() == db.efc_force.tobytes()
+        contacts += da.ncon
+        owners = worlds[0].handles.geom_agent[da.contact.geom]
+        walls += int((owners == -1).any(axis=1).sum())
+    assert contacts > 40 and (walls > 0) == (scene is not None), (contacts, walls)

@@ -2,15 +2,20 @@
 
 The static look (floor, light, cameras) comes from ``assets/arena.xml``; the
 robot and ``n_max`` humans are added in code. Each agent is a body on two
-slide joints (x, y) driven by two velocity actuators, with a vertical capsule
-for contacts and a cylinder for looks. Structure is compiled once per layout;
-per-episode changes (positions, radii, which humans take part) are state.
+slide joints (x, y) under velocity control, with a vertical capsule for contacts
+and a cylinder for looks. Structure is compiled once per layout; per-episode
+changes (positions, radii, which humans take part) are state.
 
 Physics choices (tested in tests/test_physics.py):
 
-* ``implicitfast`` integrates the velocity actuators' damping implicitly, so a
-  stiff actuator is stable at a large step: one substep shrinks the tracking
-  error by 1 / (1 + a) with a = timestep / tau, whatever tau.
+* Velocity control kv (u - v) for a setpoint u, as a velocity actuator applies it,
+  but built as the joint's damping kv plus the applied force kv u
+  (socnav_mj.world.state.velocity_drive): the same two terms, so the same floats,
+  without MuJoCo's actuator stages (a sixth of an ``mj_step``;
+  ``actuated=True`` builds SPEC's actuators, bench/bench_actuation.py).
+* ``implicitfast`` integrates that damping implicitly, so a stiff drive is
+  stable at a large step: one substep shrinks the tracking error by 1 / (1 + a)
+  with a = timestep / tau, whatever tau.
 * tau = m / kv = 0.02 s and timestep 0.025 s (10 substeps per 0.25 s control
   step): after 0.1 s (4 substeps) the error is (1 / 2.25)^4 = 3.9 %, so a free
   body reaches >= 95 % of a new setpoint within 0.1 s. A 0.05 s step would
@@ -98,7 +103,7 @@ def _add_agent(
     cfg: PhysicsConfig,
     *,
     visual: bool = True,
-    actuated: bool = True,
+    actuated: bool = False,
 ) -> None:
     half = cfg.agent_height / 2
     body = spec.worldbody.add_body(name=name, pos=[0, 0, half])
@@ -121,7 +126,7 @@ def _add_agent(
         _add_visual(body, name + VISUAL, half, rgba)
     kv = mass / cfg.actuator_time_constant
     for suffix in ("_x", "_y"):
-        if not actuated:  # the actuator's -kv v as the joint's damping (VectorState applies kv u)
+        if not actuated:  # the actuator's -kv v as damping; state.velocity_drive adds kv u
             spec.joint(name + suffix).damping = [kv, 0.0, 0.0]
             continue
         act = spec.add_actuator(
@@ -174,14 +179,19 @@ def prepare_scene_geoms(spec: mujoco.MjSpec, margin: float = 0.05) -> int:
 
 
 def build_spec(
-    n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None = None
+    n_max: int,
+    cfg: PhysicsConfig,
+    *,
+    arena: mujoco.MjSpec | None = None,
+    actuated: bool = False,
 ) -> mujoco.MjSpec:
-    """Arena (or a scene, copied) plus one robot and ``n_max`` humans, robot first."""
+    """Arena (or a scene, copied) plus one robot and ``n_max`` humans, robot first;
+    ``actuated``: SPEC's velocity actuators instead of damping plus applied forces."""
     cfg.validate()
     spec = arena.copy() if arena is not None else mujoco.MjSpec.from_file(str(arena_path()))
     walls = prepare_scene_geoms(spec, cfg.wall_margin) > 0
     _set_options(spec, cfg, walls=walls)
-    _add_crowd(spec, n_max, cfg)
+    _add_crowd(spec, n_max, cfg, actuated=actuated)
     return spec
 
 
@@ -197,7 +207,7 @@ def _add_crowd(
     *,
     visual: bool = True,
     shells: bool = False,
-    actuated: bool = True,
+    actuated: bool = False,
 ) -> None:
     robot_bits = (ROBOT_CONTYPE, ROBOT_CONAFFINITY)
     agent = {"visual": visual, "actuated": actuated}
@@ -247,9 +257,15 @@ def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
         raise ConfigError(f"MuJoCo could not compile the scene: {exc}".replace("\n", " ")) from None
 
 
-def build_world(n_max: int, cfg: PhysicsConfig, *, arena: mujoco.MjSpec | None = None) -> World:
-    """Compile a world with capacity for ``n_max`` humans."""
-    spec = build_spec(n_max, cfg, arena=arena)
+def build_world(
+    n_max: int,
+    cfg: PhysicsConfig,
+    *,
+    arena: mujoco.MjSpec | None = None,
+    actuated: bool = False,
+) -> World:
+    """Compile a world with capacity for ``n_max`` humans (``actuated``: as build_spec)."""
+    spec = build_spec(n_max, cfg, arena=arena, actuated=actuated)
     model = _compile(spec)
     data = mujoco.MjData(model)
     handles = Handles.resolve(model, n_max)
@@ -331,11 +347,9 @@ def build_vector_world(
     apart and only shells touch shells. A row, not a square grid: MuJoCo's broadphase sweeps
     along the main axis of all geoms' spread, and in a row no two worlds overlap along it
     (``grid=True``, the earlier layout, puts a column's worlds into one sweep: a third more
-    collision time, bench/bench_world_layout.py). Without velocity actuators: each slide
-    joint carries its actuator's damping kv and ``VectorState`` applies the force kv u of
-    a setpoint u, the actuator's force kv (u - v) bit for bit (nothing else acts along a
-    horizontal slide) at a sixth less ``mj_step`` (``actuated=True`` builds the
-    actuators, for bench/bench_actuation.py). ``shells=False`` lists each world's human pairs
+    collision time, bench/bench_world_layout.py). ``actuated=True`` drives the agents by
+    velocity actuators instead of damping and applied forces (the same floats;
+    bench/bench_actuation.py). ``shells=False`` lists each world's human pairs
     instead, as the single world does (the same contacts, slower: bench/bench_shells.py)."""
     if n_worlds < 1:
         raise ConfigError(f"a vector world needs at least 1 world, got {n_worlds}")
