@@ -19,7 +19,6 @@ ratio (> 1: damping faster).
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -28,10 +27,9 @@ import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_shells import walked_state  # noqa: E402
+from bench_shells import side_by_side, walked_worlds  # noqa: E402
 
-from socnav_mj.env_setup import resolve_env  # noqa: E402
-from socnav_mj.world.builder import VectorWorld, build_vector_world  # noqa: E402
+from socnav_mj.world.builder import VectorWorld  # noqa: E402
 
 
 def control_step(w: VectorWorld, start: tuple[np.ndarray, ...], setpoints: np.ndarray) -> float:
@@ -46,13 +44,7 @@ def control_step(w: VectorWorld, start: tuple[np.ndarray, ...], setpoints: np.nd
 
 
 def compare(env_name: str, n: int, blocks: int, reps: int) -> bool:
-    cfg, scene = resolve_env(env_name)
-    kw = {"arena": scene.spec} if scene is not None else {}
-    worlds = {
-        "actuators": build_vector_world(n, cfg.capacity, cfg.physics, actuated=True, **kw),
-        "damping": build_vector_world(n, cfg.capacity, cfg.physics, **kw),
-    }
-    walked_state(list(worlds.values()), env_name, seed=0)
+    worlds = walked_worlds(env_name, n, {"actuators": {"actuated": True}, "damping": {}})
     w0 = worlds["actuators"]
     start = (w0.data.qpos.copy(), w0.data.qvel.copy(), w0.data.qacc_warmstart.copy())
     setpoints = np.random.default_rng(1).normal(0.0, 1.0, w0.state.ctrl.shape)
@@ -66,18 +58,13 @@ def compare(env_name: str, n: int, blocks: int, reps: int) -> bool:
         f"{env_name} N = {n}: {w0.model.nu} actuators / {worlds['damping'].model.nu}; "
         f"{ends[0][2]} contacts; a control step ends {verdict}"
     )
-    times: dict[str, list[float]] = {name: [] for name in worlds}
-    for b in range(blocks):
-        for name in worlds if b % 2 == 0 else reversed(worlds):
-            spent = sum(control_step(worlds[name], start, setpoints) for _ in range(reps // 10))
-            times[name].append(spent / (reps // 10 * 10) * 1e6)
-    ratios = [a / d for a, d in zip(times["actuators"], times["damping"], strict=True)]
-    print(
-        f"  mj_step       actuators {statistics.median(times['actuators']):7.1f} us  "
-        f"damping {statistics.median(times['damping']):7.1f} us  "
-        f"actuators/damping {statistics.median(ratios):.2f}x  "
-        f"({' '.join(f'{r:.2f}' for r in ratios)})"
-    )
+    controls = max(reps // 10, 1)
+
+    def block_us(name: str) -> float:
+        spent = sum(control_step(worlds[name], start, setpoints) for _ in range(controls))
+        return spent / (controls * 10) * 1e6
+
+    side_by_side("mj_step", ("actuators", "damping"), block_us, blocks)
     return same
 
 

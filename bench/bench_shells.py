@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from collections.abc import Callable
 
 import mujoco
 import numpy as np
@@ -66,18 +67,52 @@ def per_step_us(w: VectorWorld, state: np.ndarray, what: str, reps: int) -> floa
     return total / n * 1e6
 
 
-def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
+def walked_worlds(env_name: str, n: int, variants: dict[str, dict]) -> dict[str, VectorWorld]:
+    """One vector world of ``env_name`` per variant (``build_vector_world`` keyword
+    arguments), all in the same walked state (``walked_state``)."""
     cfg, scene = resolve_env(env_name)
-    arena = scene.spec if scene is not None else None
-    kw = {"arena": arena} if arena is not None else {}
-    pairs = build_vector_world(n, cfg.capacity, cfg.physics, shells=False, **kw)
-    shells = build_vector_world(n, cfg.capacity, cfg.physics, **kw)
-    walked_state([pairs, shells], env_name, seed=0)
+    kw = {"arena": scene.spec} if scene is not None else {}
+    worlds = {
+        name: build_vector_world(n, cfg.capacity, cfg.physics, **kw, **options)
+        for name, options in variants.items()
+    }
+    walked_state(list(worlds.values()), env_name, seed=0)
+    return worlds
+
+
+def saved_states(worlds: dict[str, VectorWorld]) -> dict[str, np.ndarray]:
+    """Each world's integration state after ``mj_forward`` (to restart blocks from)."""
     states = {}
-    for name, w in (("pairs", pairs), ("shells", shells)):
+    for name, w in worlds.items():
         mujoco.mj_forward(w.model, w.data)
         states[name] = np.empty(mujoco.mj_stateSize(w.model, STATE))
         mujoco.mj_getState(w.model, w.data, states[name], STATE)
+    return states
+
+
+def side_by_side(
+    what: str, names: tuple[str, str], block_us: Callable[[str], float], blocks: int
+) -> None:
+    """``blocks`` alternating pairs of timings ``block_us(name)`` (the order flipped every
+    block, so drift hits both alike); prints both medians and the first / second ratio."""
+    first, second = names
+    times: dict[str, list[float]] = {first: [], second: []}
+    for b in range(blocks):
+        for name in names if b % 2 == 0 else names[::-1]:
+            times[name].append(block_us(name))
+    ratios = [a / b for a, b in zip(times[first], times[second], strict=True)]
+    print(
+        f"  {what:13s} {first} {statistics.median(times[first]):7.1f} us  "
+        f"{second} {statistics.median(times[second]):7.1f} us  "
+        f"{first}/{second} {statistics.median(ratios):.2f}x  "
+        f"({' '.join(f'{r:.2f}' for r in ratios)})"
+    )
+
+
+def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
+    worlds = walked_worlds(env_name, n, {"pairs": {"shells": False}, "shells": {}})
+    states = saved_states(worlds)
+    pairs, shells = worlds["pairs"], worlds["shells"]
     ncon = (pairs.data.ncon, shells.data.ncon)
     dist = [np.sort(w.data.contact.dist[: w.data.ncon]) for w in (pairs, shells)]
     same = ncon[0] == ncon[1] and np.allclose(dist[0], dist[1], atol=1e-12)
@@ -86,18 +121,11 @@ def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
         f"contacts {ncon[0]} / {ncon[1]} ({'same' if same else 'DIFFERENT'})"
     )
     for what in ("mj_collision", "mj_step"):
-        times: dict[str, list[float]] = {"pairs": [], "shells": []}
-        for b in range(blocks):
-            order = ("pairs", "shells") if b % 2 == 0 else ("shells", "pairs")
-            for name in order:
-                w = pairs if name == "pairs" else shells
-                times[name].append(per_step_us(w, states[name], what, reps))
-        ratios = [p / s for p, s in zip(times["pairs"], times["shells"], strict=True)]
-        print(
-            f"  {what:13s} pairs {statistics.median(times['pairs']):7.1f} us  "
-            f"shells {statistics.median(times['shells']):7.1f} us  "
-            f"pairs/shells {statistics.median(ratios):.2f}x  "
-            f"({' '.join(f'{r:.2f}' for r in ratios)})"
+        side_by_side(
+            what,
+            ("pairs", "shells"),
+            lambda name, what=what: per_step_us(worlds[name], states[name], what, reps),
+            blocks,
         )
 
 

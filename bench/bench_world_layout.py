@@ -16,33 +16,18 @@ the grid / row ratio (> 1: the row is faster).
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_shells import STATE, per_step_us, walked_state  # noqa: E402
-
-from socnav_mj.env_setup import resolve_env  # noqa: E402
-from socnav_mj.world.builder import build_vector_world  # noqa: E402
+from bench_shells import per_step_us, saved_states, side_by_side, walked_worlds  # noqa: E402
 
 
 def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
-    cfg, scene = resolve_env(env_name)
-    kw = {"arena": scene.spec} if scene is not None else {}
-    worlds = {
-        "grid": build_vector_world(n, cfg.capacity, cfg.physics, grid=True, **kw),
-        "row": build_vector_world(n, cfg.capacity, cfg.physics, **kw),
-    }
-    walked_state(list(worlds.values()), env_name, seed=0)
-    states = {}
-    for name, w in worlds.items():
-        mujoco.mj_forward(w.model, w.data)
-        states[name] = np.empty(mujoco.mj_stateSize(w.model, STATE))
-        mujoco.mj_getState(w.model, w.data, states[name], STATE)
+    worlds = walked_worlds(env_name, n, {"grid": {"grid": True}, "row": {}})
+    states = saved_states(worlds)
     grid, row = worlds["grid"], worlds["row"]
     dist = [np.sort(w.data.contact.dist[: w.data.ncon]) for w in (grid, row)]
     same = grid.data.ncon == row.data.ncon and np.allclose(dist[0], dist[1], atol=1e-9)
@@ -52,16 +37,11 @@ def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
         f"{row.data.ncon} ({'same' if same else 'DIFFERENT'})"
     )
     for what in ("mj_collision", "mj_step"):
-        times: dict[str, list[float]] = {"grid": [], "row": []}
-        for b in range(blocks):
-            for name in ("grid", "row") if b % 2 == 0 else ("row", "grid"):
-                times[name].append(per_step_us(worlds[name], states[name], what, reps))
-        ratios = [g / r for g, r in zip(times["grid"], times["row"], strict=True)]
-        print(
-            f"  {what:13s} grid {statistics.median(times['grid']):7.1f} us  "
-            f"row {statistics.median(times['row']):7.1f} us  "
-            f"grid/row {statistics.median(ratios):.2f}x  "
-            f"({' '.join(f'{r:.2f}' for r in ratios)})"
+        side_by_side(
+            what,
+            ("grid", "row"),
+            lambda name, what=what: per_step_us(worlds[name], states[name], what, reps),
+            blocks,
         )
 
 
