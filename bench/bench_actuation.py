@@ -18,7 +18,6 @@ ratio (> 1: damping faster).
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
@@ -27,7 +26,7 @@ import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_shells import side_by_side, walked_worlds  # noqa: E402
+from bench_shells import cli, side_by_side, walked_worlds  # noqa: E402
 
 from socnav_mj.world.builder import VectorWorld  # noqa: E402
 
@@ -69,12 +68,7 @@ def compare(env_name: str, n: int, blocks: int, reps: int) -> bool:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--envs", nargs="+", default=["DenseSquare", "SimpleCircle"])
-    ap.add_argument("--n", nargs="+", type=int, default=[32])
-    ap.add_argument("--blocks", type=int, default=7, help="alternating block pairs")
-    ap.add_argument("--reps", type=int, default=200, help="physics steps per block")
-    args = ap.parse_args()
+    args = cli(__doc__)
     same = [compare(e, n, args.blocks, args.reps) for e in args.envs for n in args.n]
     return 0 if all(same) else 1
 

@@ -111,7 +111,8 @@ def side_by_side(
 
 def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
     worlds = walked_worlds(env_name, n, {"pairs": {"shells": False}, "shells": {}})
-    states = saved_states(worlds)
+    for w in worlds.values():
+        mujoco.mj_forward(w.model, w.data)
     pairs, shells = worlds["pairs"], worlds["shells"]
     ncon = (pairs.data.ncon, shells.data.ncon)
     dist = [np.sort(w.data.contact.dist[: w.data.ncon]) for w in (pairs, shells)]
@@ -120,22 +121,36 @@ def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
         f"{env_name} N = {n}: {pairs.model.npair} pairs / {shells.model.ngeom} geoms; "
         f"contacts {ncon[0]} / {ncon[1]} ({'same' if same else 'DIFFERENT'})"
     )
+    collision_and_step(worlds, ("pairs", "shells"), reps, blocks)
+
+
+def collision_and_step(
+    worlds: dict[str, VectorWorld], names: tuple[str, str], reps: int, blocks: int
+) -> None:
+    """``side_by_side`` of ``mj_collision`` and of ``mj_step``, each block restarted from
+    the worlds' saved states."""
+    states = saved_states(worlds)
     for what in ("mj_collision", "mj_step"):
         side_by_side(
             what,
-            ("pairs", "shells"),
+            names,
             lambda name, what=what: per_step_us(worlds[name], states[name], what, reps),
             blocks,
         )
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def cli(doc: str) -> argparse.Namespace:
+    """The A/B benches' options: environments, world counts, blocks, physics steps."""
+    ap = argparse.ArgumentParser(description=doc.split("\n")[0])
     ap.add_argument("--envs", nargs="+", default=["DenseSquare", "SimpleCircle"])
     ap.add_argument("--n", nargs="+", type=int, default=[32])
     ap.add_argument("--blocks", type=int, default=7, help="alternating block pairs")
     ap.add_argument("--reps", type=int, default=200, help="physics steps per block")
-    args = ap.parse_args()
+    return ap.parse_args()
+
+
+def main() -> None:
+    args = cli(__doc__)
     for env_name in args.envs:
         for n in args.n:
             compare(env_name, n, args.blocks, args.reps)

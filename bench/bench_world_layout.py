@@ -15,19 +15,20 @@ the grid / row ratio (> 1: the row is faster).
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_shells import per_step_us, saved_states, side_by_side, walked_worlds  # noqa: E402
+from bench_shells import cli, collision_and_step, walked_worlds  # noqa: E402
 
 
 def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
     worlds = walked_worlds(env_name, n, {"grid": {"grid": True}, "row": {}})
-    states = saved_states(worlds)
+    for w in worlds.values():
+        mujoco.mj_forward(w.model, w.data)
     grid, row = worlds["grid"], worlds["row"]
     dist = [np.sort(w.data.contact.dist[: w.data.ncon]) for w in (grid, row)]
     same = grid.data.ncon == row.data.ncon and np.allclose(dist[0], dist[1], atol=1e-9)
@@ -36,22 +37,11 @@ def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
         f"{np.abs(row.origins).max():.0f} m (row); contacts {grid.data.ncon} / "
         f"{row.data.ncon} ({'same' if same else 'DIFFERENT'})"
     )
-    for what in ("mj_collision", "mj_step"):
-        side_by_side(
-            what,
-            ("grid", "row"),
-            lambda name, what=what: per_step_us(worlds[name], states[name], what, reps),
-            blocks,
-        )
+    collision_and_step(worlds, ("grid", "row"), reps, blocks)
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--envs", nargs="+", default=["DenseSquare", "SimpleCircle"])
-    ap.add_argument("--n", nargs="+", type=int, default=[32])
-    ap.add_argument("--blocks", type=int, default=7, help="alternating block pairs")
-    ap.add_argument("--reps", type=int, default=200, help="physics steps per block")
-    args = ap.parse_args()
+    args = cli(__doc__)
     for env_name in args.envs:
         for n in args.n:
             compare(env_name, n, args.blocks, args.reps)
