@@ -26,7 +26,7 @@ import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_shells import cli, side_by_side, walked_worlds  # noqa: E402
+from bench_shells import run, side_by_side, walked_worlds  # noqa: E402
 
 from socnav_mj.world.builder import VectorWorld  # noqa: E402
 
@@ -68,9 +68,7 @@ def compare(env_name: str, n: int, blocks: int, reps: int) -> bool:
 
 
 def main() -> int:
-    args = cli(__doc__)
-    same = [compare(e, n, args.blocks, args.reps) for e in args.envs for n in args.n]
-    return 0 if all(same) else 1
+    return 0 if all(run(compare, __doc__)) else 1
 
 
 if __name__ == "__main__":

@@ -149,11 +149,15 @@ def cli(doc: str) -> argparse.Namespace:
     return ap.parse_args()
 
 
+def run(compare_one: Callable[[str, int, int, int], object], doc: str) -> list[object]:
+    """``compare_one(env, n, blocks, reps)`` for every environment and world count asked
+    for on the command line (``cli``); its results."""
+    args = cli(doc)
+    return [compare_one(e, n, args.blocks, args.reps) for e in args.envs for n in args.n]
+
+
 def main() -> None:
-    args = cli(__doc__)
-    for env_name in args.envs:
-        for n in args.n:
-            compare(env_name, n, args.blocks, args.reps)
+    run(compare, __doc__)
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_shells import cli, collision_and_step, walked_worlds  # noqa: E402
+from bench_shells import collision_and_step, run, walked_worlds  # noqa: E402
 
 
 def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
@@ -41,10 +41,7 @@ def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
 
 
 def main() -> None:
-    args = cli(__doc__)
-    for env_name in args.envs:
-        for n in args.n:
-            compare(env_name, n, args.blocks, args.reps)
+    run(compare, __doc__)
 
 
 if __name__ == "__main__":
