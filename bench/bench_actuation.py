@@ -1,7 +1,7 @@
 """Worlds driven by velocity actuators against damped joints with applied forces.
 
 A velocity actuator of gain kv pushes its slide joint with kv (u - v) for a setpoint u.
-socnav_mj builds no actuators (socnav_mj.world.builder, state.velocity_drive): each joint
+socnav_mj builds no actuators (socnav_mj.world.builder, state.VelocityDrive): each joint
 carries the damping kv and ``set_setpoints`` applies kv u, so MuJoCo adds the same two
 terms (nothing else acts along a horizontal slide: gravity is vertical, slides have no
 Coriolis terms) and skips its actuator stages. This builds the same vector world (N = 1

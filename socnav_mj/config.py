@@ -154,7 +154,7 @@ class PhysicsConfig:
     """MuJoCo settings. See ``socnav_mj.world.builder`` for why these numbers.
 
     Velocity control with gain kv (a velocity actuator's force kv (u - v), built as
-    damping plus an applied force: socnav_mj.world.state.velocity_drive) on a body of
+    damping plus an applied force: socnav_mj.world.state.VelocityDrive) on a body of
     mass m has time constant m/kv; ``actuator_time_constant`` fixes it for every agent
     (kv = m / tau), so all agents track setpoints alike regardless of mass.
     """

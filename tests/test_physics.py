@@ -156,7 +156,7 @@ def test_diverged_reads_the_watched_warnings_and_every_position():
 @pytest.mark.parametrize("scene", [None, "corridor"])
 def test_damping_and_applied_force_are_the_velocity_actuators_floats(scene):
     """Agents are driven by joint damping kv plus the applied force kv u instead of SPEC's
-    velocity actuators (builder, state.velocity_drive): over random setpoints, contacts
+    velocity actuators (builder, state.VelocityDrive): over random setpoints, contacts
     between humans (pairs), with the robot and with walls, the state, the contact forces
     and the events are the actuated world's bit for bit."""
     from socnav_mj.world.scene import Scene, scene_path

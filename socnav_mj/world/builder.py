@@ -10,7 +10,7 @@ Physics choices (tested in tests/test_physics.py):
 
 * Velocity control kv (u - v) for a setpoint u, as a velocity actuator applies it,
   but built as the joint's damping kv plus the applied force kv u
-  (socnav_mj.world.state.velocity_drive): the same two terms, so the same floats,
+  (socnav_mj.world.state.VelocityDrive): the same two terms, so the same floats,
   without MuJoCo's actuator stages (a sixth of an ``mj_step``;
   ``actuated=True`` builds SPEC's actuators, bench/bench_actuation.py).
 * ``implicitfast`` integrates that damping implicitly, so a stiff drive is
@@ -126,7 +126,7 @@ def _add_agent(
         _add_visual(body, name + VISUAL, half, rgba)
     kv = mass / cfg.actuator_time_constant
     for suffix in ("_x", "_y"):
-        if not actuated:  # the actuator's -kv v as damping; state.velocity_drive adds kv u
+        if not actuated:  # the actuator's -kv v as damping; state.VelocityDrive adds kv u
             spec.joint(name + suffix).damping = [kv, 0.0, 0.0]
             continue
         act = spec.add_actuator(

@@ -31,7 +31,7 @@ SHELL_CONTYPE = SHELL_CONAFFINITY = 8
 class AgentState:
     """Views of one MjData's agent blocks (MjData buffers never move, so views stay valid);
     ``ctrl`` holds the velocity setpoints, which ``set_setpoints`` turns into MuJoCo's
-    input (``velocity_drive``)."""
+    input (``VelocityDrive``)."""
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, handles: Handles) -> None:
         n = handles.n_agents
@@ -39,7 +39,8 @@ class AgentState:
         dofs = slice(handles.dof_start, handles.dof_start + 2 * n)
         self.pos = data.qpos[handles.qpos_start : handles.qpos_start + 2 * n].reshape(n, 2)
         self.vel = data.qvel[dofs].reshape(n, 2)
-        self.ctrl, self._drive = velocity_drive(model, data, handles.ctrl_start, dofs, (n, 2))
+        self._drive = VelocityDrive(model, data, handles.ctrl_start, dofs, (n, 2))
+        self.ctrl = self._drive.ctrl
         # each agent's compiled contact bits, restored when it takes part again
         self._contype = model.geom_contype[handles.collider_geoms].copy()
         self._conaffinity = model.geom_conaffinity[handles.collider_geoms].copy()
@@ -52,10 +53,7 @@ class AgentState:
 
     def set_setpoints(self, setpoints: np.ndarray) -> None:
         """Velocity setpoints (n_agents, 2) in m/s."""
-        self.ctrl[:] = setpoints
-        if self._drive is not None:
-            gain, applied = self._drive
-            np.multiply(gain, self.ctrl, out=applied)
+        self._drive.set(setpoints)
 
     def place(self, positions: np.ndarray) -> None:
         """Put the agents at ``positions`` (n_agents, 2) and update the kinematics only (no
@@ -70,8 +68,8 @@ class AgentState:
         with contacts disabled (and ``PARK_SPACING`` apart, beyond any human-pair margin), so
         they never interact; the model keeps its structure.
         """
-        mujoco.mj_resetData(self.model, self.data)  # zeroes qfrc_applied and ctrl
-        self.ctrl[:] = 0.0
+        mujoco.mj_resetData(self.model, self.data)
+        self._drive.zero()
         self.pos[:] = park(positions, active)
         self._taking_part = _take_part(
             self.model, self.handles, active, radii, self._bits, self._taking_part
@@ -83,30 +81,49 @@ class AgentState:
         return self._contype, self._conaffinity, self._collider_alpha
 
 
-def velocity_drive(
-    model: mujoco.MjModel,
-    data: mujoco.MjData,
-    ctrl_start: int,
-    dofs: slice,
-    shape: tuple[int, ...],
-) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray] | None]:
-    """The setpoint array of the agents' dofs and how it reaches MuJoCo.
+class VelocityDrive:
+    """The agents' velocity setpoints ``ctrl`` (shape ``shape``, in m/s) and how they reach
+    MuJoCo.
 
-    With velocity actuators (``ctrl_start`` >= 0) the setpoints are MjData's ctrl, and
-    MuJoCo applies kv (u - v). Without them (socnav_mj.world.builder: the default) each
-    slide joint carries the damping kv and the setpoints stay in an array of their own,
-    whose kv u the caller writes to ``qfrc_applied`` (returned as (gain, applied) views):
-    MuJoCo then adds the same two terms, -kv v and kv u (gravity is vertical, slides
-    have no Coriolis terms), bit for bit, and skips its actuator stages (a sixth of an
-    ``mj_step``: bench/bench_actuation.py).
+    With velocity actuators (``ctrl_start`` >= 0) ``ctrl`` is MjData's ctrl, and MuJoCo
+    applies kv (u - v). Without them (socnav_mj.world.builder: the default) each slide
+    joint carries the damping kv, ``ctrl`` is an array of its own, and ``set`` writes kv u
+    to ``qfrc_applied``: MuJoCo then adds the same two terms, -kv v and kv u (gravity is
+    vertical, slides have no Coriolis terms), bit for bit, and skips its actuator stages
+    (a sixth of an ``mj_step``: bench/bench_actuation.py).
     """
-    if ctrl_start >= 0:
-        n = int(np.prod(shape))
-        return data.ctrl[ctrl_start : ctrl_start + n].reshape(shape), None
-    gain = model.dof_damping[dofs].reshape(shape).copy()  # kv = m / tau
-    if not (gain > 0).all():
-        raise RuntimeError("an agent joint has neither an actuator nor damping; builder broke")
-    return np.zeros(shape), (gain, data.qfrc_applied[dofs].reshape(shape))
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        ctrl_start: int,
+        dofs: slice,
+        shape: tuple[int, ...],
+    ) -> None:
+        self._gain: np.ndarray | None = None
+        self._applied: np.ndarray | None = None
+        if ctrl_start >= 0:
+            n = int(np.prod(shape))
+            self.ctrl = data.ctrl[ctrl_start : ctrl_start + n].reshape(shape)
+            return
+        self.ctrl = np.zeros(shape)
+        self._gain = model.dof_damping[dofs].reshape(shape).copy()  # kv = m / tau
+        if not (self._gain > 0).all():
+            raise RuntimeError("an agent joint has neither an actuator nor damping; builder broke")
+        self._applied = data.qfrc_applied[dofs].reshape(shape)
+
+    def set(self, setpoints: np.ndarray) -> None:
+        """New setpoints (``shape``)."""
+        self.ctrl[:] = setpoints
+        if self._applied is not None:
+            np.multiply(self._gain, self.ctrl, out=self._applied)
+
+    def zero(self, index: int | slice = slice(None)) -> None:
+        """Setpoints 0 (and no applied force) for ``ctrl[index]``."""
+        self.ctrl[index] = 0.0
+        if self._applied is not None:
+            self._applied[index] = 0.0
 
 
 def park(positions: np.ndarray, active: np.ndarray) -> np.ndarray:
@@ -155,7 +172,7 @@ class VectorState:
     """Views of the agent blocks of N worlds in one MjData: ``pos`` and ``vel`` are
     (N, n_agents, 2), world k's agents in row k (socnav_mj.world.builder lays each world's
     agents out contiguously, world after world); ``ctrl`` holds the velocity setpoints,
-    driven as in ``AgentState`` (``velocity_drive``)."""
+    driven as in ``AgentState`` (``VelocityDrive``)."""
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, handles: list[Handles]) -> None:
         n, a = len(handles), handles[0].n_agents
@@ -172,7 +189,8 @@ class VectorState:
         dofs = slice(d0, d0 + 2 * a * n)
         self.pos = data.qpos[q0 : q0 + 2 * a * n].reshape(n, a, 2)
         self.vel = data.qvel[dofs].reshape(n, a, 2)
-        self.ctrl, self._drive = velocity_drive(model, data, c0, dofs, (n, a, 2))
+        self._drive = VelocityDrive(model, data, c0, dofs, (n, a, 2))
+        self.ctrl = self._drive.ctrl
         self._warmstart = data.qacc_warmstart[dofs].reshape(n, a, 2)
         geoms = handles[0].collider_geoms
         self._bits = (
@@ -184,10 +202,7 @@ class VectorState:
 
     def set_setpoints(self, setpoints: np.ndarray) -> None:
         """Velocity setpoints (N, n_agents, 2) in m/s for every world."""
-        self.ctrl[:] = setpoints
-        if self._drive is not None:
-            gain, applied = self._drive
-            np.multiply(gain, self.ctrl, out=applied)
+        self._drive.set(setpoints)
 
     def reset_world(
         self, k: int, positions: np.ndarray, radii: np.ndarray, active: np.ndarray
@@ -200,9 +215,7 @@ class VectorState:
         """
         self.pos[k] = park(positions, active)
         self.vel[k] = 0.0
-        self.ctrl[k] = 0.0
-        if self._drive is not None:
-            self._drive[1][k] = 0.0
+        self._drive.zero(k)
         self._warmstart[k] = 0.0
         self._taking_part[k] = _take_part(
             self.model, self.handles[k], active, radii, self._bits, self._taking_part[k]
