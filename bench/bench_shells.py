@@ -32,10 +32,11 @@ STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 def walked_state(worlds: list[VectorWorld], env_name: str, seed: int) -> None:
     """Every world of every VectorWorld at the same sampled scenario, agents walking
     straight to their goals for one second (40 physics steps), so that some touch."""
-    cfg, _ = resolve_env(env_name)
+    cfg, scene = resolve_env(env_name)
+    obstacles = scene.obstacles() if scene is not None else ()
     n_agents = worlds[0].handles[0].n_agents
     rng = np.random.default_rng(seed)
-    scenarios = [sample(rng, cfg.scenario) for _ in range(worlds[0].n_worlds)]
+    scenarios = [sample(rng, cfg.scenario, obstacles) for _ in range(worlds[0].n_worlds)]
     for w in worlds:
         setpoints = np.zeros_like(w.state.ctrl)
         for k, sc in enumerate(scenarios):
@@ -139,20 +140,25 @@ def collision_and_step(
         )
 
 
-def cli(doc: str) -> argparse.Namespace:
+OPEN_ENVS = ["DenseSquare", "SimpleCircle"]
+
+
+def cli(doc: str, envs: list[str] = OPEN_ENVS) -> argparse.Namespace:
     """The A/B benches' options: environments, world counts, blocks, physics steps."""
     ap = argparse.ArgumentParser(description=doc.split("\n")[0])
-    ap.add_argument("--envs", nargs="+", default=["DenseSquare", "SimpleCircle"])
+    ap.add_argument("--envs", nargs="+", default=envs)
     ap.add_argument("--n", nargs="+", type=int, default=[32])
     ap.add_argument("--blocks", type=int, default=7, help="alternating block pairs")
     ap.add_argument("--reps", type=int, default=200, help="physics steps per block")
     return ap.parse_args()
 
 
-def run(compare_one: Callable[[str, int, int, int], object], doc: str) -> list[object]:
+def run(
+    compare_one: Callable[[str, int, int, int], object], doc: str, envs: list[str] = OPEN_ENVS
+) -> list[object]:
     """``compare_one(env, n, blocks, reps)`` for every environment and world count asked
-    for on the command line (``cli``); its results."""
-    args = cli(doc)
+    for on the command line (``cli``, ``envs`` by default); its results."""
+    args = cli(doc, envs)
     return [compare_one(e, n, args.blocks, args.reps) for e in args.envs for n in args.n]
 
 

@@ -237,20 +237,19 @@ def test_worlds_sit_in_a_row_unless_a_grid_is_asked_for():
         assert w.data.xpos[robot_body, :2].tolist() == (w.origins[3] + [1.0, 2.0]).tolist()
 
 
-@pytest.mark.parametrize("name", ["DenseSquare", "Corridor"])
-def test_damped_joints_move_the_agents_as_velocity_actuators_do(name):
-    """A vector world has no actuators: joint damping kv plus the applied force kv u give
-    the actuators' kv (u - v), and the same floats, over control steps with contacts (and
-    walls): qpos, qvel and the contact forces bit for bit."""
+def _stepped_alike(name: str, variants: list[dict], *, contact_order: bool = True) -> list:
+    """Vector worlds of env ``name`` built with each of ``variants`` (build_vector_world
+    options), reset to the same sampled layouts and driven by the same random setpoints
+    for 25 control steps: after every step qpos, qvel and the contact forces are bit for
+    bit the first variant's (the forces as a set where ``contact_order`` is False: MuJoCo
+    lists contacts by body pair); at least one contact a step on average. Returns the
+    worlds."""
     from socnav_mj.env_setup import resolve_env
     from socnav_mj.scenarios import sample
 
     cfg, scene = resolve_env(name)
     kw = {"arena": scene.spec} if scene is not None else {}
-    worlds = [
-        build_vector_world(3, cfg.capacity, cfg.physics, actuated=a, **kw) for a in (True, False)
-    ]
-    assert (worlds[0].model.nu, worlds[1].model.nu) == (6 * (cfg.capacity + 1), 0)
+    worlds = [build_vector_world(3, cfg.capacity, cfg.physics, **kw, **v) for v in variants]
     rng = np.random.default_rng(2)
     obstacles = scene.obstacles() if scene is not None else []
     for k in range(3):
@@ -263,14 +262,55 @@ def test_damped_joints_move_the_agents_as_velocity_actuators_do(name):
         for w in worlds:
             w.state.set_setpoints(setpoints)
             mujoco.mj_step(w.model, w.data, 10)
-        a, b = worlds[0].data, worlds[1].data
-        assert a.qpos.tobytes() == b.qpos.tobytes() and a.qvel.tobytes() == b.qvel.tobytes()
-        assert a.efc_force.tobytes() == b.efc_force.tobytes()
+        a = worlds[0].data
+        for b in (w.data for w in worlds[1:]):
+            assert a.qpos.tobytes() == b.qpos.tobytes() and a.qvel.tobytes() == b.qvel.tobytes()
+            forces = [a.efc_force, b.efc_force]
+            if not contact_order:
+                forces = [np.sort(f) for f in forces]
+            assert forces[0].tobytes() == forces[1].tobytes()
         contacts += a.ncon
     assert contacts > 25
+    return worlds
+
+
+@pytest.mark.parametrize("name", ["DenseSquare", "Corridor"])
+def test_damped_joints_move_the_agents_as_velocity_actuators_do(name):
+    """A vector world has no actuators: joint damping kv plus the applied force kv u give
+    the actuators' kv (u - v), and the same floats, over control steps with contacts (and
+    walls)."""
+    from socnav_mj.env_setup import resolve_env
+    from socnav_mj.scenarios import sample
+
+    actuated, damped = _stepped_alike(name, [{"actuated": True}, {}])
+    cap = resolve_env(name)[0].capacity
+    assert (actuated.model.nu, damped.model.nu) == (6 * (cap + 1), 0)
+    layout = sample(np.random.default_rng(0), resolve_env(name)[0].scenario).agent_layout(cap + 1)
     for k in range(3):  # a reset world's applied force goes with its setpoints
-        worlds[1].state.reset_world(k, *layout)
-    assert not worlds[1].data.qfrc_applied.any() and not worlds[1].state.ctrl.any()
+        damped.state.reset_world(k, *layout)
+    assert not damped.data.qfrc_applied.any() and not damped.state.ctrl.any()
+
+
+@pytest.mark.parametrize("name", ["Doorway", "Room"])
+def test_obstacles_in_a_body_per_world_step_as_in_the_world_body(name):
+    """Each world's walls sit in a static body of its own (builder.OBSTACLES), none in the
+    world body but the floor: the same floats as walls in the world body, contacts with
+    walls included (listed in another order: a body per world sorts after the agents)."""
+    shared, own = _stepped_alike(name, [{"obstacle_bodies": False}, {}], contact_order=False)
+    m = own.model
+    assert [m.body(b).name for b in range(m.nbody) if m.body_dofnum[b] == 0][1:] == [
+        f"w{k}/obstacles" for k in range(3)
+    ]
+    before = np.flatnonzero(shared.model.geom_bodyid == 0)[1:]  # less the floor
+    assert len(before) > 3 and (m.geom_bodyid == 0).sum() == 1
+    names = [shared.model.geom(g).name for g in before]
+    walls = np.array([m.geom(n).id for n in names])
+    # each world's walls hold the same place, in the body of that world
+    owner = [m.body(b).name for b in m.geom_bodyid[walls]]
+    assert owner == [n.split("/")[0] + "/obstacles" for n in names]
+    np.testing.assert_array_equal(own.data.geom_xpos[walls], shared.data.geom_xpos[before])
+    geoms = own.data.contact.geom[: own.data.ncon]
+    assert np.isin(geoms, walls).any()  # the last step touched a wall
 
 
 @pytest.mark.parametrize("radii", [(0.3, 0.3), (0.45, 0.25), (0.5, 0.5)])

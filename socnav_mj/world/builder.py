@@ -286,6 +286,14 @@ WORLD_SPACING = 100.0
 lidar range or scenario extent (inactive agents, parked 500 m out, take no contacts)."""
 
 
+OBSTACLES = "obstacles"
+"""Name (after the world's prefix) of the static body holding a vector world's obstacles.
+MuJoCo's broad phase pairs the world body's geoms with every body of the model, so walls
+left there would be tested against all N worlds' agents, geom by geom (at N = 32 a walled
+vector world stepped no faster than 32 single ones); a static body per world takes part in
+the sweep with the bounds of its own walls (bench/bench_obstacle_body.py)."""
+
+
 def world_prefix(k: int) -> str:
     return f"w{k}/"
 
@@ -341,6 +349,7 @@ def build_vector_world(
     shells: bool = True,
     grid: bool = False,
     actuated: bool = False,
+    obstacle_bodies: bool = True,
 ) -> VectorWorld:
     """Compile ``n_worlds`` copies of ``build_world(n_max, cfg, arena=arena)`` into one
     model, in a row along x ``spacing`` apart. Contacts stay within a world: worlds are far
@@ -350,7 +359,10 @@ def build_vector_world(
     collision time, bench/bench_world_layout.py). ``actuated=True`` drives the agents by
     velocity actuators instead of damping and applied forces (the same floats;
     bench/bench_actuation.py). ``shells=False`` lists each world's human pairs
-    instead, as the single world does (the same contacts, slower: bench/bench_shells.py)."""
+    instead, as the single world does (the same contacts, slower: bench/bench_shells.py).
+    A world's obstacles sit in a static body of their own (``OBSTACLES``);
+    ``obstacle_bodies=False`` leaves them in the world body (the same floats, slower:
+    bench/bench_obstacle_body.py)."""
     if n_worlds < 1:
         raise ConfigError(f"a vector world needs at least 1 world, got {n_worlds}")
     cfg.validate()
@@ -360,12 +372,19 @@ def build_vector_world(
     cols = math.ceil(math.sqrt(n_worlds)) if grid else n_worlds
     origins = spacing * np.array([[k % cols, k // cols] for k in range(n_worlds)], dtype=float)
     for k, (x, y) in enumerate(origins):
-        child = _obstacles_only(arena) if arena is not None else mujoco.MjSpec()
-        walls = prepare_scene_geoms(child, cfg.wall_margin) > 0
+        prefix = world_prefix(k)
+        if arena is not None:
+            scene = _obstacles_only(arena)
+            walls = prepare_scene_geoms(scene, cfg.wall_margin) > 0
+            if walls and obstacle_bodies:  # a static body of their own (OBSTACLES: why)
+                holder = parent.worldbody.add_body(name=prefix + OBSTACLES, pos=[x, y, 0])
+                parent.attach(scene, prefix=prefix, frame=holder.add_frame())
+            elif walls:
+                parent.attach(scene, prefix=prefix, frame=parent.worldbody.add_frame(pos=[x, y, 0]))
         # nothing renders a vector world; humans touch through shells (_add_shell)
-        _add_crowd(child, n_max, cfg, visual=False, shells=shells, actuated=actuated)
-        frame = parent.worldbody.add_frame(pos=[x, y, 0])
-        parent.attach(child, prefix=world_prefix(k), frame=frame)
+        crowd = mujoco.MjSpec()
+        _add_crowd(crowd, n_max, cfg, visual=False, shells=shells, actuated=actuated)
+        parent.attach(crowd, prefix=prefix, frame=parent.worldbody.add_frame(pos=[x, y, 0]))
     # Off with or without walls: the midphase would bound a human's collider and shell by
     # boxes compiled at the default radius, missing contacts of larger humans (with one
     # collidable geom per body, the single world never reaches it).
