@@ -5,7 +5,7 @@ socnav_mj builds no actuators (socnav_mj.world.builder, state.VelocityDrive): ea
 carries the damping kv and ``set_setpoints`` applies kv u, so MuJoCo adds the same two
 terms (nothing else acts along a horizontal slide: gravity is vertical, slides have no
 Coriolis terms) and skips its actuator stages. This builds the same vector world (N = 1
-stands for the single env's world, with shells instead of pairs)
+stands for the single env's world; in a walled scene with shells instead of pairs)
 both ways (``actuated=True`` for the actuators), puts both in the same walked state
 (bench_shells.walked_state), checks that a control step from it ends in the same qpos
 and qvel bit for bit, and times ``mj_step`` over control steps restarted from that state,

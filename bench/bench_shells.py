@@ -1,15 +1,18 @@
-"""Human-human contacts in a vector world: explicit pairs against shells, side by side.
+"""Human-human contacts in a vector world: explicit pairs, shells and signed margins.
 
-Builds the same vector world twice (socnav_mj.world.builder.build_vector_world with
-``shells=False``: every world lists its human pairs, as the single world does; and the
-default ``shells=True``: a transparent twin capsule per human), puts both in the same
-state (each world's sampled scenario, then a second of every agent walking to its goal),
-checks that both find the same contacts, and times ``mj_collision`` and ``mj_step``
-over control steps restarted from that state, in alternating blocks. Prints microseconds
-per physics step and the pairs / shells ratio (> 1: shells faster).
+Builds the same vector world three ways (socnav_mj.world.builder.build_vector_world with
+``human_contacts`` PAIRS: every world lists its human pairs, as the single world with
+obstacles does; SHELLS: a transparent twin capsule per human, the default with
+obstacles; SIGNED: capsule margins of +m/2 for humans and -m/2 for the robot, the default
+in open scenes), puts them in the same state (each world's sampled scenario, then a
+second of every agent walking to its goal), checks that all find the same contacts, and
+times ``mj_collision`` and ``mj_step`` over control steps restarted from that state, in
+alternating blocks: pairs against shells, and each against signed margins. Prints
+microseconds per physics step and the ratios (> 1: the second faster). With ``--n 1``
+pairs against signed is the single env's world with and without its pairs.
 
     python bench/bench_shells.py                        # DenseSquare and SimpleCircle, N = 32
-    python bench/bench_shells.py --envs DenseSquare --n 8 32 --blocks 9
+    python bench/bench_shells.py --envs DenseSquare --n 1 8 32 --blocks 9
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ import numpy as np
 
 from socnav_mj.env_setup import resolve_env
 from socnav_mj.scenarios import sample
-from socnav_mj.world.builder import VectorWorld, build_vector_world
+from socnav_mj.world.builder import HumanContacts, VectorWorld, build_vector_world
 
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
@@ -111,18 +114,25 @@ def side_by_side(
 
 
 def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
-    worlds = walked_worlds(env_name, n, {"pairs": {"shells": False}, "shells": {}})
+    ways = {h.value: {"human_contacts": h} for h in HumanContacts}
+    worlds = walked_worlds(env_name, n, ways)
     for w in worlds.values():
         mujoco.mj_forward(w.model, w.data)
-    pairs, shells = worlds["pairs"], worlds["shells"]
-    ncon = (pairs.data.ncon, shells.data.ncon)
-    dist = [np.sort(w.data.contact.dist[: w.data.ncon]) for w in (pairs, shells)]
-    same = ncon[0] == ncon[1] and np.allclose(dist[0], dist[1], atol=1e-12)
-    print(
-        f"{env_name} N = {n}: {pairs.model.npair} pairs / {shells.model.ngeom} geoms; "
-        f"contacts {ncon[0]} / {ncon[1]} ({'same' if same else 'DIFFERENT'})"
+    pairs = worlds["pairs"]
+    ref = np.sort(pairs.data.contact.dist[: pairs.data.ncon])
+    same = all(
+        w.data.ncon == pairs.data.ncon
+        and np.allclose(np.sort(w.data.contact.dist[: w.data.ncon]), ref, atol=1e-12)
+        for w in worlds.values()
     )
-    collision_and_step(worlds, ("pairs", "shells"), reps, blocks)
+    print(
+        f"{env_name} N = {n}: {pairs.model.npair} pairs / "
+        f"{worlds['shells'].model.ngeom} geoms with shells / {worlds['signed'].model.ngeom} "
+        f"signed; contacts {' / '.join(str(w.data.ncon) for w in worlds.values())} "
+        f"({'same' if same else 'DIFFERENT'})"
+    )
+    for names in (("pairs", "shells"), ("pairs", "signed"), ("shells", "signed")):
+        collision_and_step({k: worlds[k] for k in names}, names, reps, blocks)
 
 
 def collision_and_step(

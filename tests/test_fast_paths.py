@@ -552,11 +552,15 @@ def test_set_radii_writes_the_numpy_forms_floats(vector):
     """Capsules, shells (vector worlds) and visual cylinders (single worlds) get the same
     sizes and bounds, bit for bit, as the numpy form writes."""
     from socnav_mj.config import PhysicsConfig
-    from socnav_mj.world.builder import build_vector_world, build_world
+    from socnav_mj.world.builder import HumanContacts, build_vector_world, build_world
     from socnav_mj.world.state import set_radii
 
     cfg = PhysicsConfig()
-    worlds = [build_vector_world(2, 4, cfg) if vector else build_world(4, cfg) for _ in "ab"]
+    shells = HumanContacts.SHELLS
+    worlds = [
+        build_vector_world(2, 4, cfg, human_contacts=shells) if vector else build_world(4, cfg)
+        for _ in "ab"
+    ]
     handles = [w.handles[1] if vector else w.handles for w in worlds]
     assert (len(handles[0].shell_geoms) > 0) == vector != (len(handles[0].visual_geoms) > 0)
     rng = np.random.default_rng(8)

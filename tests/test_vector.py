@@ -5,10 +5,10 @@ solver's warm start by comparing costs summed over the whole model, so a world's
 may start from the other guess and converge to the same velocities within ~1e-14 m/s;
 world k sits k x 100 m along x (a row: socnav_mj.world.builder.build_vector_world),
 where contact geometry and rays are computed in global coordinates (ulp 4.5e-13 m at
-world 31); and human-human contacts come from
-shells, found by MuJoCo's broad phase, in another order than the single env's explicit
-pairs. Positions are compared to 1e-9 m, the float32 observations to 1e-6, and outcomes,
-episode lengths and contacts must be identical.
+world 31); and in walled scenes human-human contacts come from shells, found by
+MuJoCo's broad phase, in another order than the single env's explicit pairs (open scenes
+use signed margins in both). Positions are compared to 1e-9 m, the float32 observations
+to 1e-6, and outcomes, episode lengths and contacts must be identical.
 """
 
 import gymnasium as gym
@@ -20,7 +20,7 @@ from socnav_mj.config import PhysicsConfig
 from socnav_mj.env import SocNavEnv
 from socnav_mj.errors import ConfigError, InvalidActionError
 from socnav_mj.vector import SocNavVectorEnv
-from socnav_mj.world.builder import build_vector_world, build_world
+from socnav_mj.world.builder import HumanContacts, build_vector_world, build_world
 
 SEED = 40
 
@@ -315,36 +315,63 @@ def test_obstacles_in_a_body_per_world_step_as_in_the_world_body(name):
 
 @pytest.mark.parametrize("radii", [(0.3, 0.3), (0.45, 0.25), (0.5, 0.5)])
 @pytest.mark.parametrize("gap", [-0.03, 0.01, 0.05, 0.079])
-def test_human_shells_make_the_contacts_of_human_pairs(radii, gap):
-    """A vector world's humans touch through shells (builder._add_shell), the single
-    world's through explicit pairs: the same contacts and constraint rows, for radii off
-    the compiled 0.3 m and gaps up to the 8 cm margin (MuJoCo's midphase, which bounds a
-    body by boxes compiled at 0.3 m, would miss most of these)."""
+@pytest.mark.parametrize(
+    "vector, mode", [(True, "shells"), (True, "signed"), (False, "signed"), (True, "pairs")]
+)
+def test_every_way_of_human_contacts_makes_the_contacts_of_human_pairs(radii, gap, vector, mode):
+    """Humans touch through explicit pairs (the reference: a single world, PAIRS), shells or
+    signed margins (builder.HumanContacts): the same contacts and constraint rows, for
+    radii off the compiled 0.3 m and gaps up to the 8 cm margin (MuJoCo's midphase, which
+    bounds a body by boxes compiled at 0.3 m, would miss most of these), and the robot
+    touches a human only when they overlap (margin 0, whatever the humans' margins)."""
     cfg = PhysicsConfig()
-    single, vector = build_world(3, cfg), build_vector_world(2, 3, cfg)
+    how = HumanContacts(mode)
+    reference = build_world(3, cfg, human_contacts=HumanContacts.PAIRS)
+    n = 2 if vector else 1
+    world = (
+        build_vector_world(2, 3, cfg, human_contacts=how)
+        if vector
+        else build_world(3, cfg, human_contacts=how)
+    )
     r1, r2 = radii
-    positions = np.array([[6.0, 6.0], [0.0, 0.0], [r1 + r2 + gap, 0.1 * gap], [-4.0, 3.0]])
+    # humans 1 and 2 at ``gap``; the robot 1 mm into human 3, or 1 mm clear of it
+    clear = 0.001 if gap > 0 else -0.001
+    positions = np.array(
+        [[-4.0, 3.0 - 0.7 - clear], [0.0, 0.0], [r1 + r2 + gap, 0.1 * gap], [-4.0, 3.0]]
+    )
     all_radii = np.array([0.3, r1, r2, 0.4])
     active = np.ones(4, dtype=bool)
-    single.state.reset(positions, all_radii, active)
-    for k in range(2):
-        vector.state.reset_world(k, positions, all_radii, active)
-    mujoco.mj_forward(vector.model, vector.data)
-    s, v = single.data, vector.data
-    expected = 2 if gap < cfg.human_margin else 0  # two capsule flanks, parallel
-    assert s.ncon == expected and v.ncon == 2 * expected  # both worlds, nothing across
-    for k in range(2):
-        rows = np.flatnonzero(vector.geom_world[v.contact.geom[:, 0]] == k)
+    reference.state.reset(positions, all_radii, active)
+    if vector:
+        for k in range(n):
+            world.state.reset_world(k, positions, all_radii, active)
+    else:
+        world.state.reset(positions, all_radii, active)
+    mujoco.mj_forward(world.model, world.data)
+    s, v = reference.data, world.data
+    expected = (2 if gap < cfg.human_margin else 0) + (2 if clear < 0 else 0)
+    assert s.ncon == expected and v.ncon == n * expected  # each world, nothing across
+    owner = world.geom_agent if vector else world.handles.geom_agent
+    order = np.lexsort(s.contact.geom.T[::-1])
+    for k in range(n):
+        rows = np.arange(v.ncon)
+        if vector:
+            rows = np.flatnonzero(world.geom_world[v.contact.geom[:, 0]] == k)
         assert len(rows) == expected
-        owners = vector.geom_agent[v.contact.geom[rows]]
-        assert sorted(owners[0].tolist()) == [1, 2]
+        owners = np.sort(owner[v.contact.geom[rows]], axis=1)
+        ref_owners = np.sort(reference.handles.geom_agent[s.contact.geom], axis=1)
+        # the same agent pairs, in the reference's order (MuJoCo lists by body pair)
+        rows = rows[np.lexsort(owners.T[::-1])]
+        assert owners[np.lexsort(owners.T[::-1])].tolist() == ref_owners[order].tolist()
         for field in ("dist", "includemargin", "solref", "solimp", "friction", "dim"):
             np.testing.assert_allclose(
-                getattr(v.contact, field)[rows], getattr(s.contact, field), atol=1e-12
+                getattr(v.contact, field)[rows], getattr(s.contact, field)[order], atol=1e-12
             )
-        np.testing.assert_allclose(v.efc_D[rows], s.efc_D, rtol=1e-12)
+        np.testing.assert_allclose(v.efc_D[rows], s.efc_D[order], rtol=1e-12)
         # world 1 sits 100 m out: its dist carries ~1e-14 m of rounding, aref ~K times that
-        np.testing.assert_allclose(v.efc_aref[rows], s.efc_aref, rtol=1e-9)
+        np.testing.assert_allclose(v.efc_aref[rows], s.efc_aref[order], rtol=1e-9)
+    robot_human = [sorted(p) for p in ref_owners.tolist() if 0 in p]
+    assert robot_human == ([[0, 3]] * 2 if clear < 0 else [])
 
 
 def test_scene_and_lidar_worlds_match():

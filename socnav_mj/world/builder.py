@@ -28,19 +28,21 @@ Physics choices (tested in tests/test_physics.py):
 * Contacts are capsule-capsule (same planar geometry as cylinders, ~5x
   cheaper) and frictionless (condim 1): agents have no yaw joint, and
   tangential friction between upright bodies would only add stiffness.
-* Two humans touch through explicit contact pairs with margin
-  ``physics.human_margin`` (8 cm): the solver starts separating them before they
-  touch, so fast meetings no longer overlap (up to ~8 cm with margin 0)
-  (bench/human_overlap.py). Robot-human contacts keep margin 0. A vector world
-  makes the same contacts through a shell per human instead (``_add_shell``).
-* Bits: robot contype 1 / conaffinity 2, humans 4 / 3, walls 2 / 0, floor 0 / 0,
-  so the robot touches humans and walls, humans touch walls, two humans make no
-  contact through bits (only through their pair), nothing touches the floor;
-  shells are 8 / 8 and touch only shells.
+* Two humans touch with margin ``physics.human_margin`` (8 cm): the solver starts
+  separating them before they touch, so fast meetings no longer overlap (up to ~8 cm
+  with margin 0) (bench/human_overlap.py). Robot-human contacts keep margin 0. How
+  (``HumanContacts``): in open scenes signed capsule margins (humans +4 cm, the robot
+  -4 cm: MuJoCo adds them), with obstacles explicit pairs (a vector world: a shell per
+  human, ``_add_shell``); the same contacts each way.
+* Bits: robot contype 1 / conaffinity 2, humans 4 / 3 (4 / 7 with signed margins, so
+  that humans touch humans), walls 2 / 0, floor 0 / 0: the robot touches humans and
+  walls, humans touch walls, nothing touches the floor; shells are 8 / 8 and touch only
+  shells.
 """
 
 from __future__ import annotations
 
+import enum
 import importlib.resources
 import math
 from dataclasses import dataclass
@@ -75,6 +77,27 @@ HUMAN_RGBA = (0.25, 0.45, 0.85, 1.0)
 COLLIDER_GROUP = 3  # hidden in the default renderer
 
 
+class HumanContacts(enum.Enum):
+    """How two humans make contacts within ``physics.human_margin`` of each other while the
+    robot's contacts with humans keep margin 0 (MuJoCo adds two geoms' margins).
+
+    SIGNED: the humans' capsules carry margin m / 2, the robot's -m / 2, and humans touch
+    humans through their contact bits: the sums are m and 0 exactly (halving and doubling
+    are exact). Open scenes only: a wall's margin would add to both. No per-pair work, so
+    the default without obstacles (bit for bit the explicit pairs' floats,
+    tests/test_physics.py; bench/bench_shells.py).
+    PAIRS: an explicit MuJoCo pair per two humans, each tested every physics step (~28 ns
+    a pair: 190 with 20 humans); the single world's default with obstacles.
+    SHELLS: a transparent twin capsule per human with margin m / 2 that touches only
+    shells (``_add_shell``); a vector world's default with obstacles (its N worlds of pairs
+    would cost a third of an ``mj_step``).
+    """
+
+    SIGNED = "signed"
+    PAIRS = "pairs"
+    SHELLS = "shells"
+
+
 def arena_path() -> Path:
     """Path of the packaged arena MJCF (also ``assets/arena.xml`` in a checkout)."""
     return Path(str(importlib.resources.files("socnav_mj.assets") / "arena.xml"))
@@ -104,6 +127,7 @@ def _add_agent(
     *,
     visual: bool = True,
     actuated: bool = False,
+    margin: float = 0.0,
 ) -> None:
     half = cfg.agent_height / 2
     body = spec.worldbody.add_body(name=name, pos=[0, 0, half])
@@ -119,6 +143,7 @@ def _add_agent(
         contype=bits[0],
         conaffinity=bits[1],
         condim=1,
+        margin=margin,
         group=COLLIDER_GROUP,
         rgba=[1, 0, 0, 0.3],
     )
@@ -184,15 +209,32 @@ def build_spec(
     *,
     arena: mujoco.MjSpec | None = None,
     actuated: bool = False,
+    human_contacts: HumanContacts | None = None,
 ) -> mujoco.MjSpec:
     """Arena (or a scene, copied) plus one robot and ``n_max`` humans, robot first;
-    ``actuated``: SPEC's velocity actuators instead of damping plus applied forces."""
+    ``actuated``: SPEC's velocity actuators instead of damping plus applied forces;
+    ``human_contacts``: default SIGNED in open scenes, PAIRS with obstacles."""
     cfg.validate()
     spec = arena.copy() if arena is not None else mujoco.MjSpec.from_file(str(arena_path()))
     walls = prepare_scene_geoms(spec, cfg.wall_margin) > 0
     _set_options(spec, cfg, walls=walls)
-    _add_crowd(spec, n_max, cfg, actuated=actuated)
+    contacts = _human_contacts(human_contacts, walls, HumanContacts.PAIRS)
+    _add_crowd(spec, n_max, cfg, contacts, actuated=actuated)
     return spec
+
+
+def _human_contacts(
+    asked: HumanContacts | None, walls: bool, with_walls: HumanContacts
+) -> HumanContacts:
+    """The asked mode, or the default (SIGNED in open scenes, ``with_walls`` otherwise)."""
+    if asked is None:
+        return with_walls if walls else HumanContacts.SIGNED
+    if asked == HumanContacts.SIGNED and walls:
+        raise ConfigError(
+            "human_contacts=SIGNED needs a scene without obstacles (a wall's margin would "
+            "add to the robot's and the humans' signed margins); use PAIRS or SHELLS"
+        )
+    return asked
 
 
 def _set_options(spec: mujoco.MjSpec, cfg: PhysicsConfig, *, walls: bool) -> None:
@@ -204,21 +246,24 @@ def _add_crowd(
     spec: mujoco.MjSpec,
     n_max: int,
     cfg: PhysicsConfig,
+    contacts: HumanContacts,
     *,
     visual: bool = True,
-    shells: bool = False,
     actuated: bool = False,
 ) -> None:
+    signed = contacts == HumanContacts.SIGNED
+    half = cfg.human_margin / 2 if signed else 0.0
     robot_bits = (ROBOT_CONTYPE, ROBOT_CONAFFINITY)
     agent = {"visual": visual, "actuated": actuated}
-    _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, robot_bits, cfg, **agent)
+    _add_agent(spec, ROBOT, cfg.robot_mass, ROBOT_RGBA, robot_bits, cfg, **agent, margin=-half)
     humans = [HUMAN.format(i) for i in range(n_max)]
-    human_bits = (HUMAN_CONTYPE, HUMAN_CONAFFINITY)
+    # SIGNED: humans also touch humans through their bits (the margins sum to human_margin)
+    human_bits = (HUMAN_CONTYPE, HUMAN_CONAFFINITY | (HUMAN_CONTYPE if signed else 0))
     for name in humans:
-        _add_agent(spec, name, cfg.human_mass, HUMAN_RGBA, human_bits, cfg, **agent)
-        if shells:
+        _add_agent(spec, name, cfg.human_mass, HUMAN_RGBA, human_bits, cfg, **agent, margin=half)
+        if contacts == HumanContacts.SHELLS:
             _add_shell(spec.body(name), name, cfg)
-    if not shells:
+    if contacts == HumanContacts.PAIRS:
         # Two humans collide through explicit pairs: a pair's margin is its own (geom
         # margins would also widen robot-human and wall contacts), and the contact bits
         # exclude them.
@@ -263,9 +308,11 @@ def build_world(
     *,
     arena: mujoco.MjSpec | None = None,
     actuated: bool = False,
+    human_contacts: HumanContacts | None = None,
 ) -> World:
-    """Compile a world with capacity for ``n_max`` humans (``actuated``: as build_spec)."""
-    spec = build_spec(n_max, cfg, arena=arena, actuated=actuated)
+    """Compile a world with capacity for ``n_max`` humans (``actuated``, ``human_contacts``:
+    as build_spec)."""
+    spec = build_spec(n_max, cfg, arena=arena, actuated=actuated, human_contacts=human_contacts)
     model = _compile(spec)
     data = mujoco.MjData(model)
     handles = Handles.resolve(model, n_max)
@@ -346,7 +393,7 @@ def build_vector_world(
     *,
     arena: mujoco.MjSpec | None = None,
     spacing: float = WORLD_SPACING,
-    shells: bool = True,
+    human_contacts: HumanContacts | None = None,
     grid: bool = False,
     actuated: bool = False,
     obstacle_bodies: bool = True,
@@ -358,8 +405,9 @@ def build_vector_world(
     (``grid=True``, the earlier layout, puts a column's worlds into one sweep: a third more
     collision time, bench/bench_world_layout.py). ``actuated=True`` drives the agents by
     velocity actuators instead of damping and applied forces (the same floats;
-    bench/bench_actuation.py). ``shells=False`` lists each world's human pairs
-    instead, as the single world does (the same contacts, slower: bench/bench_shells.py).
+    bench/bench_actuation.py). ``human_contacts``: default SIGNED in open scenes, SHELLS
+    with obstacles (PAIRS lists each world's human pairs: the same contacts, slower;
+    bench/bench_shells.py).
     A world's obstacles sit in a static body of their own (``OBSTACLES``);
     ``obstacle_bodies=False`` leaves them in the world body (the same floats, slower:
     bench/bench_obstacle_body.py)."""
@@ -369,6 +417,9 @@ def build_vector_world(
     parent = mujoco.MjSpec.from_file(str(arena_path()))
     prepare_scene_geoms(parent, cfg.wall_margin)
     walls = False
+    if arena is not None:
+        walls = prepare_scene_geoms(_obstacles_only(arena), cfg.wall_margin) > 0
+    contacts = _human_contacts(human_contacts, walls, HumanContacts.SHELLS)
     cols = math.ceil(math.sqrt(n_worlds)) if grid else n_worlds
     origins = spacing * np.array([[k % cols, k // cols] for k in range(n_worlds)], dtype=float)
     for k, (x, y) in enumerate(origins):
@@ -381,9 +432,8 @@ def build_vector_world(
                 parent.attach(scene, prefix=prefix, frame=holder.add_frame())
             elif walls:
                 parent.attach(scene, prefix=prefix, frame=parent.worldbody.add_frame(pos=[x, y, 0]))
-        # nothing renders a vector world; humans touch through shells (_add_shell)
-        crowd = mujoco.MjSpec()
-        _add_crowd(crowd, n_max, cfg, visual=False, shells=shells, actuated=actuated)
+        crowd = mujoco.MjSpec()  # nothing renders a vector world: no visual cylinders
+        _add_crowd(crowd, n_max, cfg, contacts, visual=False, actuated=actuated)
         parent.attach(crowd, prefix=prefix, frame=parent.worldbody.add_frame(pos=[x, y, 0]))
     # Off with or without walls: the midphase would bound a human's collider and shell by
     # boxes compiled at the default radius, missing contacts of larger humans (with one

@@ -18,9 +18,9 @@ from socnav_mj.world.handles import Handles
 PARK_ORIGIN = np.array([500.0, 500.0])
 PARK_SPACING = 3.0
 # Contact bits (obstacles are contype 2 / conaffinity 0): the robot touches humans and
-# obstacles, humans touch the robot and obstacles. Two humans never make a contact through
-# these bits: explicit MuJoCo pairs with their own margin do (builder, physics.human_margin),
-# or in a vector world each human's shell.
+# obstacles, humans touch the robot and obstacles. How two humans touch, with their own
+# margin, is the builder's (HumanContacts): their conaffinity then adds HUMAN_CONTYPE
+# (open scenes), or explicit MuJoCo pairs or each human's shell make their contacts.
 ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 2
 HUMAN_CONTYPE, HUMAN_CONAFFINITY = 4, 3
 # A vector world's humans touch each other through shells instead of pairs (builder): a
