@@ -139,6 +139,36 @@ def test_too_close_is_the_numpy_comparison():
     assert min(verdicts.values()) > 100
 
 
+@pytest.mark.parametrize("scene", ["Room", "Corridor", "Doorway", "mixed"])
+def test_clearance_check_is_the_obstacle_sets_distance(scene):
+    """The samplers' compiled clearance test (obstacles._min_distance) gives
+    ObstacleSet.distances' floats bit for bit, on points inside, on and around walls,
+    rotated boxes and cylinders, and so the same verdicts."""
+    from socnav_mj.env_setup import resolve_env
+    from socnav_mj.obstacles import Obstacle, ObstacleSet, _min_distance, clearance_check
+
+    if scene == "mixed":
+        obstacles = [
+            Obstacle("wall", "box", (1.0, -2.0), (2.0, 0.1), 0.3),
+            Obstacle("table", "box", (-3.0, 1.0), (0.6, 0.4), -1.1),
+            Obstacle("pillar", "cylinder", (2.0, 2.0), (0.5, 0.5)),
+        ]
+    else:
+        obstacles = resolve_env(scene)[1].obstacles()
+    group = ObstacleSet(obstacles)
+    rng = np.random.default_rng(4)
+    points = rng.uniform(-7, 7, (2000, 2))
+    points[:10] = [o.center for o in obstacles[:10]] + [[0.0, 0.0]] * max(0, 10 - len(obstacles))
+    expected = group.distances(points)
+    parts = group.kernel_arrays()
+    got = np.array([_min_distance(x, y, *parts) for x, y in points.tolist()])
+    assert got.tobytes() == expected.tobytes()
+    free = clearance_check(obstacles, 0.2)
+    verdicts = [free(p, 0.3) for p in points]
+    assert verdicts == (expected > 0.3 + 0.2).tolist()
+    assert 100 < sum(verdicts) < len(points) - 100  # both verdicts seen
+
+
 def test_agent_entries_are_numpys_float32_assignment():
     rng = np.random.default_rng(10)
     for n, n_max in ((0, 5), (3, 5), (5, 5), (7, 20)):
