@@ -1,0 +1,79 @@
+"""Scenario sampling (one reset's placement) with the compiled clearance test against
+ObstacleSet's numpy form, side by side.
+
+Every placement try in a scene with obstacles asks whether a disc keeps its clearance
+from every obstacle (socnav_mj.obstacles.clearance_check). This times
+``socnav_mj.scenarios.sample`` per environment with the compiled test (the default) and
+with a predicate on ``ObstacleSet.distances`` (the numpy form it replaced), in
+alternating blocks from the same generator states, checks that both place the same
+humans, and prints milliseconds per sample and the numpy / compiled ratio.
+
+    python bench/bench_sampling.py                            # Room, Corridor, Doorway
+    python bench/bench_sampling.py --envs Room --blocks 9 --samples 50
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from socnav_mj.env_setup import resolve_env
+from socnav_mj.obstacles import Obstacle, ObstacleSet, clearance_check
+from socnav_mj.scenarios import sampling
+
+
+def numpy_check(obstacles: Sequence[Obstacle], clearance: float) -> Callable:
+    """The clearance test as it was: ObstacleSet.distances of one point."""
+    group = ObstacleSet(obstacles)
+    return lambda point, radius: bool(group.distances(point)[0] > radius + clearance)
+
+
+def block_ms(env: str, check: Callable, seed: int, samples: int) -> tuple[float, list]:
+    """Milliseconds per ``sample`` call with ``check`` as the samplers' clearance test,
+    and the sampled human starts."""
+    cfg, scene = resolve_env(env)
+    obstacles = scene.obstacles() if scene is not None else []
+    sampling.clearance_check = check
+    try:
+        rng = np.random.default_rng(seed)
+        start = time.perf_counter()
+        placed = [
+            sampling.sample(rng, cfg.scenario, obstacles).human_starts for _ in range(samples)
+        ]
+        return (time.perf_counter() - start) / samples * 1e3, placed
+    finally:
+        sampling.clearance_check = clearance_check
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--envs", nargs="+", default=["Room", "Corridor", "Doorway"])
+    ap.add_argument("--blocks", type=int, default=5, help="alternating block pairs")
+    ap.add_argument("--samples", type=int, default=30, help="samples per block")
+    args = ap.parse_args()
+    for env in args.envs:
+        block_ms(env, clearance_check, 0, 1)  # compile first
+        times: dict[str, list[float]] = {"numpy": [], "compiled": []}
+        same = True
+        for b in range(args.blocks):
+            order = (("numpy", numpy_check), ("compiled", clearance_check))
+            placed = {}
+            for name, check in order if b % 2 == 0 else order[::-1]:
+                ms, placed[name] = block_ms(env, check, b, args.samples)
+                times[name].append(ms)
+            same &= all(np.array_equal(a, c) for a, c in zip(*placed.values(), strict=True))
+        ratios = [a / c for a, c in zip(times["numpy"], times["compiled"], strict=True)]
+        print(
+            f"{env:10s} numpy {statistics.median(times['numpy']):7.2f} ms  compiled "
+            f"{statistics.median(times['compiled']):6.2f} ms a sample  numpy/compiled "
+            f"{statistics.median(ratios):.2f}x  ({' '.join(f'{r:.2f}' for r in ratios)})  "
+            f"placements {'same' if same else 'DIFFERENT'}"
+        )
+
+
+if __name__ == "__main__":
+    main()
