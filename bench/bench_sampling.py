@@ -1,12 +1,14 @@
-"""Scenario sampling (one reset's placement) with the compiled clearance test against
-ObstacleSet's numpy form, side by side.
+"""Scenario sampling (one reset's placement): compiled against the Python loops with
+ObstacleSet's numpy clearance test, side by side.
 
 Every placement try in a scene with obstacles asks whether a disc keeps its clearance
-from every obstacle (socnav_mj.obstacles.clearance_check). This times
-``socnav_mj.scenarios.sample`` per environment with the compiled test (the default) and
-with a predicate on ``ObstacleSet.distances`` (the numpy form it replaced), in
-alternating blocks from the same generator states, checks that both place the same
-humans, and prints milliseconds per sample and the numpy / compiled ratio.
+from every obstacle. ``socnav_mj.scenarios.sample`` places the humans of open scenes and
+of scenes with obstacles in one compiled call each (socnav_mj.scenarios.placement);
+given any other ``free`` predicate the samplers run their Python loops. This times
+``sample`` per environment as it is and with a predicate on ``ObstacleSet.distances``
+(the numpy form: Python loops, as before 2026-12-24), in alternating blocks from the same
+generator states, checks that both place the same humans, and prints milliseconds per
+sample and the numpy / compiled ratio.
 
     python bench/bench_sampling.py                            # Room, Corridor, Doorway
     python bench/bench_sampling.py --envs Room --blocks 9 --samples 50
@@ -22,8 +24,9 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from socnav_mj.env_setup import resolve_env
-from socnav_mj.obstacles import Obstacle, ObstacleSet, clearance_check
+from socnav_mj.obstacles import Obstacle, ObstacleSet
 from socnav_mj.scenarios import sampling
+from socnav_mj.scenarios.placement import clearance_check
 
 
 def numpy_check(obstacles: Sequence[Obstacle], clearance: float) -> Callable:

@@ -22,6 +22,7 @@ kernels as plain Python, for debugging.
 from __future__ import annotations
 
 import functools
+import types
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -29,19 +30,44 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 
 def kernel(func: F) -> F:
-    """``func`` compiled by ``numba.njit(cache=True)`` when first called."""
+    """``func`` compiled by ``numba.njit(cache=True)`` when first called.
+
+    A kernel may call another kernel of its own module: numba sees the callee's compiled
+    form. (Keep callees in the caller's module: numba's disk cache checks only the
+    caller's source file, so a callee edited elsewhere would leave a stale caller.)"""
     compiled: Callable[..., Any] | None = None
+
+    def dispatcher() -> Callable[..., Any]:
+        nonlocal compiled
+        if compiled is None:
+            compiled = _compile(func)
+        return compiled
 
     @functools.wraps(func)
     def call(*args: Any) -> Any:
-        nonlocal compiled
-        if compiled is None:
-            import numba
+        return (compiled or dispatcher())(*args)
 
-            try:
-                compiled = numba.njit(cache=True)(func)
-            except RuntimeError:  # no writable cache directory anywhere: compile in memory
-                compiled = numba.njit(func)
-        return compiled(*args)
-
+    call.dispatcher = dispatcher  # type: ignore[attr-defined]
     return call  # type: ignore[return-value]
+
+
+def _compile(func: Callable[..., Any]) -> Callable[..., Any]:
+    """numba's compiled ``func``; the kernels it calls are bound to their compiled forms
+    (a copy of the function over a copy of its globals: the module keeps the wrappers)."""
+    import numba
+
+    callees = {}
+    for name in func.__code__.co_names:
+        dispatcher = getattr(func.__globals__.get(name), "dispatcher", None)
+        if callable(dispatcher):
+            callees[name] = dispatcher()
+    if callees:
+        bound = types.FunctionType(
+            func.__code__, {**func.__globals__, **callees}, func.__name__, func.__defaults__
+        )
+        bound.__qualname__, bound.__doc__ = func.__qualname__, func.__doc__
+        func = bound
+    try:
+        return numba.njit(cache=True)(func)
+    except RuntimeError:  # no writable cache directory anywhere: compile in memory
+        return numba.njit(func)

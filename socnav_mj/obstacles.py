@@ -1,4 +1,4 @@
-"""Static obstacles as planar geometry: boxes and vertical cylinders.
+"""Static obstacles as planar geometry (numpy only): boxes and vertical cylinders.
 
 Crowd models (RVO2 polygons, Social Force boundary points), scenario samplers and
 metrics use these; ``socnav_mj.world.scene`` extracts them from a compiled scene.
@@ -7,12 +7,11 @@ metrics use these; ``socnav_mj.world.scene`` extracts them from a compiled scene
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from socnav_mj.jit import kernel
 from socnav_mj.types import ObstacleKind
 
 CYLINDER_SIDES = 16
@@ -114,52 +113,6 @@ def always_free(point: np.ndarray, radius: float) -> bool:
     return True
 
 
-def clearance_check(
-    obstacles: Sequence[Obstacle], clearance: float
-) -> Callable[[np.ndarray, float], bool]:
-    """A predicate free(point, radius): the disc keeps ``clearance`` from every obstacle.
-
-    Scenario samplers call it for every placement try (hundreds a reset in a furnished
-    room), so it is one compiled call (``_min_distance``) instead of ``ObstacleSet``'s
-    numpy form (~60 us a point): Room's scenario sampling 45-54 -> 10-12 ms a reset,
-    Doorway's 0.9 -> 0.3 ms (2026-12-24)."""
-    if not obstacles:
-        return always_free
-    parts = ObstacleSet(obstacles).kernel_arrays()
-
-    def free(point: np.ndarray, radius: float) -> bool:
-        return _min_distance(float(point[0]), float(point[1]), *parts) > radius + clearance
-
-    return free
-
-
-@kernel
-def _min_distance(
-    x: float,
-    y: float,
-    box_centre: np.ndarray,
-    box_half: np.ndarray,
-    box_cos: np.ndarray,
-    box_sin: np.ndarray,
-    cyl_centre: np.ndarray,
-    cyl_radius: np.ndarray,
-) -> float:
-    """``ObstacleSet.distances`` of one point, the same operations in the same order
-    (the boxes' cos and sin are numpy's, passed in; libm's hypot, as numpy's)."""
-    best = math.inf
-    for j in range(box_centre.shape[0]):
-        rx, ry = x - box_centre[j, 0], y - box_centre[j, 1]
-        px = rx * box_cos[j] + ry * box_sin[j]
-        py = ry * box_cos[j] - rx * box_sin[j]
-        qx, qy = abs(px) - box_half[j, 0], abs(py) - box_half[j, 1]
-        d = math.hypot(max(qx, 0.0), max(qy, 0.0))
-        d += min(max(qx, qy), 0.0)
-        best = min(best, d)
-    for j in range(cyl_centre.shape[0]):
-        best = min(best, math.hypot(x - cyl_centre[j, 0], y - cyl_centre[j, 1]) - cyl_radius[j])
-    return best
-
-
 class ObstacleSet:
     """All obstacles of a layout as arrays, for vectorized nearest points and distances.
 
@@ -193,7 +146,7 @@ class ObstacleSet:
 
     def kernel_arrays(self) -> tuple[np.ndarray, ...]:
         """The boxes' centres, half sizes, cos and sin of yaw and the cylinders' centres
-        and radii, contiguous, for compiled code (``_min_distance``)."""
+        and radii, contiguous, for compiled code (socnav_mj.scenarios.placement)."""
         parts = (self._bc, self._bh, self._cos, self._sin, self._cc, self._cr)
         return tuple(np.ascontiguousarray(a, dtype=np.float64) for a in parts)
 

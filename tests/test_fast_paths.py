@@ -141,11 +141,12 @@ def test_too_close_is_the_numpy_comparison():
 
 @pytest.mark.parametrize("scene", ["Room", "Corridor", "Doorway", "mixed"])
 def test_clearance_check_is_the_obstacle_sets_distance(scene):
-    """The samplers' compiled clearance test (obstacles._min_distance) gives
+    """The samplers' compiled clearance test (scenarios.placement._min_distance) gives
     ObstacleSet.distances' floats bit for bit, on points inside, on and around walls,
     rotated boxes and cylinders, and so the same verdicts."""
     from socnav_mj.env_setup import resolve_env
-    from socnav_mj.obstacles import Obstacle, ObstacleSet, _min_distance, clearance_check
+    from socnav_mj.obstacles import Obstacle, ObstacleSet
+    from socnav_mj.scenarios.placement import _min_distance, clearance_check
 
     if scene == "mixed":
         obstacles = [

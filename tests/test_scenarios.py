@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from socnav_mj.errors import ScenarioError
+from socnav_mj.obstacles import Obstacle
 from socnav_mj.presets import ENVIRONMENTS, env_config
 from socnav_mj.scenarios import sample
 from socnav_mj.types import HumanModel
@@ -212,7 +213,15 @@ def _everywhere_free(point, radius):
     return True
 
 
-@pytest.mark.parametrize("crossing", ["circle", "square"])
+FURNITURE = [  # across the circle of radius 4, and inside the square
+    Obstacle("wall", "box", (2.5, -3.0), (0.8, 0.1), 0.8),
+    Obstacle("table", "box", (0.0, 0.5), (0.6, 0.4), -1.1),
+    Obstacle("pillar", "cylinder", (4.0, 0.0), (0.3, 0.3)),
+]
+
+
+@pytest.mark.parametrize("crossing", ["circle", "square", "flow"])
+@pytest.mark.parametrize("furnished", [False, True])
 @pytest.mark.parametrize(
     "scenario",
     [
@@ -223,29 +232,45 @@ def _everywhere_free(point, radius):
         {"n_humans": 80, "max_tries": 30},  # impossible: the same failure, same draws
     ],
 )
-def test_compiled_open_placement_is_the_python_loop(crossing, scenario):
-    """Open scenes place humans in one compiled call (circle and square
-    ``_open_placement``); with any other ``free`` the samplers run their Python loops. Both
-    give the same scenario, or the same error, and leave the generator in the same state."""
-    from socnav_mj.scenarios import circle, square
+def test_compiled_placement_is_the_python_loop(crossing, furnished, scenario):
+    """Open scenes and scenes with obstacles place humans in one compiled call
+    (socnav_mj.scenarios.placement); with any other ``free`` the samplers run their Python
+    loops (here: open, or the same obstacle test behind a plain function). Both give the
+    same scenario, or the same error, and leave the generator in the same state."""
+    from socnav_mj.scenarios import circle, flow, square
+    from socnav_mj.scenarios.placement import clearance_check
 
-    base = "SimpleCircle" if crossing == "circle" else "DenseSquare"
+    base = {"circle": "SimpleCircle", "square": "DenseSquare", "flow": "Corridor"}[crossing]
+    if crossing == "flow":  # end regions 4 x 6 m, so that 12 humans fit
+        scenario = {"region_a": (-6, -2, -3, 3), "region_b": (2, 6, -3, 3), **scenario}
     cfg = env_config(base, {"scenario": scenario}).scenario
-    sampler = circle.sample if crossing == "circle" else square.sample
-    outcomes = set()
-    for seed in range(25):
+    sampler = {"circle": circle.sample, "square": square.sample, "flow": flow.sample}[crossing]
+    compiled = clearance_check(FURNITURE if furnished else [], cfg.clearance)
+    python = (lambda p, r: compiled(p, r)) if furnished else _everywhere_free
+    outcomes, moved = set(), 0
+    for seed in range(40):
         fast, slow = np.random.default_rng(seed), np.random.default_rng(seed)
         try:
-            got = sampler(fast, cfg)
+            got = sampler(fast, cfg, compiled)
         except ScenarioError as exc:
             with pytest.raises(ScenarioError, match=re.escape(str(exc))):
-                sampler(slow, cfg, _everywhere_free)
+                sampler(slow, cfg, python)
             outcomes.add("error")
         else:
-            expected = sampler(slow, cfg, _everywhere_free)
+            expected = sampler(slow, cfg, python)
+            if furnished:
+                kept = zip(got.human_starts, got.human_radii, strict=True)
+                assert all(compiled(p, r) for p, r in kept)
+                try:
+                    open_starts = sampler(np.random.default_rng(seed), cfg).human_starts
+                except ScenarioError:
+                    open_starts = None
+                moved += open_starts is None or not np.array_equal(open_starts, got.human_starts)
             for f in ("human_starts", "human_goals", "human_radii", "human_v_pref", "human_models"):
                 np.testing.assert_array_equal(getattr(got, f), getattr(expected, f))
             outcomes.add("placed")
         assert fast.random() == slow.random()
     impossible = scenario.get("n_humans") == 80
     assert outcomes == {"error"} if impossible else "placed" in outcomes
+    if furnished and not impossible:
+        assert moved > 0  # the obstacles turned some tries away

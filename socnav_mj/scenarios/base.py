@@ -141,9 +141,9 @@ def assemble(
     )
 
 
-def open_placement_args(cfg: ScenarioConfig) -> tuple:
-    """The arguments every compiled open-scene placement (circle's and square's
-    ``_open_placement``) takes after the generator, the human count and the layout's size:
+def placement_args(cfg: ScenarioConfig) -> tuple:
+    """The arguments every compiled placement (socnav_mj.scenarios.placement) takes after
+    the generator, the human count and the layout's size, before the obstacles:
     the attribute draws (``draw_attributes``), the robot's endpoints and radius, the
     clearance and the tries, as plain floats for numba."""
     robot_start, robot_goal = robot_endpoints(cfg)

@@ -13,9 +13,10 @@ import numpy as np
 
 from socnav_mj.config import ScenarioConfig
 from socnav_mj.errors import ScenarioError
-from socnav_mj.obstacles import Obstacle, clearance_check
+from socnav_mj.obstacles import Obstacle
 from socnav_mj.scenarios import circle, flow, square
 from socnav_mj.scenarios.base import Free, Scenario, robot_endpoints, too_close
+from socnav_mj.scenarios.placement import clearance_check
 from socnav_mj.types import Crossing, StandingPlace
 
 STANDING_PATH_SPAN = (0.25, 0.75)
