@@ -293,21 +293,21 @@ def test_damped_joints_move_the_agents_as_velocity_actuators_do(name):
 
 @pytest.mark.parametrize("name", ["Doorway", "Room"])
 def test_obstacles_in_a_body_per_world_step_as_in_the_world_body(name):
-    """Each world's walls sit in a static body of its own (builder.OBSTACLES), none in the
-    world body but the floor: the same floats as walls in the world body, contacts with
-    walls included (listed in another order: a body per world sorts after the agents)."""
+    """Each wall of each world sits in a static body of its own (builder.OBSTACLE), none
+    in the world body but the floor: the same floats as walls in the world body, contacts
+    with walls included (listed in another order: MuJoCo sorts contacts by body pair)."""
     shared, own = _stepped_alike(name, [{"obstacle_bodies": False}, {}], contact_order=False)
     m = own.model
-    assert [m.body(b).name for b in range(m.nbody) if m.body_dofnum[b] == 0][1:] == [
-        f"w{k}/obstacles" for k in range(3)
-    ]
+    static = [m.body(b).name for b in range(m.nbody) if m.body_dofnum[b] == 0][1:]
     before = np.flatnonzero(shared.model.geom_bodyid == 0)[1:]  # less the floor
     assert len(before) > 3 and (m.geom_bodyid == 0).sum() == 1
     names = [shared.model.geom(g).name for g in before]
     walls = np.array([m.geom(n).id for n in names])
     # each world's walls hold the same place, in the body of that world
     owner = [m.body(b).name for b in m.geom_bodyid[walls]]
-    assert owner == [n.split("/")[0] + "/obstacles" for n in names]
+    per_world = len(walls) // 3
+    assert static == owner == [f"w{k}/obstacle{i}" for k in range(3) for i in range(per_world)]
+    assert [n.split("/")[0] for n in names] == [f"w{k}" for k in range(3) for _ in range(per_world)]
     np.testing.assert_array_equal(own.data.geom_xpos[walls], shared.data.geom_xpos[before])
     geoms = own.data.contact.geom[: own.data.ncon]
     assert np.isin(geoms, walls).any()  # the last step touched a wall

@@ -333,12 +333,14 @@ WORLD_SPACING = 100.0
 lidar range or scenario extent (inactive agents, parked 500 m out, take no contacts)."""
 
 
-OBSTACLES = "obstacles"
-"""Name (after the world's prefix) of the static body holding a vector world's obstacles.
-MuJoCo's broad phase pairs the world body's geoms with every body of the model, so walls
-left there would be tested against all N worlds' agents, geom by geom (at N = 32 a walled
-vector world stepped no faster than 32 single ones); a static body per world takes part in
-the sweep with the bounds of its own walls (bench/bench_obstacle_body.py)."""
+OBSTACLE = "obstacle{}"
+"""Name (after the world's prefix; the obstacle's index) of the static body holding one of
+a vector world's obstacles. MuJoCo's broad phase pairs the world body's geoms with every
+body of the model and then tests each geom against the body's, so walls left there would
+be tested against all N worlds' agents (at N = 32 a walled vector world stepped no faster
+than 32 single ones); a static body per obstacle enters the sweep with its own bounds,
+which keeps each agent's tests to the obstacles near it (bench/bench_obstacle_body.py).
+Each body sits at its world's origin, so the obstacle keeps its place and floats."""
 
 
 def world_prefix(k: int) -> str:
@@ -375,15 +377,39 @@ class VectorWorld:
         return len(self.handles)
 
 
-def _obstacles_only(scene: mujoco.MjSpec) -> mujoco.MjSpec:
-    """A copy of a scene without its floor, lights and cameras (the parent has those)."""
+def _obstacles_only(scene: mujoco.MjSpec, margin: float) -> mujoco.MjSpec:
+    """A copy of a scene without its floor, lights and cameras (the parent has those), its
+    obstacles prepared (``prepare_scene_geoms``)."""
     spec = scene.copy()
     for g in list(spec.worldbody.geoms):
         if g.type == mujoco.mjtGeom.mjGEOM_PLANE:
             spec.delete(g)
     for item in list(spec.worldbody.lights) + list(spec.worldbody.cameras):
         spec.delete(item)
+    prepare_scene_geoms(spec, margin)
     return spec
+
+
+def _one_obstacle_each(scene: mujoco.MjSpec, margin: float) -> list[mujoco.MjSpec]:
+    """One spec per obstacle of ``scene``: ``_obstacles_only``'s copy less everything but
+    that geom (its attributes as the scene gives them, defaults included); only the first
+    keeps the scene's assets, which the others' references find once attached."""
+    obstacles = _obstacles_only(scene, margin)
+    out = []
+    for i in range(len(obstacles.worldbody.geoms)):
+        spec = obstacles.copy()
+        body = spec.worldbody
+        for j, g in enumerate(list(body.geoms)):
+            if j != i:
+                spec.delete(g)
+        for item in list(body.sites) + list(body.bodies) + list(body.frames):
+            spec.delete(item)
+        if i > 0:
+            assets = spec.textures + spec.materials + spec.meshes + spec.hfields
+            for asset in list(assets):
+                spec.delete(asset)
+        out.append(spec)
+    return out
 
 
 def build_vector_world(
@@ -408,7 +434,7 @@ def build_vector_world(
     bench/bench_actuation.py). ``human_contacts``: default SIGNED in open scenes, SHELLS
     with obstacles (PAIRS lists each world's human pairs: the same contacts, slower;
     bench/bench_shells.py).
-    A world's obstacles sit in a static body of their own (``OBSTACLES``);
+    Each obstacle of a world sits in a static body of its own (``OBSTACLE``);
     ``obstacle_bodies=False`` leaves them in the world body (the same floats, slower:
     bench/bench_obstacle_body.py)."""
     if n_worlds < 1:
@@ -416,22 +442,21 @@ def build_vector_world(
     cfg.validate()
     parent = mujoco.MjSpec.from_file(str(arena_path()))
     prepare_scene_geoms(parent, cfg.wall_margin)
-    walls = False
-    if arena is not None:
-        walls = prepare_scene_geoms(_obstacles_only(arena), cfg.wall_margin) > 0
+    parent.copy_during_attach = True  # each obstacle's spec is attached once per world
+    obstacles = _one_obstacle_each(arena, cfg.wall_margin) if arena is not None else []
+    walls = len(obstacles) > 0
     contacts = _human_contacts(human_contacts, walls, HumanContacts.SHELLS)
     cols = math.ceil(math.sqrt(n_worlds)) if grid else n_worlds
     origins = spacing * np.array([[k % cols, k // cols] for k in range(n_worlds)], dtype=float)
     for k, (x, y) in enumerate(origins):
         prefix = world_prefix(k)
-        if arena is not None:
-            scene = _obstacles_only(arena)
-            walls = prepare_scene_geoms(scene, cfg.wall_margin) > 0
-            if walls and obstacle_bodies:  # a static body of their own (OBSTACLES: why)
-                holder = parent.worldbody.add_body(name=prefix + OBSTACLES, pos=[x, y, 0])
-                parent.attach(scene, prefix=prefix, frame=holder.add_frame())
-            elif walls:
-                parent.attach(scene, prefix=prefix, frame=parent.worldbody.add_frame(pos=[x, y, 0]))
+        if walls and obstacle_bodies:  # a static body each (OBSTACLE: why)
+            for i, single in enumerate(obstacles):
+                holder = parent.worldbody.add_body(name=prefix + OBSTACLE.format(i), pos=[x, y, 0])
+                parent.attach(single, prefix=prefix, frame=holder.add_frame())
+        elif walls:
+            frame = parent.worldbody.add_frame(pos=[x, y, 0])
+            parent.attach(_obstacles_only(arena, cfg.wall_margin), prefix=prefix, frame=frame)
         crowd = mujoco.MjSpec()  # nothing renders a vector world: no visual cylinders
         _add_crowd(crowd, n_max, cfg, contacts, visual=False, actuated=actuated)
         parent.attach(crowd, prefix=prefix, frame=parent.worldbody.add_frame(pos=[x, y, 0]))
