@@ -23,6 +23,7 @@ from socnav_mj.jit import kernel
 from socnav_mj.world import World
 from socnav_mj.world.builder import VectorWorld
 from socnav_mj.world.handles import NOT_AGENT
+from socnav_mj.world.native_steps import native_steps
 
 _DIVERGENCE = np.array(
     [
@@ -229,6 +230,10 @@ class Simulator:
         self._n_agents = world.handles.n_agents
         self._trace_shape = (self.n_samples + 1, self._n_agents, 2)
         self._warning_counts = world.data.warning.number  # a live view: MjData never moves
+        # the substeps in one compiled call where this MuJoCo build allows it
+        self._native = native_steps(world.model, world.data)
+        agent = world.handles.geom_agent
+        self._geom_world = np.where(agent != NOT_AGENT, 0, -1).astype(np.int64)
 
     def step(self, setpoints: np.ndarray) -> PhysicsEvents:
         """Apply velocity setpoints (n_agents, 2) in m/s for one control step."""
@@ -238,6 +243,18 @@ class Simulator:
         pos = state.pos
         trace[0] = pos
         state.set_setpoints(setpoints)
+        native = self._native
+        if native is not None and native.usable():
+            flat = trace.reshape(self.n_samples + 1, -1)
+            count = native.run(self.stride, self.n_samples, pos.reshape(-1), flat)
+            self._check(pos)
+            if not count:
+                return PhysicsEvents(trace, False, False, _NO_PAIRS)
+            robot_human, robot_obstacle, pairs = _contact_events(
+                native.geoms[:count], native.touching[:count], w.handles.geom_agent,
+                self._geom_world, self._n_agents, 1,
+            )  # fmt: skip
+            return PhysicsEvents(trace, bool(robot_human[0]), bool(robot_obstacle[0]), pairs[0])
         # (geom pairs, distances) of each sample that has contacts, as Python lists: a
         # step sees a few contacts, and list work is cheaper than numpy on so few
         contacts: list[tuple[list[list[int]], list[float]]] = []
@@ -248,16 +265,19 @@ class Simulator:
             if data.ncon:
                 con = data.contact
                 contacts.append((con.geom.tolist(), con.dist.tolist()))
-        # MuJoCo answers a diverged state by silently resetting the data (and a bad
-        # ctrl by ignoring it); its warning counters are the only trace left.
+        self._check(pos)
+        if not contacts:
+            return PhysicsEvents(trace, False, False, _NO_PAIRS)
+        return PhysicsEvents(trace, *_listed_contact_events(contacts, self._owner, self._n_agents))
+
+    def _check(self, pos: np.ndarray) -> None:
+        """MuJoCo answers a diverged state by silently resetting the data (and a bad ctrl
+        by ignoring it); its warning counters are the only trace left."""
         if diverged(self._warning_counts, _DIVERGENCE, pos):
             raise SimulationError(
                 "MuJoCo diverged (non-finite or reset state); "
                 "lower physics.timestep or check the scene"
             )
-        if not contacts:
-            return PhysicsEvents(trace, False, False, _NO_PAIRS)
-        return PhysicsEvents(trace, *_listed_contact_events(contacts, self._owner, self._n_agents))
 
 
 def _listed_contact_events(
@@ -309,6 +329,7 @@ class VectorSimulator:
         self._n_agents = world.handles[0].n_agents
         self._warnings = np.zeros(len(_DIVERGENCE), dtype=np.int64)
         self._contacts = ContactBuffer(world.data)
+        self._native = native_steps(world.model, world.data)
 
     def step(self, setpoints: np.ndarray) -> VectorEvents:
         """Velocity setpoints (n_worlds, n_agents, 2) in m/s for one control step."""
@@ -318,14 +339,22 @@ class VectorSimulator:
         trace = np.empty((self.n_samples + 1, n_worlds, a, 2))
         trace[0] = state.pos
         state.set_setpoints(setpoints)
-        contacts = self._contacts
-        contacts.clear()
-        for k in range(self.n_samples):
-            mujoco.mj_step(model, data, self.stride)
-            trace[k + 1] = state.pos
-            ncon = data.ncon
-            if ncon:
-                contacts.add(ncon)
+        native = self._native
+        if native is not None and native.usable():
+            flat = trace.reshape(self.n_samples + 1, -1)
+            m = native.run(self.stride, self.n_samples, state.pos.reshape(-1), flat)
+            geoms, touching = native.geoms[:m], native.touching[:m]
+        else:
+            contacts = self._contacts
+            contacts.clear()
+            for k in range(self.n_samples):
+                mujoco.mj_step(model, data, self.stride)
+                trace[k + 1] = state.pos
+                ncon = data.ncon
+                if ncon:
+                    contacts.add(ncon)
+            m = contacts.count
+            geoms, touching = contacts.geoms[:m], contacts.touching[:m]
         warnings = data.warning.number[_DIVERGENCE]
         if (warnings > self._warnings).any() or not np.isfinite(trace[-1]).all():
             raise SimulationError(
@@ -333,8 +362,7 @@ class VectorSimulator:
                 "lower physics.timestep or check the scene"
             )
         self._warnings = warnings.copy()
-        m = contacts.count
         robot_human, robot_obstacle, pairs = _contact_events(
-            contacts.geoms[:m], contacts.touching[:m], w.geom_agent, w.geom_world, a, n_worlds
+            geoms, touching, w.geom_agent, w.geom_world, a, n_worlds
         )
         return VectorEvents(trace, robot_human, robot_obstacle, pairs)
