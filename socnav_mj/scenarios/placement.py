@@ -55,9 +55,9 @@ def obstacle_args(free: Callable[[np.ndarray, float], bool]) -> tuple | None:
     the obstacle arrays and the clearance (none for ``always_free``); None for any other
     predicate, which the samplers' Python loops call."""
     if free is always_free:
-        return (*_EMPTY, 0.0)
+        return _EMPTY, 0.0
     if isinstance(free, Clearance):
-        return (*free.arrays, free.clearance)
+        return free.arrays, free.clearance
     return None
 
 
@@ -90,73 +90,76 @@ def _min_distance(
 
 
 @kernel
+def _attributes(rng: np.random.Generator, randomize: bool, attributes: np.ndarray) -> tuple:
+    """``draw_attributes``: (radius, v_pref), drawn (v_pref's draw first) or fixed;
+    ``attributes``: r_lo, r_hi, v_lo, v_hi, r_fixed, v_fixed."""
+    if randomize:
+        u_v, u_r = rng.random(), rng.random()
+        r_lo, r_hi, v_lo, v_hi = attributes[0], attributes[1], attributes[2], attributes[3]
+        return r_lo + (r_hi - r_lo) * u_r, v_lo + (v_hi - v_lo) * u_v
+    return attributes[4], attributes[5]
+
+
+@kernel
+def _clear(
+    x: float, y: float, points: np.ndarray, radii: np.ndarray, count: int, radius: float,
+    clearance: float,
+) -> bool:  # fmt: skip
+    """Not ``too_close``: (x, y) keeps radius + radii[j] + clearance from each of the first
+    ``count`` points (libm's hypot, as numpy's)."""
+    for j in range(count):
+        if math.hypot(points[j, 0] - x, points[j, 1] - y) < radius + radii[j] + clearance:
+            return False
+    return True
+
+
+@kernel
+def _free(x: float, y: float, room: float, obstacles: tuple) -> bool:
+    """``Clearance``'s test: (x, y) lies farther than ``room`` from every obstacle."""
+    if obstacles[0].shape[0] + obstacles[4].shape[0] == 0:
+        return True
+    return _min_distance(x, y, *obstacles) > room
+
+
+@kernel
 def circle_placement(
     rng: np.random.Generator,
     n: int,
     circle_radius: float,
     randomize: bool,
-    r_lo: float,
-    r_hi: float,
-    v_lo: float,
-    v_hi: float,
-    r_fixed: float,
-    v_fixed: float,
+    attributes: np.ndarray,
     robot_start: np.ndarray,
     robot_goal: np.ndarray,
     robot_radius: float,
     clearance: float,
     max_tries: int,
-    box_centre: np.ndarray,
-    box_half: np.ndarray,
-    box_cos: np.ndarray,
-    box_sin: np.ndarray,
-    cyl_centre: np.ndarray,
-    cyl_radius: np.ndarray,
+    obstacles: tuple,
     obstacle_clearance: float,
 ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
-    """socnav_mj.scenarios.circle.sample's loop: per human its attributes
-    (``draw_attributes``), then tries of three draws each until a start and its antipode
-    (the goal) keep their clearance from the points taken and from the obstacles.
-    Returns (index of the human that could not be placed or -1, starts, radii, v_pref);
-    goals are -starts."""
+    """socnav_mj.scenarios.circle.sample's loop: per human its attributes, then tries of
+    three draws each until a start and its antipode (the goal) keep their clearance from
+    the points taken and from the obstacles. Returns (index of the human that could not
+    be placed or -1, starts, radii, v_pref); goals are -starts."""
     starts, radii, v_pref = np.zeros((n, 2)), np.zeros(n), np.zeros(n)
     taken, taken_r = np.zeros((2 * n + 2, 2)), np.zeros(2 * n + 2)
     taken[0], taken[1] = robot_start, robot_goal
     taken_r[0], taken_r[1] = robot_radius, robot_radius
-    walls = box_centre.shape[0] + cyl_centre.shape[0] > 0
     for i in range(n):
-        if randomize:
-            u_v, u_r = rng.random(), rng.random()
-            radius, speed = r_lo + (r_hi - r_lo) * u_r, v_lo + (v_hi - v_lo) * u_v
-        else:
-            radius, speed = r_fixed, v_fixed
+        radius, speed = _attributes(rng, randomize, attributes)
         radii[i], v_pref[i] = radius, speed
         m = 2 * i + 2  # points taken so far
+        room = radius + obstacle_clearance
         placed = False
         for _ in range(max_tries):
             u0, u1, u2 = rng.random(), rng.random(), rng.random()
             angle = u0 * 2.0 * math.pi
             x = circle_radius * math.cos(angle) + (u1 - 0.5) * speed
             y = circle_radius * math.sin(angle) + (u2 - 0.5) * speed
-            clear = True
-            for j in range(m):
-                dx, dy = taken[j, 0] - x, taken[j, 1] - y
-                if math.hypot(dx, dy) < radius + taken_r[j] + clearance:
-                    clear = False
-                    break
-            if clear and walls:
-                room = radius + obstacle_clearance
-                clear = (
-                    _min_distance(
-                        x, y, box_centre, box_half, box_cos, box_sin, cyl_centre, cyl_radius
-                    )
-                    > room
-                    and _min_distance(
-                        -x, -y, box_centre, box_half, box_cos, box_sin, cyl_centre, cyl_radius
-                    )
-                    > room
-                )
-            if clear:
+            if (
+                _clear(x, y, taken, taken_r, m, radius, clearance)
+                and _free(x, y, room, obstacles)
+                and _free(-x, -y, room, obstacles)
+            ):
                 placed = True
                 break
         if not placed:
@@ -174,45 +177,30 @@ def pairs_placement(
     square_width: float,
     regions: np.ndarray,
     randomize: bool,
-    r_lo: float,
-    r_hi: float,
-    v_lo: float,
-    v_hi: float,
-    r_fixed: float,
-    v_fixed: float,
+    attributes: np.ndarray,
     robot_start: np.ndarray,
     robot_goal: np.ndarray,
     robot_radius: float,
     clearance: float,
     max_tries: int,
-    box_centre: np.ndarray,
-    box_half: np.ndarray,
-    box_cos: np.ndarray,
-    box_sin: np.ndarray,
-    cyl_centre: np.ndarray,
-    cyl_radius: np.ndarray,
+    obstacles: tuple,
     obstacle_clearance: float,
 ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """socnav_mj.scenarios.base.place_start_goal_pairs with square.sample's endpoints
     (``square_width`` > 0) or flow.sample's (``regions`` (2, 4): A's and B's x0, x1, y0,
-    y1): per human its attributes (``draw_attributes``), its side or direction, then start
-    and goal tries, each the same products, sums and libm ``hypot`` comparisons as
-    ``too_close`` and clear of the obstacles. Returns (index of the human that could not
-    be placed or -1, starts, goals, radii, v_pref)."""
+    y1): per human its attributes, its side or direction, then start and goal tries, each
+    clear of the points placed at that end and of the obstacles. Returns (index of the
+    human that could not be placed or -1, starts, goals, radii, v_pref)."""
     starts, goals = np.zeros((n, 2)), np.zeros((n, 2))
     radii, v_pref = np.zeros(n), np.zeros(n)
     points = np.zeros((2, n + 1, 2))  # placed starts, placed goals: the robot's first
     owner_r = np.zeros(n + 1)
     points[0, 0], points[1, 0], owner_r[0] = robot_start, robot_goal, robot_radius
-    walls = box_centre.shape[0] + cyl_centre.shape[0] > 0
     square, w = square_width > 0.0, square_width
     for i in range(n):
-        if randomize:
-            u_v, u_r = rng.random(), rng.random()
-            radius, speed = r_lo + (r_hi - r_lo) * u_r, v_lo + (v_hi - v_lo) * u_v
-        else:
-            radius, speed = r_fixed, v_fixed
+        radius, speed = _attributes(rng, randomize, attributes)
         radii[i], v_pref[i] = radius, speed
+        room = radius + obstacle_clearance
         # square: a side for the start (the goal's is the other); flow: A -> B or B -> A
         coin = rng.random()
         side = 1.0 if coin > 0.5 else -1.0
@@ -227,20 +215,9 @@ def pairs_placement(
                     x, y = u0 * w * 0.5 * sign, (u1 - 0.5) * w
                 else:  # base.uniform: low + (high - low) * u
                     x, y = box[0] + (box[1] - box[0]) * u0, box[2] + (box[3] - box[2]) * u1
-                clear = True
-                for j in range(i + 1):
-                    dx, dy = points[end, j, 0] - x, points[end, j, 1] - y
-                    if math.hypot(dx, dy) < radius + owner_r[j] + clearance:
-                        clear = False
-                        break
-                if clear and walls:
-                    clear = (
-                        _min_distance(
-                            x, y, box_centre, box_half, box_cos, box_sin, cyl_centre, cyl_radius
-                        )
-                        > radius + obstacle_clearance
-                    )
-                if clear:
+                if _clear(x, y, points[end], owner_r, i + 1, radius, clearance) and _free(
+                    x, y, room, obstacles
+                ):
                     placed = True
                     break
             if not placed:
