@@ -20,24 +20,16 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import mujoco
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_shells import collision_and_step, run, walked_worlds  # noqa: E402
+from bench_shells import collision_and_step, run, same_contacts, walked_worlds  # noqa: E402
 
 WALLED_ENVS = ["Corridor", "Doorway", "Room"]
 
 
 def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
     worlds = walked_worlds(env_name, n, {"world-body": {"obstacle_bodies": False}, "own-body": {}})
-    for w in worlds.values():
-        mujoco.mj_forward(w.model, w.data)
     shared, own = worlds["world-body"], worlds["own-body"]
-    same = shared.data.qpos.tobytes() == own.data.qpos.tobytes() and np.array_equal(
-        np.sort(shared.data.contact.dist[: shared.data.ncon]),
-        np.sort(own.data.contact.dist[: own.data.ncon]),
-    )
+    same = same_contacts(worlds) and shared.data.qpos.tobytes() == own.data.qpos.tobytes()
     walls = int((shared.model.geom_bodyid == 0).sum()) - 1  # less the floor
     bodies = own.model.nbody - shared.model.nbody
     print(

@@ -84,6 +84,16 @@ def walked_worlds(env_name: str, n: int, variants: dict[str, dict]) -> dict[str,
     return worlds
 
 
+def same_contacts(worlds: dict[str, VectorWorld], atol: float = 0.0) -> bool:
+    """After ``mj_forward``, whether every world holds the first one's contacts (their
+    sorted distances, to ``atol``)."""
+    dists = []
+    for w in worlds.values():
+        mujoco.mj_forward(w.model, w.data)
+        dists.append(np.sort(w.data.contact.dist[: w.data.ncon]))
+    return all(len(d) == len(dists[0]) and np.allclose(d, dists[0], atol=atol) for d in dists)
+
+
 def saved_states(worlds: dict[str, VectorWorld]) -> dict[str, np.ndarray]:
     """Each world's integration state after ``mj_forward`` (to restart blocks from)."""
     states = {}
@@ -116,15 +126,8 @@ def side_by_side(
 def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
     ways = {h.value: {"human_contacts": h} for h in HumanContacts}
     worlds = walked_worlds(env_name, n, ways)
-    for w in worlds.values():
-        mujoco.mj_forward(w.model, w.data)
+    same = same_contacts(worlds, atol=1e-12)
     pairs = worlds["pairs"]
-    ref = np.sort(pairs.data.contact.dist[: pairs.data.ncon])
-    same = all(
-        w.data.ncon == pairs.data.ncon
-        and np.allclose(np.sort(w.data.contact.dist[: w.data.ncon]), ref, atol=1e-12)
-        for w in worlds.values()
-    )
     print(
         f"{env_name} N = {n}: {pairs.model.npair} pairs / "
         f"{worlds['shells'].model.ngeom} geoms with shells / {worlds['signed'].model.ngeom} "

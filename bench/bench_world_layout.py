@@ -18,20 +18,16 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_shells import collision_and_step, run, walked_worlds  # noqa: E402
+from bench_shells import collision_and_step, run, same_contacts, walked_worlds  # noqa: E402
 
 
 def compare(env_name: str, n: int, blocks: int, reps: int) -> None:
     worlds = walked_worlds(env_name, n, {"grid": {"grid": True}, "row": {}})
-    for w in worlds.values():
-        mujoco.mj_forward(w.model, w.data)
+    same = same_contacts(worlds, atol=1e-9)
     grid, row = worlds["grid"], worlds["row"]
-    dist = [np.sort(w.data.contact.dist[: w.data.ncon]) for w in (grid, row)]
-    same = grid.data.ncon == row.data.ncon and np.allclose(dist[0], dist[1], atol=1e-9)
     print(
         f"{env_name} N = {n}: worlds out to {np.abs(grid.origins).max():.0f} m (grid) / "
         f"{np.abs(row.origins).max():.0f} m (row); contacts {grid.data.ncon} / "
