@@ -17,9 +17,9 @@ import argparse
 import statistics
 import time
 
+import mujoco
 import numpy as np
 
-import socnav_mj.sim as sim_module
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.crowd.orca import BlockSolve
 from socnav_mj.env import SocNavEnv
@@ -34,17 +34,22 @@ def goal_seeking(robot_pos: np.ndarray, goal: np.ndarray, v_pref: float) -> np.n
 
 
 def env_block(env: SocNavEnv, steps: int, state: dict) -> float:
-    """Seconds spent inside env.step for ``steps`` steps (resets not timed)."""
+    """Seconds spent inside env.step for ``steps`` steps (resets not timed); MuJoCo's own
+    step timer's share of them accumulates in ``state["physics"]`` (read outside the
+    timed window: a reset zeroes the timer)."""
     spent = 0.0
     obs = state.get("obs")
+    timer = int(mujoco.mjtTimer.mjTIMER_STEP)
     for _ in range(steps):
         if obs is None:
             state["seed"] = state.get("seed", 0) + 1
             obs, _ = env.reset(seed=state["seed"])
         a = goal_seeking(obs["robot"][0:2].astype(float), obs["robot"][5:7].astype(float), 1.0)
+        before = env.world.data.timer[timer].duration
         t = time.perf_counter()
         obs, _, term, trunc, _ = env.step(a)
         spent += time.perf_counter() - t
+        state["physics"] = state.get("physics", 0.0) + env.world.data.timer[timer].duration - before
         if term or trunc:
             obs = None
     state["obs"] = obs
@@ -110,28 +115,18 @@ class _Timed:
 
 
 def time_shares(name: str, model: str, steps: int) -> tuple[float, float]:
-    """(MuJoCo share, rvo2 share) of env.step time, from an instrumented run."""
-
-    class _Mj:  # proxy for the mujoco module as seen by socnav_mj.sim
-        def __init__(self, real):
-            self._real = real
-            self.mj_step = _Timed(real.mj_step)
-
-        def __getattr__(self, item):
-            return getattr(self._real, item)
-
-    # every ORCA solve, the all-ORCA crowd's and the mixed crowd's, goes through BlockSolve
-    real_mj, real_solve = sim_module.mujoco, BlockSolve.__call__
-    proxy = _Mj(real_mj)
+    """(MuJoCo share, rvo2 share) of env.step time, from an instrumented run: MuJoCo's
+    own step timer (mj_step also runs from compiled code, socnav_mj.world.native_steps)
+    and every ORCA solve, the all-ORCA crowd's and the mixed crowd's, through BlockSolve."""
+    real_solve = BlockSolve.__call__
     solve = _Timed(real_solve)
-    sim_module.mujoco = proxy
     BlockSolve.__call__ = lambda self, *a: solve(self, *a)
     try:
-        env = SocNavEnv(name, human_model=model)
-        spent = env_block(env, steps, {})
+        env, state = SocNavEnv(name, human_model=model), {}
+        spent = env_block(env, steps, state)
     finally:
-        sim_module.mujoco, BlockSolve.__call__ = real_mj, real_solve
-    return proxy.mj_step.total / spent, solve.total / spent
+        BlockSolve.__call__ = real_solve
+    return state["physics"] / spent, solve.total / spent
 
 
 def main() -> None:
