@@ -1,6 +1,8 @@
 """Physics stepping: velocity setpoints -> actuator ctrl -> substeps -> contact events.
 
-This is the one place ``mj_step`` runs. It records agent positions every
+This is the one place ``mj_step`` runs (a control step's calls in one compiled call,
+socnav_mj.world.native_steps, where this MuJoCo build allows; else from Python, the same
+floats). It records agent positions every
 ``physics.sample_interval`` (every substep in open scenes, every other one in
 walled scenes, whose physics step is halved), so distances are taken along the
 whole path and not only at the control-step boundary, and which agents touched;
