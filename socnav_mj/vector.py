@@ -8,8 +8,8 @@ rewards and observations are computed for all worlds at once. Each world keeps i
 generator, crowd and ORCA simulator, so world k's episode is the single env's on the
 same seed and actions (tests/test_vector.py; the only float noise is MuJoCo's contact
 geometry, computed in global coordinates 100 m off the origin for worlds k > 0, and with
-obstacles the order of human-human contacts: shells here, explicit pairs there;
-docs/differences.md).
+obstacles the order of contacts: shells and a body per obstacle here, explicit pairs and
+the world body there; docs/differences.md).
 
 Autoreset: ``next_step`` (gymnasium's default: the step after an episode ends resets
 that world and returns its first observation, reward 0) or ``same_step`` (the ending
