@@ -142,11 +142,10 @@ def assemble(
 
 
 def placement_args(cfg: ScenarioConfig) -> tuple:
-    """The arguments every compiled placement (socnav_mj.scenarios.placement) takes after
-    the generator, the human count and the layout's size, before the obstacles: the
-    attribute draws (``draw_attributes``: whether randomized, then r_lo, r_hi, v_lo, v_hi,
-    the fixed radius and v_pref), the robot's endpoints and radius, the clearance and the
-    tries, as plain floats and arrays for numba."""
+    """What every compiled placement (socnav_mj.scenarios.placement) takes as ``common``:
+    the attribute draws (``draw_attributes``: whether randomized, then r_lo, r_hi, v_lo,
+    v_hi, the fixed radius and v_pref), the robot's endpoints and radius, the clearance
+    and the tries, as plain floats and arrays for numba."""
     robot_start, robot_goal = robot_endpoints(cfg)
     (r_lo, r_hi), (v_lo, v_hi) = cfg.human_radius_range, cfg.human_v_pref_range
     attributes = np.array([r_lo, r_hi, v_lo, v_hi, cfg.human_radius, cfg.human_v_pref], float)

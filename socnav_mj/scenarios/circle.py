@@ -35,7 +35,7 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
     obstacles = obstacle_args(free)
     if obstacles is not None:
         failed, starts, radii, v_pref = circle_placement(
-            rng, n, float(cfg.circle_radius), *placement_args(cfg), *obstacles
+            rng, n, float(cfg.circle_radius), placement_args(cfg), *obstacles
         )
         if failed >= 0:
             raise placement_error(cfg, failed)

@@ -30,7 +30,7 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
     if obstacles is not None:
         regions = np.array([cfg.region_a, cfg.region_b], dtype=float)
         failed, starts, goals, radii, v_pref = pairs_placement(
-            rng, cfg.n_humans, 0.0, regions, *placement_args(cfg), *obstacles
+            rng, cfg.n_humans, 0.0, regions, placement_args(cfg), *obstacles
         )
         if failed >= 0:
             raise placement_error(cfg, failed)

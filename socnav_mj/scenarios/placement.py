@@ -126,20 +126,15 @@ def circle_placement(
     rng: np.random.Generator,
     n: int,
     circle_radius: float,
-    randomize: bool,
-    attributes: np.ndarray,
-    robot_start: np.ndarray,
-    robot_goal: np.ndarray,
-    robot_radius: float,
-    clearance: float,
-    max_tries: int,
+    common: tuple,
     obstacles: tuple,
     obstacle_clearance: float,
 ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     """socnav_mj.scenarios.circle.sample's loop: per human its attributes, then tries of
     three draws each until a start and its antipode (the goal) keep their clearance from
     the points taken and from the obstacles. Returns (index of the human that could not
-    be placed or -1, starts, radii, v_pref); goals are -starts."""
+    be placed or -1, starts, radii, v_pref); goals are -starts. ``common``: base.placement_args."""
+    randomize, attributes, robot_start, robot_goal, robot_radius, clearance, max_tries = common
     starts, radii, v_pref = np.zeros((n, 2)), np.zeros(n), np.zeros(n)
     taken, taken_r = np.zeros((2 * n + 2, 2)), np.zeros(2 * n + 2)
     taken[0], taken[1] = robot_start, robot_goal
@@ -176,13 +171,7 @@ def pairs_placement(
     n: int,
     square_width: float,
     regions: np.ndarray,
-    randomize: bool,
-    attributes: np.ndarray,
-    robot_start: np.ndarray,
-    robot_goal: np.ndarray,
-    robot_radius: float,
-    clearance: float,
-    max_tries: int,
+    common: tuple,
     obstacles: tuple,
     obstacle_clearance: float,
 ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -190,7 +179,9 @@ def pairs_placement(
     (``square_width`` > 0) or flow.sample's (``regions`` (2, 4): A's and B's x0, x1, y0,
     y1): per human its attributes, its side or direction, then start and goal tries, each
     clear of the points placed at that end and of the obstacles. Returns (index of the
-    human that could not be placed or -1, starts, goals, radii, v_pref)."""
+    human that could not be placed or -1, starts, goals, radii, v_pref). ``common``:
+    base.placement_args."""
+    randomize, attributes, robot_start, robot_goal, robot_radius, clearance, max_tries = common
     starts, goals = np.zeros((n, 2)), np.zeros((n, 2))
     radii, v_pref = np.zeros(n), np.zeros(n)
     points = np.zeros((2, n + 1, 2))  # placed starts, placed goals: the robot's first

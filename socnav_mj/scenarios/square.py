@@ -30,7 +30,7 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
     obstacles = obstacle_args(free)
     if obstacles is not None:
         failed, starts, goals, radii, v_pref = pairs_placement(
-            rng, cfg.n_humans, float(w), NO_REGIONS, *placement_args(cfg), *obstacles
+            rng, cfg.n_humans, float(w), NO_REGIONS, placement_args(cfg), *obstacles
         )
         if failed >= 0:
             raise placement_error(cfg, failed)
