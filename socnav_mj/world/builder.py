@@ -84,8 +84,8 @@ class HumanContacts(enum.Enum):
     SIGNED: the humans' capsules carry margin m / 2, the robot's -m / 2, and humans touch
     humans through their contact bits: the sums are m and 0 exactly (halving and doubling
     are exact). Open scenes only: a wall's margin would add to both. No per-pair work, so
-    the default without obstacles (bit for bit the explicit pairs' floats,
-    tests/test_physics.py; bench/bench_shells.py).
+    the default without obstacles (the explicit pairs' contacts, tests/test_vector.py, and
+    episodes bit for bit, bench/episode_digest.py; bench/bench_shells.py).
     PAIRS: an explicit MuJoCo pair per two humans, each tested every physics step (~28 ns
     a pair: 190 with 20 humans); the single world's default with obstacles.
     SHELLS: a transparent twin capsule per human with margin m / 2 that touches only
