@@ -218,14 +218,44 @@ def test_world_setpoints_are_the_snapshot_setpoints(visible, mix):
     assert checked == 6
 
 
-def test_world_setpoints_refuse_non_finite_input():
-    cfg = env_config("SimpleCircle")
+@pytest.mark.parametrize("visible", [True, False])
+def test_mixed_crowds_orca_humans_are_the_numpy_forms(visible):
+    """In a diverse crowd the ORCA humans' setpoints come from orca_rows' compiled rows;
+    the numpy form (every agent seen prefers its velocity, ORCA humans their goal's
+    direction: preferred_velocities; one solve) gives the same floats."""
+    rng = np.random.default_rng(3)
+    cfg = env_config("DenseSquare", {"scenario": {"human_model": "diverse"}})
+    crowd = Crowd(CrowdConfig(robot_visible=visible), 0.25)
+    checked = 0
+    for _ in range(8):
+        scen = sample(rng, cfg.scenario)
+        crowd.start(scen)
+        n, i = scen.n_humans, crowd.orca_idx
+        assert 0 < len(i) < n
+        pos, vel = rng.uniform(-4, 4, (n + 1, 2)), rng.uniform(-1, 1, (n + 1, 2))
+        seen = np.arange(1, n + 1 + visible) % (n + 1)  # the humans, then the robot
+        pref = vel[seen].copy()
+        pref[i] = preferred_velocities(
+            pos[seen][i], crowd.goals[i], crowd.v_pref[i], cfg.crowd.orca
+        )
+        expected = crowd.orca.solve(pos[seen], vel[seen], pref)[i]
+        got = crowd.world_setpoints(pos, vel)[i]
+        stand = crowd.reached[i]
+        assert got[~stand].tobytes() == expected[~stand].tobytes()
+        checked += 1
+    assert checked == 8
+
+
+@pytest.mark.parametrize("mix", ["orca", "diverse"])
+def test_world_setpoints_refuse_non_finite_input(mix):
+    cfg = env_config("DenseSquare", {"scenario": {"human_model": mix}})
     crowd = Crowd(CrowdConfig(), 0.25)
-    crowd.start(sample(np.random.default_rng(0), cfg.scenario))
-    pos = np.zeros((6, 2))
-    pos[2, 0] = np.nan
+    scen = sample(np.random.default_rng(0), cfg.scenario)
+    crowd.start(scen)
+    pos = np.zeros((scen.n_humans + 1, 2))
+    pos[1 + int(crowd.orca_idx[0]), 0] = np.nan  # an ORCA human
     with pytest.raises(ValueError, match="NaN or inf"):
-        crowd.world_setpoints(pos, np.zeros((6, 2)))
+        crowd.world_setpoints(pos, np.zeros_like(pos))
 
 
 def test_listed_contact_events_are_the_array_ones():

@@ -197,7 +197,7 @@ class CrowdBatch:
         out = np.zeros((b, self.n_max, 2))
         flat_out = out.reshape(-1, 2)
         if len(self._rows):
-            orca = self.cfg.orca  # Crowd.orca_preferences, for all worlds in one call
+            orca = self.cfg.orca  # Crowd.world_setpoints' rows, for all worlds in one call
             speeds = np.ones(len(self._orca_v_pref)) if orca.unit_pref_speed else self._orca_v_pref
             rows, finite = orca_rows(
                 pos.reshape(-1, 2), vel.reshape(-1, 2), self._rows, self._orca_rows,

@@ -17,7 +17,6 @@ from socnav_mj.config import AGENT_RADIUS, CrowdConfig
 from socnav_mj.crowd.orca import (
     OrcaSolver,
     orca_rows,
-    preferred_velocities,
 )
 from socnav_mj.crowd.social_force import social_force_setpoints
 from socnav_mj.jit import kernel
@@ -118,6 +117,7 @@ class Crowd:
             self._radii, self._v_pref, self._goals = self.radii, self.v_pref, self.goals
         # the world rows (socnav_mj.world.state) of the agents seen: humans, then the robot
         self._world_rows = np.arange(1, self.n + 1 + visible) % (self.n + 1)
+        self._seen_reached = np.zeros(self.n + visible, dtype=bool)
         if len(self.orca_idx):
             solved = np.zeros(len(self._radii), dtype=bool)
             solved[self.orca_idx] = True
@@ -147,13 +147,19 @@ class Crowd:
             if not finite:
                 raise ValueError("ORCA input contains NaN or inf")
             return self._stand(self.orca.solve_array(rows)[:n])
-        # every agent the humans see (K, 2): the humans, then the robot when visible
-        pos, vel = agent_pos[self._world_rows], agent_vel[self._world_rows]
         out = np.zeros((n, 2))
-        if len(self.orca_idx):
-            i = self.orca_idx
-            out[i] = self.orca.solve(pos, vel, self.orca_preferences(pos, vel))[i]
+        if len(self.orca_idx):  # the rows as in the all-ORCA case; only ORCA humans' kept
+            i, orca = self.orca_idx, self.cfg.orca
+            rows, finite = orca_rows(
+                agent_pos, agent_vel, self._world_rows, i, self.goals[i],
+                self._orca_speeds[i], orca.slowdown_distance,
+            )  # fmt: skip
+            if not finite:
+                raise ValueError("ORCA input contains NaN or inf")
+            out[i] = self.orca.solve_array(rows)[i]
         if len(self.sf_idx):
+            # every agent the humans see (K, 2): the humans, then the robot when visible
+            pos, vel = agent_pos[self._world_rows], agent_vel[self._world_rows]
             out[self.sf_idx] = self.social_force(pos, vel)
         return self._stand(out)
 
@@ -163,21 +169,12 @@ class Crowd:
             out[self.reached] = 0.0
         return out
 
-    def orca_preferences(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
-        """Preferred velocities (K, 2) of every agent the humans see (the arrays
-        ``world_setpoints`` gathers: the humans, then the robot when visible).
-
-        Only ORCA humans' preferred velocities matter to their own solutions; everyone
-        else keeps their current velocity as a preference.
-        """
-        pref = vel.copy()
-        i = self.orca_idx
-        pref[i] = preferred_velocities(pos[i], self.goals[i], self.v_pref[i], self.cfg.orca)
-        return pref
-
     def social_force(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
         """Setpoints (S, 2) of the Social Force humans from ``world_setpoints``' arrays."""
-        reached = np.append(self.reached, False) if self.cfg.robot_visible else self.reached
+        reached = self.reached
+        if self.cfg.robot_visible:  # the robot, seen last, never stands
+            reached = self._seen_reached
+            reached[: self.n] = self.reached
         walls = self.obstacles.nearest(pos[self.sf_idx]) if len(self.obstacles) else None
         return social_force_setpoints(
             self.sf_idx,
