@@ -3,7 +3,7 @@
 A control step runs ``mj_step`` once per physics sample (10 in open scenes) and after each
 one copies the agents' positions and gathers the contacts. From Python each sample costs a
 binding call, an array copy and a look at ``ncon`` and the contact arena (~1 us a sample:
-the single env's step with 5 humans, 110 -> 101 us, ~9 % faster with this module); here
+single env steps 1.05-1.12x faster with this module, bench/bench_native_steps.py); here
 one numba call (socnav_mj.jit) runs them all:
 MuJoCo's own ``mj_step`` (the C function the binding wraps, from the library it loaded),
 the same floats.
