@@ -38,6 +38,10 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_learning.py
 	MUJOCO_GL=egl $(BIN)/python bench/bench_render.py
 	$(BIN)/python bench/bench_vector.py
+	$(BIN)/python bench/bench_native_steps.py
+	$(BIN)/python bench/bench_shells.py --n 1 32
+	$(BIN)/python bench/bench_obstacle_body.py
+	$(BIN)/python bench/bench_sampling.py
 	$(BIN)/python bench/bench_rvo2_layout.py
 	$(BIN)/python bench/bench_rvo2_build.py
 	$(BIN)/python bench/bench_crowdnav.py  # needs the CrowdNav venv of its docstring (exit 2 without)
