@@ -99,7 +99,6 @@ class Crowd:
             self.robot_goal = scenario.robot_goal.copy()
             self.robot_radius, self.robot_v_pref = scenario.robot_radius, scenario.robot_v_pref
         self.reached = np.zeros(self.n, dtype=bool)
-        self._orca_speeds = np.ones(self.n) if self.cfg.orca.unit_pref_speed else self.v_pref
         models = self.models.tolist()  # a list's scan beats two flatnonzero calls
         self._all_orca = _SOCIAL_FORCE not in models
         if self._all_orca:
@@ -107,6 +106,9 @@ class Crowd:
         else:
             self.orca_idx = np.flatnonzero(self.models == _ORCA)
             self.sf_idx = np.flatnonzero(self.models == _SOCIAL_FORCE)
+        # the ORCA humans' goals and preferred speeds, for orca_rows (gathered once)
+        speeds = np.ones(self.n) if self.cfg.orca.unit_pref_speed else self.v_pref
+        self._orca_goals, self._orca_speeds = self.goals[self.orca_idx], speeds[self.orca_idx]
         # Agents seen by both models: the humans, then the robot when it is visible.
         visible = self.cfg.robot_visible
         if visible:
@@ -138,30 +140,27 @@ class Crowd:
         n = self.n
         if n == 0:
             return np.zeros((0, 2))
-        if self._all_orca:  # RVO2's rows from one compiled call: no gathers
-            orca = self.cfg.orca
-            rows, finite = orca_rows(
-                agent_pos, agent_vel, self._world_rows, self.orca_idx, self.goals,
-                self._orca_speeds, orca.slowdown_distance,
-            )  # fmt: skip
-            if not finite:
-                raise ValueError("ORCA input contains NaN or inf")
-            return self._stand(self.orca.solve_array(rows)[:n])
+        if self._all_orca:
+            return self._stand(self._orca_solve(agent_pos, agent_vel)[:n])
         out = np.zeros((n, 2))
-        if len(self.orca_idx):  # the rows as in the all-ORCA case; only ORCA humans' kept
-            i, orca = self.orca_idx, self.cfg.orca
-            rows, finite = orca_rows(
-                agent_pos, agent_vel, self._world_rows, i, self.goals[i],
-                self._orca_speeds[i], orca.slowdown_distance,
-            )  # fmt: skip
-            if not finite:
-                raise ValueError("ORCA input contains NaN or inf")
-            out[i] = self.orca.solve_array(rows)[i]
+        if len(self.orca_idx):
+            out[self.orca_idx] = self._orca_solve(agent_pos, agent_vel)[self.orca_idx]
         if len(self.sf_idx):
             # every agent the humans see (K, 2): the humans, then the robot when visible
             pos, vel = agent_pos[self._world_rows], agent_vel[self._world_rows]
             out[self.sf_idx] = self.social_force(pos, vel)
         return self._stand(out)
+
+    def _orca_solve(self, agent_pos: np.ndarray, agent_vel: np.ndarray) -> np.ndarray:
+        """RVO2's new velocities (K, 2) of every agent seen, from rows built in one compiled
+        call (orca_rows: every agent prefers its velocity, ORCA humans their goals)."""
+        rows, finite = orca_rows(
+            agent_pos, agent_vel, self._world_rows, self.orca_idx, self._orca_goals,
+            self._orca_speeds, self.cfg.orca.slowdown_distance,
+        )  # fmt: skip
+        if not finite:
+            raise ValueError("ORCA input contains NaN or inf")
+        return self.orca.solve_array(rows)
 
     def _stand(self, out: np.ndarray) -> np.ndarray:
         """Zero the setpoints (N, 2) of the humans who have arrived."""
