@@ -19,12 +19,11 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from socnav_mj.env import SocNavEnv
 from socnav_mj.world import native_steps
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_shells import alternate, ratio_text  # noqa: E402
 from bench_vector import goal_seeking  # noqa: E402
 
 
@@ -54,19 +53,15 @@ def main() -> None:
         envs = {"python": SocNavEnv(name), "native": SocNavEnv(name)}
         envs["python"].sim._native = None
         states = {k: {"obs": e.reset(seed=0)[0]} for k, e in envs.items()}
-        times: dict[str, list[float]] = {"python": [], "native": []}
-        same = True
-        for b in range(args.blocks):
-            seen = {}
-            for k in ("python", "native") if b % 2 == 0 else ("native", "python"):
-                us, seen[k] = block_us(envs[k], states[k], args.steps)
-                times[k].append(us)
-            same &= all(np.array_equal(a, c) for a, c in zip(*seen.values(), strict=True))
-        ratios = [p / n for p, n in zip(times["python"], times["native"], strict=True)]
+        names = ("python", "native")
+        times, same = alternate(
+            names,
+            lambda k, _b, envs=envs, states=states: block_us(envs[k], states[k], args.steps),
+            args.blocks,
+        )
         print(
             f"{name:12s} python {statistics.median(times['python']):6.1f} us  native "
-            f"{statistics.median(times['native']):6.1f} us a step  python/native "
-            f"{statistics.median(ratios):.2f}x  ({' '.join(f'{r:.2f}' for r in ratios)})  "
+            f"{statistics.median(times['native']):6.1f} us a step  {ratio_text(times, names)}  "
             f"observations {'same' if same else 'DIFFERENT'}"
         )
 

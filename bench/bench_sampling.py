@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -27,6 +29,9 @@ from socnav_mj.env_setup import resolve_env
 from socnav_mj.obstacles import Obstacle, ObstacleSet
 from socnav_mj.scenarios import sampling
 from socnav_mj.scenarios.placement import clearance_check
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_shells import alternate, ratio_text  # noqa: E402
 
 
 def numpy_check(obstacles: Sequence[Obstacle], clearance: float) -> Callable:
@@ -58,22 +63,18 @@ def main() -> None:
     ap.add_argument("--blocks", type=int, default=5, help="alternating block pairs")
     ap.add_argument("--samples", type=int, default=30, help="samples per block")
     args = ap.parse_args()
+    checks = {"numpy": numpy_check, "compiled": clearance_check}
     for env in args.envs:
         block_ms(env, clearance_check, 0, 1)  # compile first
-        times: dict[str, list[float]] = {"numpy": [], "compiled": []}
-        same = True
-        for b in range(args.blocks):
-            order = (("numpy", numpy_check), ("compiled", clearance_check))
-            placed = {}
-            for name, check in order if b % 2 == 0 else order[::-1]:
-                ms, placed[name] = block_ms(env, check, b, args.samples)
-                times[name].append(ms)
-            same &= all(np.array_equal(a, c) for a, c in zip(*placed.values(), strict=True))
-        ratios = [a / c for a, c in zip(times["numpy"], times["compiled"], strict=True)]
+        times, same = alternate(
+            ("numpy", "compiled"),
+            lambda name, b, env=env: block_ms(env, checks[name], b, args.samples),
+            args.blocks,
+        )  # fmt: skip
         print(
             f"{env:10s} numpy {statistics.median(times['numpy']):7.2f} ms  compiled "
-            f"{statistics.median(times['compiled']):6.2f} ms a sample  numpy/compiled "
-            f"{statistics.median(ratios):.2f}x  ({' '.join(f'{r:.2f}' for r in ratios)})  "
+            f"{statistics.median(times['compiled']):6.2f} ms a sample  "
+            f"{ratio_text(times, ('numpy', 'compiled'))}  "
             f"placements {'same' if same else 'DIFFERENT'}"
         )
 

@@ -21,6 +21,7 @@ import argparse
 import statistics
 import time
 from collections.abc import Callable
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -104,22 +105,46 @@ def saved_states(worlds: dict[str, VectorWorld]) -> dict[str, np.ndarray]:
     return states
 
 
+def alternate(
+    names: tuple[str, str], block: Callable[[str, int], tuple[float, Any]], blocks: int
+) -> tuple[dict[str, list[float]], bool]:
+    """``blocks`` alternating pairs of ``block(name, b)`` -> (time, output), the order
+    flipped every block so that drift hits both alike: each name's times, and whether
+    both outputs of every block were equal (``np.array_equal`` of their items; None
+    outputs are not compared)."""
+    times: dict[str, list[float]] = {name: [] for name in names}
+    same = True
+    for b in range(blocks):
+        out = {}
+        for name in names if b % 2 == 0 else names[::-1]:
+            t, out[name] = block(name, b)
+            times[name].append(t)
+        first, second = out.values()
+        if first is not None:
+            same &= all(np.array_equal(x, y) for x, y in zip(first, second, strict=True))
+    return times, same
+
+
+def ratio_text(times: dict[str, list[float]], names: tuple[str, str]) -> str:
+    """'first/second 1.23x  (r1 r2 ...)': the median block ratio and every block's."""
+    first, second = names
+    ratios = [a / b for a, b in zip(times[first], times[second], strict=True)]
+    return (
+        f"{first}/{second} {statistics.median(ratios):.2f}x  "
+        f"({' '.join(f'{r:.2f}' for r in ratios)})"
+    )
+
+
 def side_by_side(
     what: str, names: tuple[str, str], block_us: Callable[[str], float], blocks: int
 ) -> None:
-    """``blocks`` alternating pairs of timings ``block_us(name)`` (the order flipped every
-    block, so drift hits both alike); prints both medians and the first / second ratio."""
+    """``alternate`` over timings ``block_us(name)``; prints both medians and the first /
+    second ratio."""
     first, second = names
-    times: dict[str, list[float]] = {first: [], second: []}
-    for b in range(blocks):
-        for name in names if b % 2 == 0 else names[::-1]:
-            times[name].append(block_us(name))
-    ratios = [a / b for a, b in zip(times[first], times[second], strict=True)]
+    times, _ = alternate(names, lambda name, _b: (block_us(name), None), blocks)
     print(
         f"  {what:13s} {first} {statistics.median(times[first]):7.1f} us  "
-        f"{second} {statistics.median(times[second]):7.1f} us  "
-        f"{first}/{second} {statistics.median(ratios):.2f}x  "
-        f"({' '.join(f'{r:.2f}' for r in ratios)})"
+        f"{second} {statistics.median(times[second]):7.1f} us  {ratio_text(times, names)}"
     )
 
 
