@@ -12,8 +12,9 @@ import contextlib
 import json
 import os
 import shutil
+import stat
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,7 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temp path beside ``path`` (same suffix, so writers that go by the name pick
     the right format) for the caller to write; on success it is fsynced and replaces
     ``path``, on any error it is removed and ``path`` is left as it was."""
-    path = Path(path)
+    path = _regular_target(Path(path), str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
     os.close(fd)
@@ -71,13 +72,39 @@ def check_writable_dir(path: str | os.PathLike, what: str) -> Path:
     return path
 
 
-def check_writable_file(path: str | os.PathLike, what: str) -> Path:
-    """The same for an output file: its folder must take a new file; it is not a folder."""
+def check_writable_file(
+    path: str | os.PathLike, what: str, suffixes: Collection[str] | None = None
+) -> Path:
+    """The same for an output file: its folder must take a new file; it is not a folder,
+    a device or a pipe; with ``suffixes``, its extension is one of them (the writer picks
+    the format by name, so a wrong one would fail only after the work)."""
+    if not str(path):
+        raise ConfigError(f"{what} needs a file name")
     path = Path(path)
     if path.is_dir():
         raise ConfigError(f"{what} {path} is a directory; give a file name")
-    _probe_dir(path.parent, f"{what} {path}")
+    if suffixes is not None and path.suffix.lower() not in suffixes:
+        have = f"'{path.suffix}'" if path.suffix else "no extension"
+        raise ConfigError(
+            f"{what} {path}: unsupported file type ({have}); use {', '.join(sorted(suffixes))}"
+        )
+    target = _regular_target(path, f"{what} {path}")
+    _probe_dir(target.parent, f"{what} {path}")
     return path
+
+
+def _regular_target(path: Path, label: str) -> Path:
+    """The file an atomic write replaces: a symlink's target (the write goes through the
+    link, which stays), the path itself otherwise; a device, pipe or socket is refused,
+    since replacing it would delete it rather than write to it."""
+    target = Path(os.path.realpath(path)) if path.is_symlink() else path
+    try:
+        mode = os.stat(target).st_mode
+    except OSError:
+        return target  # a new file
+    if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+        raise ConfigError(f"{label} is not a regular file; give a file path")
+    return target
 
 
 def _probe_dir(folder: Path, label: str) -> None:

@@ -39,3 +39,38 @@ def test_writes_replace_whole_files_with_normal_permissions(tmp_path):
 def test_an_output_path_that_is_a_folder_is_one_line(tmp_path):
     with pytest.raises(ConfigError, match="is a directory; give a file name"):
         check_writable_file(tmp_path, "--json")
+
+
+def test_a_write_through_a_symlink_replaces_its_target_and_keeps_the_link(tmp_path):
+    target = write_text_atomic(tmp_path / "real.json", "old")
+    link = tmp_path / "link.json"
+    link.symlink_to(target.name)
+    assert check_writable_file(link, "--json") == link
+    write_text_atomic(link, "new")
+    assert link.is_symlink() and os.readlink(link) == "real.json"
+    assert target.read_text() == "new"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.json", "real.json"]
+
+
+def test_a_pipe_or_device_is_refused_before_work_and_left_in_place(tmp_path):
+    fifo = tmp_path / "out.json"
+    os.mkfifo(fifo)
+    with pytest.raises(ConfigError, match=r"^--json .*out.json is not a regular file"):
+        check_writable_file(fifo, "--json")
+    with pytest.raises(ConfigError, match="is not a regular file"), atomic_output(fifo):
+        pass
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    with pytest.raises(ConfigError, match="not a regular file"):
+        check_writable_file("/dev/null", "--json")
+
+
+def test_an_empty_name_or_a_wrong_extension_is_one_line(tmp_path):
+    with pytest.raises(ConfigError, match="^--json needs a file name$"):
+        check_writable_file("", "--json")
+    pngs = {".png", ".jpg"}
+    with pytest.raises(ConfigError, match=r"unsupported file type \('.txt'\); use .jpg, .png$"):
+        check_writable_file(tmp_path / "a.txt", "--out", pngs)
+    with pytest.raises(ConfigError, match=r"\(no extension\)"):
+        check_writable_file(tmp_path / "a", "--out", pngs)
+    assert check_writable_file(tmp_path / "a.PNG", "--out", pngs) == tmp_path / "a.PNG"
+    assert list(tmp_path.iterdir()) == []

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import math
 import sys
 from collections.abc import Callable
 
@@ -39,8 +40,40 @@ def add_goal_horizon(p: argparse.ArgumentParser) -> None:
     """``--goal-horizon M`` for commands that run trained models."""
     p.add_argument(
         "--goal-horizon",
-        type=float,
+        type=positive_float,
         metavar="M",
         help="trained models see a waypoint at most M metres ahead on the way to the goal "
         "(our extension for goals farther than in training, e.g. 8; default: off, as CrowdNav)",
     )
+
+
+def seed_arg(text: str) -> int:
+    """argparse type for seeds: numpy and gymnasium take only integers >= 0, and a
+    negative one would fail inside a worker after the work began."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid seed {text!r}: give an integer >= 0") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"invalid seed {value}: seeds are integers >= 0")
+    return value
+
+
+def finite_float(text: str) -> float:
+    """argparse type for a real number: NaN and infinities are refused here, before they
+    reach a comparison that lets them through or a conversion that raises."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid number {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"invalid number {text!r}: give a finite value")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """argparse type for a finite number > 0 (lengths, horizons, durations)."""
+    value = finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"invalid value {text!r}: give a number > 0")
+    return value
