@@ -16,7 +16,7 @@ from socnav_mj import events, observation, robot, sensing
 from socnav_mj.config import EnvConfig
 from socnav_mj.crowd import Crowd
 from socnav_mj.env_setup import SceneLike, resolve_env
-from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError
+from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError, suggest
 from socnav_mj.obstacles import ObstacleSet
 from socnav_mj.reward import reward
 from socnav_mj.scenarios import Scenario, sample
@@ -102,9 +102,8 @@ class SocNavEnv(gym.Env):
     # ------------------------------------------------------------------ episode
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        scenario = _scenario_option(options)
         super().reset(seed=seed)
-        options = options or {}
-        scenario = options.get("scenario")
         if scenario is None:
             scenario = sample(self.np_random, self.cfg.scenario, self.obstacles)
         elif scenario.n_humans > self.n_max:
@@ -257,14 +256,16 @@ class SocNavEnv(gym.Env):
     def _validate_action(self, action: Any) -> tuple[float, float]:
         what = "(v, omega) in m/s and rad/s" if self.unicycle else "(vx, vy) in m/s"
         try:
-            a = np.asarray(action, dtype=float)
+            a = np.asarray(action)
         except (TypeError, ValueError):
-            raise InvalidActionError(f"action must be 2 numbers {what}, got {action!r}") from None
+            a = np.asarray(None)
+        if a.dtype.kind not in "iuf":  # strings, objects, complex, bools: not a velocity
+            raise InvalidActionError(f"action must be 2 numbers {what}, got {action!r}")
         if a.shape != (2,):
             raise InvalidActionError(
                 f"action must have shape (2,) ({what}), got shape {np.shape(action)}"
             )
-        x, y = a.tolist()
+        x, y = a.astype(float).tolist()
         if not (math.isfinite(x) and math.isfinite(y)):
             raise InvalidActionError(f"action contains NaN or inf: {[x, y]}")
         return x, y
@@ -346,3 +347,28 @@ class SocNavEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+RESET_OPTIONS = ("scenario",)
+"""The keys ``SocNavEnv.reset(options=...)`` understands."""
+
+
+def _scenario_option(options: Any) -> Scenario | None:
+    """The scenario to replay from reset's ``options``, None to sample one; anything but a
+    dict of known keys is a one-line error (a typo would otherwise be a silent no-op)."""
+    if options is None:
+        return None
+    if not isinstance(options, dict):
+        raise ConfigError(f"reset options must be a dict, got {type(options).__name__}")
+    unknown = [k for k in options if k not in RESET_OPTIONS]
+    if unknown:
+        raise ConfigError(
+            f"unknown reset option {unknown[0]!r}{suggest(unknown[0], RESET_OPTIONS)}"
+        )
+    scenario = options.get("scenario")
+    if scenario is not None and not isinstance(scenario, Scenario):
+        raise ConfigError(
+            f"reset option 'scenario' must be a socnav_mj.scenarios.Scenario, "
+            f"got {type(scenario).__name__}"
+        )
+    return scenario

@@ -7,6 +7,7 @@ Scene, with the scene's robot sites applied where the config leaves them open.
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from typing import Any
 
 import mujoco
@@ -43,8 +44,16 @@ def resolve_env(
     if isinstance(config, EnvConfig):
         base = to_dict(config)
         env_name = config.name
+    elif config is None or isinstance(config, Mapping):
+        base = dict(config or {})
     else:
-        base = config or {}
+        raise ConfigError(
+            f"config must be a dict of config values or an EnvConfig, got {type(config).__name__}"
+        )
+    if not (scene is None or isinstance(scene, (Scene, mujoco.MjSpec, str, os.PathLike))):
+        raise ConfigError(
+            f"scene must be a scene file path, a Scene or an MjSpec, got {type(scene).__name__}"
+        )
     updates = deep_merge(base, nest({SHORTCUTS[k]: v for k, v in options.items()}))
     updates.pop("name", None)
     if isinstance(scene, (str, os.PathLike)):

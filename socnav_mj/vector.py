@@ -144,6 +144,8 @@ class SocNavVectorEnv(VectorEnv):
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
         """Start a new episode in every world; ``seed`` an int (world i gets seed + i), a
         list (one per world) or None (each world's generator goes on, or a fresh one)."""
+        if options is not None and not isinstance(options, dict):
+            raise ConfigError(f"reset options must be a dict, got {type(options).__name__}")
         if options:
             raise ConfigError(
                 f"reset options are not supported by the vector env: {sorted(options)}"
@@ -291,11 +293,14 @@ class SocNavVectorEnv(VectorEnv):
 
     def _validate_actions(self, actions: Any) -> np.ndarray:
         try:
-            a = np.asarray(actions, dtype=float)
+            a = np.asarray(actions)
         except (TypeError, ValueError):
+            a = np.asarray(None)
+        if a.dtype.kind not in "iuf":  # strings, objects, complex, bools: not velocities
             raise InvalidActionError(
                 f"actions must be ({self.num_envs}, 2) numbers, got {actions!r}"
-            ) from None
+            )
+        a = a.astype(float, copy=False)
         if a.shape != (self.num_envs, 2):
             raise InvalidActionError(
                 f"actions must have shape ({self.num_envs}, 2), got shape {np.shape(actions)}"

@@ -25,6 +25,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from socnav_mj.errors import ConfigError
 from socnav_mj.policies.features import N_FEATURES, N_SELF, rotate
 from socnav_mj.types import Kinematics
 
@@ -112,7 +113,11 @@ class RobotFrame(gym.Wrapper):
     def __init__(self, env: gym.Env, *, flatten: bool = False, slots: int | None = None) -> None:
         super().__init__(env)
         self.flatten = flatten
-        self.slots = env_slots(env.observation_space) if slots is None else slots
+        if slots is not None and (
+            isinstance(slots, bool) or not isinstance(slots, (int, np.integer)) or slots < 0
+        ):
+            raise ConfigError(f"RobotFrame slots must be an integer >= 0, got {slots!r}")
+        self.slots = env_slots(env.observation_space) if slots is None else int(slots)
         self.dict_space = robot_frame_space(env.observation_space, self.slots)
         """The Dict before flattening (``gym.spaces.unflatten(dict_space, obs)``)."""
         self.observation_space = (

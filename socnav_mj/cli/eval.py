@@ -13,7 +13,7 @@ import os
 import sys
 
 from socnav_mj import evaluation, presets
-from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
+from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors, seed_arg
 from socnav_mj.config import parse_overrides
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import check_writable_dir, check_writable_file, write_json_atomic
@@ -45,7 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=500,
         help="episodes per environment (default: 500; the study ran 50-200)",
     )
-    p.add_argument("--seed", type=int, default=1000, help="test case i uses seed SEED + i")
+    p.add_argument("--seed", type=seed_arg, default=1000, help="test case i uses seed SEED + i")
     p.add_argument(
         "--workers",
         type=int,
@@ -106,9 +106,11 @@ def main(argv: list[str] | None = None) -> int:
         raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
-    if args.json:
+    if args.json is not None:
         check_writable_file(args.json, "--json")
-    if args.video:
+    if args.video is not None:
+        if not args.video:
+            raise ConfigError("--video needs a directory name")
         check_writable_dir(args.video, "--video")
     updates = parse_overrides(args.set)
     if args.env:

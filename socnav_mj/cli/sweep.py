@@ -30,7 +30,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from socnav_mj import sweep
-from socnav_mj.cli.common import one_line_errors
+from socnav_mj.cli.common import one_line_errors, positive_float, seed_arg
 from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.files import check_writable_dir
 from socnav_mj.learning import stopping
@@ -42,7 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/sweep", help="sweep directory (default runs/sweep)")
     p.add_argument("--policies", nargs="+", choices=sweep.POLICIES, default=list(sweep.POLICIES))
     p.add_argument("--regimes", nargs="+", choices=list(sweep.REGIMES), default=list(sweep.REGIMES))
-    p.add_argument("--seeds", nargs="+", type=int, default=[0], help="training seeds")
+    p.add_argument("--seeds", nargs="+", type=seed_arg, default=[0], help="training seeds")
     p.add_argument("--workers", type=int, default=2, help="trials at a time (default 2)")
     p.add_argument("--backend", choices=["local", "ray"], default="local")
     p.add_argument("--address", help="with --backend ray: a cluster address (default: local)")
@@ -57,11 +57,11 @@ def build_parser() -> argparse.ArgumentParser:
         "original diverse-4, what Table 2 and Figure 3 need)",
     )
     p.add_argument("--eval-episodes", type=int, default=200, help="per environment")
-    p.add_argument("--eval-seed", type=int, default=1000, help="test case i uses SEED + i")
+    p.add_argument("--eval-seed", type=seed_arg, default=1000, help="test case i uses SEED + i")
     p.add_argument(
         "--goal-horizon",
         nargs="+",
-        type=float,
+        type=positive_float,
         default=[],
         metavar="M",
         help="also evaluate with the planner's goal horizon M (see socnav-eval)",
@@ -110,8 +110,6 @@ def _settings(args: argparse.Namespace) -> sweep.Settings:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
     if args.eval_episodes < 1:
         raise ConfigError(f"--eval-episodes must be >= 1, got {args.eval_episodes}")
-    if any(not m > 0 for m in args.goal_horizon):
-        raise ConfigError("--goal-horizon values must be > 0 metres")
     if args.address and args.backend != "ray":
         raise ConfigError("--address goes with --backend ray")
     if args.models and not args.eval_only:
@@ -313,6 +311,8 @@ def run_ray(
 @one_line_errors
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if args.export and not Path(args.out).is_dir():
+        raise ConfigError(f"--export: no sweep in {args.out} (no such directory); give its --out")
     settings = _settings(args)
     refs = references(args)
     if args.eval_only:

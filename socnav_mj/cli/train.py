@@ -17,8 +17,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
-from socnav_mj.cli.common import one_line_errors
+from socnav_mj.cli.common import one_line_errors, seed_arg
+from socnav_mj.errors import ConfigError
 from socnav_mj.files import check_writable_dir
 from socnav_mj.learning.run_config import RunConfig, TrainConfig, make_run_config
 from socnav_mj.learning.training import prepare_run_dir
@@ -30,17 +32,21 @@ __all__ = ["RunConfig", "TrainConfig", "build_parser", "main", "resolve_config"]
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="socnav-train", description=__doc__.split("\n")[0])
     p.add_argument("--policy", choices=[k.value for k in PolicyKind], required=True)
-    p.add_argument("--regime", choices=sorted(r.value for r in Regime), default="baseline")
+    p.add_argument(
+        "--regime",
+        choices=sorted(r.value for r in Regime),
+        help="training regime (default baseline)",
+    )
     p.add_argument(
         "--curriculum",
         metavar="ENV:MODEL:N,...",
-        help="custom stages instead of the regime, e.g. SimpleCircle:orca:5000,"
+        help="custom stages instead of a regime, e.g. SimpleCircle:orca:5000,"
         "SimpleSquare:diverse:5000",
     )
     p.add_argument("--out", required=True, help="run directory")
     p.add_argument("--episodes", type=int, help="RL episodes (default 10000)")
     p.add_argument("--il-episodes", type=int, help="imitation episodes (default 3000)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed_arg, default=0, help="training seed (default 0)")
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
     p.add_argument(
         "--set",
@@ -57,9 +63,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def resolve_config(args: argparse.Namespace) -> RunConfig:
+    if args.curriculum is not None:
+        if not args.curriculum.strip():
+            raise ConfigError("--curriculum needs stages, e.g. SimpleCircle:orca:5000")
+        if args.regime is not None:
+            raise ConfigError("--curriculum replaces the regime's stages: give --regime or it")
     return make_run_config(
         args.policy,
-        args.regime,
+        args.regime or Regime.BASELINE.value,
         seed=args.seed,
         device=args.device,
         episodes=args.episodes,
@@ -73,6 +84,8 @@ def resolve_config(args: argparse.Namespace) -> RunConfig:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     run = resolve_config(args)
+    if args.resume and not Path(args.out).is_dir():
+        raise ConfigError(f"nothing to resume: {args.out} does not exist (start without --resume)")
     out = check_writable_dir(args.out, "--out")
     resume = prepare_run_dir(out, run, resume=args.resume, overwrite=args.overwrite)
 

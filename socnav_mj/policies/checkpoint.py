@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -68,19 +69,21 @@ def load_model(
     SNT ``ValueNetwork`` state dict (``rl_model.pth``; see socnav_mj.policies.crowdnav)."""
     p = resolve_model_path(path)
     try:
-        blob = torch.load(p, map_location="cpu", weights_only=True)
+        with warnings.catch_warnings():  # torch warns about foreign pickles; we judge the content
+            warnings.simplefilter("ignore")
+            blob = torch.load(p, map_location="cpu", weights_only=True)
     except Exception as exc:  # unpickling errors come in many types
         raise CheckpointError(
             f"{p} is not a socnav_mj model file or a CrowdNav state dict ({type(exc).__name__})"
         ) from None
     if crowdnav.looks_like_crowdnav(blob):
         return _load_crowdnav(p, blob, expected_kind)
-    try:
-        kind = blob["kind"]
-    except Exception as exc:
+    kind = blob.get("kind") if isinstance(blob, dict) else None
+    if not isinstance(kind, str):
+        what = "no policy 'kind' name" if isinstance(blob, dict) else f"a {type(blob).__name__}"
         raise CheckpointError(
-            f"{p} is not a socnav_mj model file or a CrowdNav state dict ({type(exc).__name__})"
-        ) from None
+            f"{p} is not a socnav_mj model file or a CrowdNav state dict ({what})"
+        )
     if kind not in NETWORKS:
         raise CheckpointError(f"{p} holds an unknown policy kind {kind!r}")
     if expected_kind is not None and kind != expected_kind:

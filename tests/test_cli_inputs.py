@@ -1,0 +1,190 @@
+"""Bad input to socnav-eval, socnav-train and socnav-sweep and to the Python API: one line,
+exit status 2, before any work; nothing created or changed on disk."""
+
+import os
+import pickle
+import re
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+import socnav_mj  # noqa: F401  (registers the ids)
+from socnav_mj.cli import eval as eval_cli
+from socnav_mj.cli import sweep as sweep_cli
+from socnav_mj.cli import train as train_cli
+from socnav_mj.env import SocNavEnv
+from socnav_mj.errors import ConfigError, InvalidActionError
+from socnav_mj.policies.checkpoint import CheckpointError, load_model
+from socnav_mj.vector import SocNavVectorEnv
+from socnav_mj.wrappers import RobotFrame
+
+
+def refused(main, argv, capsys, message: str) -> str:
+    """Run a CLI in-process; it must exit 2 and name ``message`` on stderr."""
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2, err
+    assert message in err and "Traceback" not in err, err
+    return err
+
+
+def one_line(err: str) -> None:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+
+
+@pytest.mark.parametrize("seed", ["-1", "x", "1.5"])
+def test_seeds_are_integers_from_zero_in_every_command(seed, capsys, tmp_path):
+    run = ["--episodes", "1", "--workers", "1", "--no-progress"]
+    refused(eval_cli.main, ["--env", "SimpleCircle", "--seed", seed, *run], capsys, "--seed")
+    out = tmp_path / "t"
+    train = ["--policy", "cadrl", "--out", str(out), "--episodes", "1", "--il-episodes", "1"]
+    refused(train_cli.main, [*train, "--seed", seed], capsys, "invalid seed")
+    sweep = ["--out", str(tmp_path / "s"), "--policies", "cadrl", "--regimes", "baseline"]
+    refused(sweep_cli.main, [*sweep, "--seeds", "0", seed], capsys, "invalid seed")
+    refused(sweep_cli.main, [*sweep, "--eval-seed", seed], capsys, "invalid seed")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_eval_output_paths_are_checked_before_work(capsys, tmp_path):
+    run = ["--env", "SimpleCircle", "--episodes", "1", "--workers", "1", "--no-progress"]
+    one_line(refused(eval_cli.main, [*run, "--json", ""], capsys, "--json needs a file name"))
+    one_line(refused(eval_cli.main, [*run, "--video", ""], capsys, "--video needs a directory"))
+    fifo = tmp_path / "pipe.json"
+    os.mkfifo(fifo)
+    one_line(refused(eval_cli.main, [*run, "--json", str(fifo)], capsys, "not a regular file"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe.json"]
+
+
+@pytest.mark.parametrize(
+    "extra,message",
+    [
+        (["--regime", "baseline", "--curriculum", "SimpleCircle:orca:1"], "give --regime or it"),
+        (["--curriculum", " "], "--curriculum needs stages"),
+        (["--resume"], "nothing to resume"),
+    ],
+)
+def test_train_refuses_contradictions_and_creates_nothing(extra, message, capsys, tmp_path):
+    argv = ["--policy", "cadrl", "--out", str(tmp_path / "run"), "--episodes", "1", *extra]
+    one_line(refused(train_cli.main, argv, capsys, message))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_train_without_a_regime_is_the_baseline():
+    args = train_cli.build_parser().parse_args(["--policy", "cadrl", "--out", "x"])
+    assert train_cli.resolve_config(args) == train_cli.resolve_config(
+        train_cli.build_parser().parse_args(
+            ["--policy", "cadrl", "--out", "x", "--regime", "baseline"]
+        )
+    )
+
+
+@pytest.mark.parametrize("horizon", ["0", "-2", "nan", "inf"])
+def test_sweep_goal_horizons_are_positive_numbers(horizon, capsys, tmp_path):
+    argv = ["--out", str(tmp_path / "s"), "--eval-only", "--goal-horizon", "8", horizon]
+    refused(sweep_cli.main, argv, capsys, "--goal-horizon")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sweep_export_needs_an_existing_sweep(capsys, tmp_path):
+    argv = ["--out", str(tmp_path / "none"), "--export", str(tmp_path / "models")]
+    one_line(refused(sweep_cli.main, argv, capsys, "--export: no sweep in"))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_foreign_pickles_are_one_line_checkpoint_errors(tmp_path, recwarn):
+    tensor, proto4, nokind, listkind = (tmp_path / f"{n}.pt" for n in ("t", "p4", "nk", "lk"))
+    torch.save(torch.zeros(3), tensor)
+    proto4.write_bytes(pickle.dumps({"kind": "sarl"}, protocol=4))
+    torch.save({"state_dict": {}}, nokind)
+    torch.save({"kind": ["sarl"]}, listkind)
+    for path, what in [
+        (tensor, "(a Tensor)"),
+        (proto4, "(UnpicklingError)"),
+        (nokind, "no policy 'kind' name"),
+        (listkind, "no policy 'kind' name"),
+    ]:
+        with pytest.raises(CheckpointError, match=f"{path.name}.*{re.escape(what)}"):
+            load_model(path)
+    assert not [w for w in recwarn if issubclass(w.category, UserWarning)]  # one stderr line
+
+
+@pytest.mark.parametrize(
+    "action",
+    [
+        [0.5 + 1j, 0.0],
+        ["0", "1"],
+        [0, "1"],
+        [True, False],
+        [None, 1.0],
+        {"v": 1},
+        [[1.0], [2.0, 3.0]],
+    ],
+)
+def test_actions_must_be_real_numbers(action):
+    env = SocNavEnv("SimpleCircle", n_humans=1)
+    env.reset(seed=0)
+    with pytest.raises(InvalidActionError, match=r"2\) numbers|2 numbers"):
+        env.step(action)
+    venv = SocNavVectorEnv("SimpleCircle", num_envs=2, n_humans=1)
+    venv.reset(seed=0)
+    with pytest.raises(InvalidActionError, match=r"2\) numbers|2 numbers"):
+        venv.step([action, action])
+
+
+def test_integer_and_float32_actions_still_drive_the_robot():
+    a, b = SocNavEnv("SimpleCircle", n_humans=1), SocNavEnv("SimpleCircle", n_humans=1)
+    a.reset(seed=4)
+    b.reset(seed=4)
+    oa = a.step(np.array([1, 0], dtype=np.int64))[0]
+    ob = b.step([1.0, 0.0])[0]
+    np.testing.assert_array_equal(oa["robot"], ob["robot"])
+    assert oa["robot"][2] == pytest.approx(1.0, abs=1e-3)  # vx reached within the step
+    a.step(np.array([0.25, 0.5], dtype=np.float32))
+
+
+@pytest.mark.parametrize(
+    "options,message",
+    [
+        ("x", "reset options must be a dict, got str"),
+        ({"foo": 1}, "unknown reset option 'foo'"),
+        ({"scenaro": None}, "did you mean 'scenario'"),
+        ({"scenario": "x"}, "must be a socnav_mj.scenarios.Scenario, got str"),
+    ],
+)
+def test_reset_options_are_checked(options, message):
+    env = SocNavEnv("SimpleCircle", n_humans=1)
+    with pytest.raises(ConfigError, match=message):
+        env.reset(seed=0, options=options)
+    obs, _ = env.reset(seed=0, options={})
+    again, _ = env.reset(seed=0)
+    np.testing.assert_array_equal(obs["robot"], again["robot"])
+
+
+def test_vector_reset_options_must_be_a_dict():
+    venv = SocNavVectorEnv("SimpleCircle", num_envs=2, n_humans=1)
+    with pytest.raises(ConfigError, match="must be a dict"):
+        venv.reset(seed=0, options="x")
+
+
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"config": "x"}, "config must be a dict of config values or an EnvConfig, got str"),
+        ({"config": [("crowd", 5)]}, "got list"),
+        ({"scene": 123}, "scene must be a scene file path, a Scene or an MjSpec, got int"),
+    ],
+)
+def test_make_refuses_config_and_scene_of_the_wrong_type(kwargs, message):
+    with pytest.raises(ConfigError, match=message):
+        gym.make("socnav_mj/SimpleCircle-v0", **kwargs)
+
+
+@pytest.mark.parametrize("slots", [-1, 1.5, True, "3"])
+def test_robot_frame_slots_are_counts(slots):
+    with pytest.raises(ConfigError, match="slots must be an integer >= 0"):
+        RobotFrame(SocNavEnv("SimpleCircle", n_humans=1), slots=slots)
+    assert RobotFrame(SocNavEnv("SimpleCircle", n_humans=1), slots=np.int64(3)).slots == 3
