@@ -10,8 +10,9 @@
     socnav-scene list hall.xml
     socnav-scene preview hall.xml --out hall.png
 
-Every edit rewrites the file atomically and re-validates the scene. Use a scene in an
-env with ``gymnasium.make(ID, scene="hall.xml")`` or ``--set scene=hall.xml``.
+Every edit rewrites the file atomically and re-validates the scene; a bad option or value
+is a one-line error before anything is written. Use a scene in an env with
+``gymnasium.make(ID, scene="hall.xml")`` or ``--set scene=hall.xml``.
 """
 
 from __future__ import annotations
@@ -19,11 +20,13 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import sys
 from pathlib import Path
+from typing import NoReturn
 
-from socnav_mj.cli.common import one_line_errors
-from socnav_mj.errors import ConfigError
+from socnav_mj.cli.common import finite_float, one_line_errors, positive_float
+from socnav_mj.errors import ConfigError, suggest
 from socnav_mj.types import ObstacleKind
 
 EMPTY = """<mujoco model="scene">
@@ -40,12 +43,50 @@ EMPTY = """<mujoco model="scene">
 """
 
 
+# the preview's formats: imageio picks its writer by the extension, so check it first
+PREVIEW_SUFFIXES = (".png", ".jpg", ".jpeg")
+NAME = re.compile(r"\w[\w.:-]{0,63}")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with the project's one-line errors: a bad option raises ConfigError, which
+    ``one_line_errors`` prints as ``error: ...`` with status 2 (argparse would print the
+    usage first); subcommands' parsers are of this class too."""
+
+    def error(self, message: str) -> NoReturn:
+        raise ConfigError(f"{message} (see {self.prog} --help)")
+
+
+def obstacle_name(text: str) -> str:
+    """argparse type for a new obstacle's name: ``list`` prints names in a column and
+    ``move`` / ``remove`` take them back as options, so no spaces, control characters or
+    leading dash."""
+    if not NAME.fullmatch(text):
+        raise argparse.ArgumentTypeError(
+            f"invalid name {text!r}: use up to 64 letters, digits, '_', '.', ':' or '-', "
+            "starting with a letter, digit or '_'"
+        )
+    return text
+
+
+def yaw_degrees(text: str) -> float:
+    """argparse type for --yaw: finite, and at most one turn either way (more is a typo)."""
+    value = finite_float(text)
+    if abs(value) > 360:
+        raise argparse.ArgumentTypeError(f"invalid yaw {text!r}: give degrees in -360..360")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="socnav-scene", description=__doc__.split("\n")[0])
+    p = _Parser(prog="socnav-scene", description=__doc__.split("\n")[0])
     sub = p.add_subparsers(dest="cmd", required=True)
     new = sub.add_parser("new", help="create a scene file")
     new.add_argument("file")
-    new.add_argument("--from", dest="template", help="a packaged scene (corridor, doorway, room)")
+    new.add_argument(
+        "--from",
+        dest="template",
+        help="a packaged scene (corridor, doorway, room) or a scene file's path",
+    )
     new.add_argument("--overwrite", action="store_true")
     for name, helptext in (
         ("add-wall", "a wall segment"),
@@ -56,21 +97,23 @@ def build_parser() -> argparse.ArgumentParser:
     ):
         q = sub.add_parser(name, help=helptext)
         q.add_argument("file")
-        q.add_argument("--name", required=True)
+        q.add_argument(
+            "--name", required=True, type=obstacle_name if name.startswith("add-") else str
+        )
         if name == "add-wall":
-            q.add_argument("--from", dest="start", nargs=2, type=float, required=True)
-            q.add_argument("--to", dest="end", nargs=2, type=float, required=True)
-            q.add_argument("--thickness", type=float, default=0.2)
+            q.add_argument("--from", dest="start", nargs=2, type=finite_float, required=True)
+            q.add_argument("--to", dest="end", nargs=2, type=finite_float, required=True)
+            q.add_argument("--thickness", type=positive_float, default=0.2)
         if name in ("add-box", "add-cylinder", "move"):
-            q.add_argument("--at", nargs=2, type=float, required=True)
+            q.add_argument("--at", nargs=2, type=finite_float, required=True)
         if name == "add-box":
-            q.add_argument("--half", nargs=2, type=float, required=True)
+            q.add_argument("--half", nargs=2, type=positive_float, required=True)
         if name == "add-cylinder":
-            q.add_argument("--radius", type=float, required=True)
+            q.add_argument("--radius", type=positive_float, required=True)
         if name in ("add-box", "move"):
             q.add_argument(
                 "--yaw",
-                type=float,
+                type=yaw_degrees,
                 default=None if name == "move" else 0.0,
                 help="rotation about the vertical axis, degrees",
             )
@@ -78,7 +121,7 @@ def build_parser() -> argparse.ArgumentParser:
     ls.add_argument("file")
     pv = sub.add_parser("preview", help="a top-down still PNG of the scene")
     pv.add_argument("file")
-    pv.add_argument("--out", required=True)
+    pv.add_argument("--out", required=True, help=f"the image: {', '.join(PREVIEW_SUFFIXES)}")
     pv.add_argument("--size", default="640x480")
     return p
 
@@ -87,18 +130,26 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     args = build_parser().parse_args(argv)
-    from socnav_mj.files import write_text_atomic
-    from socnav_mj.world.scene import Scene, scene_path
+    from socnav_mj.files import check_writable_file, write_text_atomic
+    from socnav_mj.world.scene import Scene, SceneError
 
     path = Path(args.file)
     if args.cmd == "new":
+        text = _template_text(args.template) if args.template is not None else EMPTY
+        try:
+            Scene.from_string(text)  # validate before writing
+        except SceneError as exc:
+            raise SceneError(f"--from {args.template}: {exc}") from None
+        check_writable_file(args.file, "scene file")  # the str: Path("") is "."
         if path.exists() and not args.overwrite:
             raise ConfigError(f"{path} exists: pass --overwrite to replace it")
-        text = scene_path(args.template).read_text() if args.template else EMPTY
-        Scene.from_string(text)  # validate before writing
         write_text_atomic(path, text)
         print(f"wrote {path}")
         return 0
+    if args.cmd == "preview":
+        from socnav_mj.recording.video import parse_size, scene_still
+
+        w, h = parse_size(args.size)
     scene = Scene.load(path)
     if args.cmd == "list":
         for o in scene.obstacles():
@@ -113,11 +164,10 @@ def main(argv: list[str] | None = None) -> int:
             )
         return 0
     if args.cmd == "preview":
-        from socnav_mj.recording.video import parse_size, scene_still
-
-        w, h = parse_size(args.size)
+        check_writable_file(args.out, "--out", PREVIEW_SUFFIXES)
         print(f"wrote {scene_still(scene, args.out, width=w, height=h)}")
         return 0
+    check_writable_file(path, "scene file")  # the edit replaces it: prove that can work first
     if args.cmd == "add-wall":
         scene.add_wall(args.name, tuple(args.start), tuple(args.end), thickness=args.thickness)
     elif args.cmd == "add-box":
@@ -132,6 +182,29 @@ def main(argv: list[str] | None = None) -> int:
     scene.save(path)
     print(f"wrote {path}")
     return 0
+
+
+def _template_text(name: str) -> str:
+    """The text ``new --from`` copies: a packaged scene's name or a scene file's path; a name
+    that is neither is an error that lists the packaged scenes."""
+    from socnav_mj.world.scene import scene_path, scenes_dir
+
+    p = scene_path(name)
+    if p.is_file():
+        try:
+            return p.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            reason = getattr(exc, "strerror", None) or str(exc)
+            raise ConfigError(f"--from {name}: cannot read {p} ({reason})") from None
+    bare = Path(name)
+    if not name or (bare.parent == Path(".") and bare.suffix in ("", ".xml") and not p.exists()):
+        packaged = sorted(f.stem for f in scenes_dir().glob("*.xml"))
+        raise ConfigError(
+            f"unknown template {name!r}{suggest(bare.stem, packaged)}; "
+            "--from also takes the path of a scene file"
+        )
+    what = "is not a file" if p.exists() else "does not exist"
+    raise ConfigError(f"--from {name}: scene file {p} {what}")
 
 
 if __name__ == "__main__":

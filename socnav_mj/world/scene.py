@@ -28,6 +28,12 @@ _TYPE_NAMES = {
 }
 OBSTACLE_CONTYPE = 2
 OBSTACLE_CONAFFINITY = 0
+LIMIT = 1e3
+"""The editing methods' bound on coordinates and sizes (m): MJCF keeps 6 significant digits,
+so below it a file rounds a value by under half a millimetre (MuJoCo's writer also drops a
+position's y and z beside an x of 1e12, and writes sizes under about 1e-15 as 0)."""
+MIN_SIZE = 1e-3
+"""The smallest size (m) the editing methods take: a half size, radius, thickness or length."""
 
 
 def scenes_dir() -> Path:
@@ -64,7 +70,8 @@ class Scene:
     def load(cls, path: str | os.PathLike) -> Scene:
         p = Path(path)
         if not p.is_file():
-            raise SceneError(f"scene file {p} does not exist")
+            what = "is not a file" if p.exists() else "does not exist"
+            raise SceneError(f"scene file {p} {what}")
         try:
             spec = mujoco.MjSpec.from_file(str(p))
         except ValueError as exc:
@@ -180,8 +187,19 @@ class Scene:
     ) -> None:
         """A box obstacle; ``half`` are half side lengths (m), ``yaw`` in rad."""
         self._check_new(name)
-        if min(half) <= 0:
-            raise ConfigError(f"box {name!r}: half sizes must be > 0, got {half}")
+        _check_coords(f"box {name!r}", "center", center)
+        _check_sizes(f"box {name!r}", "half sizes", half)
+        _check_yaw(f"box {name!r}", yaw)
+        self._put_box(name, center, half, yaw, height)
+
+    def _put_box(
+        self,
+        name: str,
+        center: tuple[float, float],
+        half: tuple[float, float],
+        yaw: float,
+        height: float,
+    ) -> None:
         self.spec.worldbody.add_geom(
             name=name,
             type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -202,25 +220,32 @@ class Scene:
         height: float = 1.0,
     ) -> None:
         """A wall segment from ``start`` to ``end`` (m): a thin box."""
+        self._check_new(name)
+        _check_coords(f"wall {name!r}", "start", start)
+        _check_coords(f"wall {name!r}", "end", end)
+        _check_sizes(f"wall {name!r}", "thickness", (thickness,))
         d = np.subtract(end, start)
         length = float(np.hypot(*d))
-        if length <= 0:
-            raise ConfigError(f"wall {name!r} has zero length")
+        if length < MIN_SIZE:
+            raise ConfigError(
+                f"wall {name!r} has {'zero length' if length == 0 else f'length {length:g} m'}: "
+                f"its start and end must be at least {MIN_SIZE:g} m apart"
+            )
         mid = (np.asarray(start) + np.asarray(end)) / 2
-        self.add_box(
+        self._put_box(
             name,
-            (mid[0], mid[1]),
+            (float(mid[0]), float(mid[1])),
             (length / 2, thickness / 2),
-            yaw=float(math.atan2(d[1], d[0])),
-            height=height,
+            float(math.atan2(d[1], d[0])),
+            height,
         )
 
     def add_cylinder(
         self, name: str, center: tuple[float, float], radius: float, *, height: float = 1.0
     ) -> None:
         self._check_new(name)
-        if radius <= 0:
-            raise ConfigError(f"cylinder {name!r}: radius must be > 0")
+        _check_coords(f"cylinder {name!r}", "center", center)
+        _check_sizes(f"cylinder {name!r}", "radius", (radius,))
         self.spec.worldbody.add_geom(
             name=name,
             type=mujoco.mjtGeom.mjGEOM_CYLINDER,
@@ -244,20 +269,91 @@ class Scene:
 
     def move(self, name: str, center: tuple[float, float], *, yaw: float | None = None) -> None:
         g = self._geom(name)
+        if not math.isnan(g.fromto[0]) or g.frame is not None:  # its pos is not its center
+            how = "by its fromto" if g.frame is None else "inside a <frame>"
+            raise ConfigError(
+                f"obstacle {name!r} is placed {how} in {self.source}: edit the file to move it"
+            )
+        _check_coords(f"obstacle {name!r}", "center", center)
+        if yaw is not None:
+            _check_yaw(f"obstacle {name!r}", yaw)
         g.pos = [center[0], center[1], g.pos[2]]
         if yaw is not None:
             g.quat = [math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]
+            g.alt.type = mujoco.mjtOrientation.mjORIENTATION_QUAT  # else a file's euler wins
         self.validate()
 
     def to_xml(self) -> str:
         return self.spec.to_xml()
 
     def save(self, path: str | os.PathLike) -> Path:
+        """Write the scene as MJCF, atomically, once its text is known to load back as the
+        same obstacles (MuJoCo's writer rounds to 6 digits and can drop far-off values)."""
         from socnav_mj.files import write_text_atomic
 
-        return write_text_atomic(path, self.to_xml())
+        text = self.to_xml()
+        self._check_written(text)
+        return write_text_atomic(path, text)
+
+    def _check_written(self, text: str) -> None:
+        hint = (
+            f"keep coordinates between -{LIMIT:g} and {LIMIT:g} m "
+            f"and sizes of at least {MIN_SIZE:g} m"
+        )
+        try:
+            spec = mujoco.MjSpec.from_string(text)
+            spec.modelfiledir = self.spec.modelfiledir  # assets resolve as in the source
+            back = Scene(spec, source=self.source).obstacles()
+        except (ValueError, SceneError) as exc:
+            raise SceneError(
+                f"scene {self.source} would be written as a file that does not load "
+                f"({_first_line(exc)}): {hint}"
+            ) from None
+        mine = self.obstacles()
+        for a, b in zip(mine, back, strict=False):
+            same = (
+                (a.name, a.kind) == (b.name, b.kind)
+                and np.allclose(a.center, b.center, rtol=1e-5, atol=1e-6)
+                and np.allclose(a.half, b.half, rtol=1e-5, atol=1e-6)
+                and abs(math.remainder(a.yaw - b.yaw, 2 * math.pi)) < 1e-4
+            )
+            if not same:
+                raise SceneError(
+                    f"scene {self.source}: obstacle {a.name!r} would not be written as it is "
+                    f"(center {_numbers(a.center)}, half {_numbers(a.half)}): {hint}"
+                )
+        if len(mine) != len(back):
+            raise SceneError(f"scene {self.source} would be written with obstacles missing")
+
+
+def _check_coords(what: str, label: str, values: tuple[float, ...]) -> None:
+    """Refuse NaN, infinities and far-off points before they reach the spec: MuJoCo compiles
+    them, then writes a file that no longer loads or has lost coordinates."""
+    if not all(math.isfinite(v) and abs(v) <= LIMIT for v in values):
+        raise ConfigError(
+            f"{what}: {label} {_numbers(values)} must be between -{LIMIT:g} and {LIMIT:g} m"
+        )
+
+
+def _check_sizes(what: str, label: str, values: tuple[float, ...]) -> None:
+    if not all(math.isfinite(v) and MIN_SIZE <= v <= LIMIT for v in values):
+        raise ConfigError(
+            f"{what}: {label} {_numbers(values)} must be between {MIN_SIZE:g} and {LIMIT:g} m"
+        )
+
+
+def _check_yaw(what: str, yaw: float) -> None:
+    if not math.isfinite(yaw):
+        raise ConfigError(f"{what}: yaw {yaw} must be a finite angle")
+
+
+def _numbers(values: tuple[float, ...]) -> str:
+    text = ", ".join(f"{float(v):g}" for v in values)
+    return text if len(values) == 1 else f"({text})"
 
 
 def _first_line(exc: Exception) -> str:
     text = str(exc).strip().splitlines()
+    if len(text) > 1 and text[0].endswith(":"):  # "XML parse error 8:" says where next
+        return f"{text[0]} {text[1]}"
     return text[0] if text else type(exc).__name__
