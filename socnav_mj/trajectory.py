@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from socnav_mj.errors import SocNavError
+from socnav_mj.errors import ConfigError
 from socnav_mj.files import write_bytes_atomic
 
 
@@ -145,13 +145,18 @@ def save(traj: Trajectory, path: str | os.PathLike) -> Path:
 
 
 def load(path: str | os.PathLike) -> Trajectory:
-    """Read a trajectory written by ``save`` (numpy only: no MuJoCo needed)."""
+    """Read a trajectory written by ``save`` (numpy only: no MuJoCo needed). A missing,
+    foreign, truncated or corrupt file is a one-line ConfigError, never a traceback."""
     try:
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z["__meta__"]))  # files before robot_trace lack it: default
             arrays = {k: z[k] for k in _ARRAYS if k in z.files}
             extras = {k[len("extra.") :]: z[k] for k in z.files if k.startswith("extra.")}
-    except (OSError, KeyError, ValueError) as exc:
-        raise SocNavError(f"{path} is not a socnav_mj trajectory file ({exc})") from None
-    extra_meta = meta.pop("meta", {})
-    return Trajectory(**meta, **arrays, extras=extras, meta=extra_meta)
+        extra_meta = meta.pop("meta", {})
+        return Trajectory(**meta, **arrays, extras=extras, meta=extra_meta)
+    # a damaged file fails deep in zipfile, zlib, numpy's header parser (SyntaxError,
+    # TokenError), json or the constructor (missing or unknown fields): any of them means
+    # the same to the user, so all are one error
+    except Exception as exc:
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise ConfigError(f"{path} is not a socnav_mj trajectory file ({reason})") from None

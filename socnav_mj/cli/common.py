@@ -77,3 +77,11 @@ def positive_float(text: str) -> float:
     if value <= 0:
         raise argparse.ArgumentTypeError(f"invalid value {text!r}: give a number > 0")
     return value
+
+
+def nonempty(text: str) -> str:
+    """argparse type for names and paths: an empty one would silently mean a default (ORCA,
+    no replay, the current folder) instead of what was meant."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("give a non-empty value")
+    return text

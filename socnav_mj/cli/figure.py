@@ -1,4 +1,4 @@
-"""``socnav-figure``: the study's figures as PNG.
+"""``socnav-figure``: the study's figures as PNG (or any format matplotlib saves: PDF, SVG, ...).
 
     socnav-figure trajectory --replay videos/X.npz --out fig/traj.png
     socnav-figure trajectory --model runs/cd-sarl --env DenseCircle --human-model diverse \\
@@ -15,33 +15,47 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
+from socnav_mj.cli.common import (
+    add_goal_horizon,
+    env_name_from_id,
+    finite_float,
+    nonempty,
+    one_line_errors,
+    positive_float,
+    seed_arg,
+)
 from socnav_mj.config import parse_overrides
 from socnav_mj.errors import ConfigError
-from socnav_mj.files import check_writable_file, write_json_atomic
+from socnav_mj.files import atomic_output, check_writable_file, write_json_atomic
 from socnav_mj.types import CrowdMix
+
+if TYPE_CHECKING:
+    from socnav_mj.evaluation import EvalTask
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="socnav-figure", description=__doc__.split("\n")[0])
     sub = p.add_subparsers(dest="figure", required=True)
     t = sub.add_parser("trajectory", help="agent discs every second and the robot's path")
-    t.add_argument("--replay", metavar="NPZ", help="a saved trajectory")
-    t.add_argument("--policy")
-    t.add_argument("--model", metavar="DIR")
-    t.add_argument("--every", type=float, default=1.0, help="seconds between discs")
+    t.add_argument("--replay", type=nonempty, metavar="NPZ", help="a saved trajectory")
+    t.add_argument("--policy", type=nonempty)
+    t.add_argument("--model", type=nonempty, metavar="DIR")
+    t.add_argument("--every", type=positive_float, default=1.0, help="seconds between discs")
     h = sub.add_parser("heatmap", help="80 action values on a polar grid, side by side")
-    h.add_argument("--models", nargs="+", required=True, metavar="DIR")
-    h.add_argument("--labels", nargs="+", help="panel titles (default: the models' names)")
-    h.add_argument("--time", type=float, default=0.0, help="seconds into the episode")
+    h.add_argument("--models", type=nonempty, nargs="+", required=True, metavar="DIR")
+    h.add_argument(
+        "--labels", type=nonempty, nargs="+", help="panel titles (default: the models' names)"
+    )
+    h.add_argument("--time", type=finite_float, default=0.0, help="seconds into the episode")
     for q in (t, h):
-        q.add_argument("--env", default="SimpleCircle")
+        q.add_argument("--env", type=nonempty, default="SimpleCircle")
         q.add_argument("--human-model", choices=[m.value for m in CrowdMix])
-        q.add_argument("--seed", type=int, default=1000)
-        q.add_argument("--out", required=True, help="PNG path")
+        q.add_argument("--seed", type=seed_arg, default=1000)
+        q.add_argument("--out", required=True, help="image path (.png, .pdf, .svg, ...)")
         q.add_argument(
             "--set",
             metavar="KEY=VALUE",
@@ -53,17 +67,58 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def figure_suffixes() -> set[str]:
+    """The extensions matplotlib saves by name (it picks the format from it), so a wrong one
+    fails before the figure is computed; .pgf only where its TeX system is installed, since
+    it needs one to measure the text."""
+    import shutil
+
+    import matplotlib
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    kinds = set(FigureCanvasBase.get_supported_filetypes())
+    if shutil.which(matplotlib.rcParams["pgf.texsystem"]) is None:
+        kinds.discard("pgf")
+    return {f".{k}" for k in kinds}
+
+
+def check_kinematics(policies: list, task: EvalTask) -> EvalTask:
+    """The task with the robot the policies drive; policies of another kinematics than the
+    env's robot (``--set robot.kinematics=...``) are a one-line error, as in socnav-eval."""
+    kinds = {p.kinematics for p in policies}
+    if len(kinds) > 1:
+        have = ", ".join(f"{p.name} {p.kinematics}" for p in policies)
+        raise ConfigError(f"the models drive robots of different kinematics ({have})")
+    policy = policies[0]
+    task = task.for_robot(policy.kinematics)
+    robot = task.resolved_config().robot.kinematics
+    if robot != policy.kinematics:
+        raise ConfigError(
+            f"policy {policy.name} drives a {policy.kinematics} robot, the env's robot is "
+            f"{robot} (set robot.kinematics={policy.kinematics})"
+        )
+    return task
+
+
 def heatmap(args: argparse.Namespace) -> int:
     from socnav_mj.evaluation import EvalTask
     from socnav_mj.policies.value_policy import load_value_policy
     from socnav_mj.recording.figures import value_heatmap
 
-    policies = [load_value_policy(m, goal_horizon=args.goal_horizon) for m in args.models]
-    labels = args.labels or [p.name for p in policies]
-    if len(labels) != len(policies):
-        raise ConfigError(f"--labels needs {len(policies)} names, got {len(labels)}")
+    if args.time < 0:
+        raise ConfigError(f"--time must be >= 0 s, got {args.time:g}")
+    if args.labels is not None and len(args.labels) != len(args.models):
+        raise ConfigError(f"--labels needs {len(args.models)} names, got {len(args.labels)}")
     task = EvalTask(env_name_from_id(args.env), args.human_model, parse_overrides(args.set))
     task.validate()
+    policies = [load_value_policy(m, goal_horizon=args.goal_horizon) for m in args.models]
+    labels = args.labels or [p.name for p in policies]
+    task = check_kinematics(policies, task)
+    limit = task.resolved_config().time_limit
+    if args.time > limit:
+        raise ConfigError(f"--time {args.time:g} s is past the episode's {limit:g} s time limit")
+    check_writable_file(args.out, "--out", figure_suffixes())
+    check_writable_file(f"{args.out}.json", "--out's values file")
     env = task.make_env().unwrapped
     obs, _ = env.reset(seed=args.seed)
     steps = round(args.time / env.dt)
@@ -79,14 +134,15 @@ def heatmap(args: argparse.Namespace) -> int:
         (label, p.planner.evaluate(obs, pred)[0]) for label, p in zip(labels, policies, strict=True)
     ]
     goal = obs["robot"][5:7] - obs["robot"][0:2]
-    out, cells = value_heatmap(
-        panels,
-        args.out,
-        goal_angle=float(np.arctan2(goal[1], goal[0])),
-        suptitle=f"{task.label} seed {args.seed}, t = {env.time:.2f} s",
-    )
+    with atomic_output(args.out) as tmp:  # value_heatmap saves in place: keep the old file
+        _, cells = value_heatmap(
+            panels,
+            tmp,
+            goal_angle=float(np.arctan2(goal[1], goal[0])),
+            suptitle=f"{task.label} seed {args.seed}, t = {env.time:.2f} s",
+        )
     write_json_atomic(
-        str(out) + ".json",
+        f"{args.out}.json",
         {
             "time": env.time,
             "seed": args.seed,
@@ -95,7 +151,7 @@ def heatmap(args: argparse.Namespace) -> int:
             "values": {lb: v.tolist() for lb, v in panels},
         },
     )
-    print(f"wrote {out} ({', '.join(f'{c} cells' for c in cells)})")
+    print(f"wrote {args.out} ({', '.join(f'{c} cells' for c in cells)})")
     return 0
 
 
@@ -103,8 +159,9 @@ def trajectory(args: argparse.Namespace) -> int:
     from socnav_mj import trajectory as tr
     from socnav_mj.recording.figures import trajectory_figure
 
-    if args.replay:
+    if args.replay is not None:
         traj = tr.load(args.replay)
+        check_writable_file(args.out, "--out", figure_suffixes())
     else:
         from socnav_mj.evaluation import EvalTask
         from socnav_mj.policies.factory import policy_factory
@@ -113,17 +170,20 @@ def trajectory(args: argparse.Namespace) -> int:
         task = EvalTask(env_name_from_id(args.env), args.human_model, parse_overrides(args.set))
         task.validate()
         policy = policy_factory(args.policy, args.model, args.goal_horizon)()
-        traj = run_episode(task.for_robot(policy.kinematics).make_env(), policy, args.seed)
-    if args.every <= 0:
-        raise ConfigError("--every must be > 0")
-    print(f"wrote {trajectory_figure(traj, args.out, every_s=args.every)}")
+        task = check_kinematics([policy], task)
+        check_writable_file(args.out, "--out", figure_suffixes())
+        traj = run_episode(task.make_env(), policy, args.seed)
+    # a longer --every draws the start alone; capped, every / dt cannot overflow round()
+    every = min(args.every, max(traj.duration, traj.dt))
+    with atomic_output(args.out) as tmp:  # trajectory_figure saves in place: keep the old file
+        trajectory_figure(traj, tmp, every_s=every)
+    print(f"wrote {args.out}")
     return 0
 
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    check_writable_file(args.out, "--out")
     return heatmap(args) if args.figure == "heatmap" else trajectory(args)
 
 

@@ -16,40 +16,67 @@ import argparse
 import os
 import sys
 from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING
 
-from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors
+from socnav_mj.cli.common import (
+    add_goal_horizon,
+    env_name_from_id,
+    finite_float,
+    nonempty,
+    one_line_errors,
+    seed_arg,
+)
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import atomic_output, check_writable_dir, check_writable_file
 from socnav_mj.types import CrowdMix
+
+if TYPE_CHECKING:
+    from socnav_mj.trajectory import Trajectory
+
+# What imageio writes as a still image through Pillow (TIFF would go through its deprecated
+# tifffile); the writer picks the format by the name, so another extension would fail only
+# after the frame was rendered.
+STILL_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".gif", ".webp")
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="socnav-render", description=__doc__.split("\n")[0])
     src = p.add_mutually_exclusive_group()
-    src.add_argument("--policy", help="orca (default), or with --model the expected kind")
-    src.add_argument("--replay", metavar="NPZ", help="render a saved trajectory instead")
-    p.add_argument("--model", metavar="DIR", help="a trained run directory or model .pt")
-    p.add_argument("--env", default="SimpleCircle", help="environment id or name")
+    src.add_argument(
+        "--policy", type=nonempty, help="orca (default), or with --model the expected kind"
+    )
+    src.add_argument(
+        "--replay", type=nonempty, metavar="NPZ", help="render a saved trajectory instead"
+    )
+    p.add_argument(
+        "--model", type=nonempty, metavar="DIR", help="a trained run directory or model .pt"
+    )
+    p.add_argument("--env", type=nonempty, default="SimpleCircle", help="environment id or name")
     p.add_argument("--human-model", choices=[m.value for m in CrowdMix])
-    p.add_argument("--seed", type=int, default=1000)
+    p.add_argument("--seed", type=seed_arg, default=1000)
     p.add_argument("--episodes", type=int, default=1, help="seeds SEED .. SEED + K - 1")
-    p.add_argument("--out", help="output directory for videos")
+    p.add_argument("--out", type=nonempty, help="output directory for videos")
     p.add_argument("--camera", choices=["top", "follow"], default="top")
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (even numbers)")
     p.add_argument("--fps", type=int, default=8, help="frames per second (4 = real time)")
-    p.add_argument("--scene", help="an MJCF scene (path or packaged name) for the env")
+    p.add_argument(
+        "--scene", type=nonempty, help="an MJCF scene (path or packaged name) for the env"
+    )
     p.add_argument(
         "--still",
         metavar="PNG",
-        help="write one PNG instead of a video: the --scene preview, or the frame "
-        "of --replay at --time",
+        help="write one image (PNG, JPEG, ...) instead of a video: the --scene preview, or "
+        "the frame of --replay at --time",
     )
     p.add_argument(
         "--draw-lidar",
         action="store_true",
         help="draw the robot's lidar beams (new episodes record the scan)",
     )
-    p.add_argument("--time", type=float, help="with --replay --still: seconds into the episode")
+    p.add_argument(
+        "--time", type=finite_float, help="with --replay --still: seconds into the episode"
+    )
     add_goal_horizon(p)
     return p
 
@@ -61,46 +88,25 @@ def main(argv: list[str] | None = None) -> int:
     from socnav_mj import trajectory
     from socnav_mj.recording import video as render
 
+    # every check first (options, then the inputs, then the output), so bad input is one
+    # line before any rendering or episode and before an output folder is made
     width, height = render.parse_size(args.size)
     if not 1 <= args.fps <= 60:
         raise ConfigError(f"--fps must be in 1..60, got {args.fps}")
-    if args.still:
-        check_writable_file(args.still, "--still")
-    elif args.out is not None:
-        check_writable_dir(args.out, "--out")
-    if args.still and args.replay:
-        import imageio.v3 as iio
-
-        traj = trajectory.load(args.replay)
-        t = traj.n_steps // 2 if args.time is None else round(args.time / traj.dt)
-        if not 0 <= t <= traj.n_steps:
-            raise ConfigError(f"--time must be within 0..{traj.duration:.2f} s")
-        frames = render.replay_frames(
-            traj,
-            width=width,
-            height=height,
-            camera=args.camera,
-            title=Path(args.replay).stem,
-            draw_lidar=args.draw_lidar,
+    if args.episodes < 1:
+        raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.time is not None and (args.replay is None or args.still is None):
+        raise ConfigError("--time picks the frame of a --still from a --replay: give both")
+    if args.still is None and args.out is None:
+        raise ConfigError("--out DIR is required for videos (or --still FILE for an image)")
+    traj = None if args.replay is None else trajectory.load(args.replay)
+    if traj is not None and args.draw_lidar and "lidar" not in traj.extras:
+        raise ConfigError(
+            f"--draw-lidar: {args.replay} holds no lidar scan; record the episode with the "
+            "lidar on (socnav-render --draw-lidar, or sensors.lidar.enabled)"
         )
-        for _ in range(t):
-            next(frames)
-        with atomic_output(args.still) as tmp:
-            iio.imwrite(tmp, next(frames))
-        frames.close()
-        print(f"wrote {args.still}")
-        return 0
-    if args.still:
-        if not args.scene:
-            raise ConfigError("--still needs --scene PATH (or --replay NPZ)")
-        from socnav_mj.world.scene import Scene, scene_path
-
-        scene = Scene.load(scene_path(args.scene))
-        still = render.scene_still(scene, args.still, width=width, height=height)
-        print(f"wrote {still}")
-        return 0
-    if args.out is None:
-        raise ConfigError("--out DIR is required for videos")
+    if args.still is not None:
+        return still(args, traj, render, width, height)
     out = Path(args.out)
 
     def video(traj, name: str, title: str) -> Path:
@@ -110,12 +116,11 @@ def main(argv: list[str] | None = None) -> int:
         )  # fmt: skip
         return render.write_video(frames, out / f"{name}.mp4", fps=args.fps)
 
-    if args.replay:
+    if traj is not None:
+        check_writable_dir(out, "--out")
         name = Path(args.replay).stem
-        print(f"wrote {video(trajectory.load(args.replay), name, name)}")
+        print(f"wrote {video(traj, name, name)}")
         return 0
-    if args.episodes < 1:
-        raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
     from socnav_mj.evaluation import EvalTask
     from socnav_mj.policies.factory import policy_factory
     from socnav_mj.recording import run_episode
@@ -126,6 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     task = EvalTask(env_name_from_id(args.env), args.human_model, updates)
     task.validate()
     policy = policy_factory(args.policy, args.model, args.goal_horizon)()
+    check_writable_dir(out, "--out")
     env = task.for_robot(policy.kinematics).make_env()
     for seed in range(args.seed, args.seed + args.episodes):
         traj = run_episode(env, policy, seed)
@@ -134,6 +140,44 @@ def main(argv: list[str] | None = None) -> int:
         traj.save(out / f"{name}.npz")
         path = video(traj, name, f"{task.label}  {policy.name}  seed {seed}")
         print(f"wrote {path} ({traj.n_steps} steps, {traj.outcome})")
+    return 0
+
+
+def still(
+    args: argparse.Namespace, traj: Trajectory | None, render: ModuleType, width: int, height: int
+) -> int:
+    """``--still``: one frame of a replay at ``--time`` (default: half way), or a scene."""
+    if traj is None:
+        if args.scene is None:
+            raise ConfigError("--still needs --scene PATH (or --replay NPZ)")
+        from socnav_mj.world.scene import Scene, scene_path
+
+        scene = Scene.load(scene_path(args.scene))
+        check_writable_file(args.still, "--still", STILL_SUFFIXES)
+        print(f"wrote {render.scene_still(scene, args.still, width=width, height=height)}")
+        return 0
+    import imageio.v3 as iio
+
+    if args.time is not None and not 0 <= args.time <= traj.duration:  # before round(): inf
+        raise ConfigError(f"--time must be within 0..{traj.duration:.2f} s, got {args.time:g}")
+    t = traj.n_steps // 2 if args.time is None else round(args.time / traj.dt)
+    check_writable_file(args.still, "--still", STILL_SUFFIXES)
+    frames = render.replay_frames(
+        traj,
+        width=width,
+        height=height,
+        camera=args.camera,
+        title=Path(args.replay).stem,
+        draw_lidar=args.draw_lidar,
+    )
+    try:
+        for _ in range(t):
+            next(frames)
+        with atomic_output(args.still) as tmp:
+            iio.imwrite(tmp, next(frames))
+    finally:
+        frames.close()
+    print(f"wrote {args.still}")
     return 0
 
 
