@@ -1,5 +1,7 @@
 """Atomic writes: a failed write leaves the old file and no temp file behind."""
 
+import json
+import math
 import os
 import stat
 
@@ -74,3 +76,15 @@ def test_an_empty_name_or_a_wrong_extension_is_one_line(tmp_path):
         check_writable_file(tmp_path / "a", "--out", pngs)
     assert check_writable_file(tmp_path / "a.PNG", "--out", pngs) == tmp_path / "a.PNG"
     assert list(tmp_path.iterdir()) == []
+
+
+def test_json_files_are_standard_json_with_null_for_non_finite_numbers(tmp_path):
+    doc = {"min_ttc": math.inf, "per_episode": [{"d": -math.inf, "h": math.nan}, (1.5, 2)]}
+    path = write_json_atomic(tmp_path / "e.json", doc)
+
+    def refuse(token):
+        raise AssertionError(f"non-standard JSON token {token}")
+
+    back = json.loads(path.read_text(), parse_constant=refuse)
+    assert back == {"min_ttc": None, "per_episode": [{"d": None, "h": None}, [1.5, 2]]}
+    assert doc["min_ttc"] == math.inf  # the caller's object is left as it was

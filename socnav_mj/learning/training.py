@@ -17,7 +17,7 @@ from typing import Any
 
 from socnav_mj.config import to_dict
 from socnav_mj.errors import SocNavError
-from socnav_mj.files import write_json_atomic
+from socnav_mj.files import finite_or_null, write_json_atomic
 from socnav_mj.learning.run_config import RunConfig, TrainConfig
 
 ADDED_LATER = {"standing_share": 0.0}
@@ -42,7 +42,7 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
         saved = json.loads((out / "config.json").read_text())
         # options added after a run started: that run behaved as before they existed
         saved["train"] = {**asdict(TrainConfig()), **ADDED_LATER, **saved.get("train", {})}
-        now = json.loads(json.dumps(to_dict(run)))
+        now = json.loads(json.dumps(finite_or_null(to_dict(run))))  # as config.json holds it
         if saved != now and carries_on(saved, now):
             print(
                 f"{out}: carrying the run on from {saved['train']['rl_episodes']} to "
