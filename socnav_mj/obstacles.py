@@ -88,18 +88,23 @@ def obstacle_distances(
     return obs.distances(points)
 
 
-def rvo_polygons(obstacles: Sequence[Obstacle]) -> list[np.ndarray]:
+def rvo_polygons(obstacles: Sequence[Obstacle], grow: float = 0.0) -> list[np.ndarray]:
     """The union of the obstacles' polygons in RVO2's convention (vertices (M, 2)):
     every outline counter-clockwise, every enclosed free region (a room ringed by walls)
     clockwise, as RVO2 wants a bounding obstacle. Walls that touch or overlap merge into
     one outline, so RVO2 builds no ORCA lines for edges hidden inside other walls: the
-    same occupied region, ~1.4x cheaper for a ring of 20 walls (bench/bench_scene.py)."""
+    same occupied region, ~1.4x cheaper for a ring of 20 walls (bench/bench_scene.py).
+    ``grow`` (m) widens every polygon first (mitred corners: a box stays a box), so an
+    agent that ORCA keeps off the grown outline keeps that distance from the real one."""
     if not obstacles:
         return []
     import shapely
     from shapely.geometry.polygon import orient
 
-    merged = shapely.union_all([shapely.Polygon(o.polygon()) for o in obstacles])
+    shapes = [shapely.Polygon(o.polygon()) for o in obstacles]
+    if grow > 0:
+        shapes = [s.buffer(grow, join_style="mitre") for s in shapes]
+    merged = shapely.union_all(shapes)
     merged = merged.simplify(1e-9, preserve_topology=True)  # drop collinear vertices
     out = []
     for part in getattr(merged, "geoms", [merged]):

@@ -35,8 +35,9 @@ class Policy(Protocol):
         """Forget anything held from the previous episode."""
 
     def set_obstacles(self, polygons: list[np.ndarray]) -> None:
-        """The scene's static obstacles (counter-clockwise polygons), before an episode
-        in a scene that has them; policies that see obstacles in the observation ignore it."""
+        """The scene's static obstacles (counter-clockwise polygons, grown by the physics'
+        wall margin: a robot contact within it is a collision), before an episode in a
+        scene that has them; policies that see obstacles in the observation ignore it."""
 
     def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
         """Velocity command in m/s."""
@@ -76,8 +77,8 @@ def run_episode(
         )
     obs, _ = env.reset(seed=seed, options=None if scenario is None else {"scenario": scenario})
     policy.reset()
-    if base.obstacles:
-        policy.set_obstacles(rvo_polygons(base.obstacles))
+    if base.obstacles:  # grown by the margin within which touching a wall is a collision
+        policy.set_obstacles(rvo_polygons(base.obstacles, base.cfg.physics.wall_margin))
     follow_collision_test = getattr(policy, "set_collision_test", None)
     if follow_collision_test is not None:  # optional: planners score by the env's own rule
         follow_collision_test(base.cfg.collision_test)

@@ -196,3 +196,41 @@ def test_a_finer_wall_step_still_samples_the_trace_every_0_025_s():
     assert open_.world.model.opt.timestep == 0.025 and open_.sim.stride == 1
     fine.reset(seed=0)
     assert fine.sim.step(np.zeros((fine.world.handles.n_agents, 2))).trace.shape[0] == 11
+
+
+def test_grown_rvo_polygons_keep_boxes_boxes_and_widen_cylinders():
+    from socnav_mj.obstacles import rvo_polygons
+    from socnav_mj.types import ObstacleKind
+
+    box = Obstacle("b", ObstacleKind.BOX, np.array([1.0, 2.0]), np.array([1.0, 0.5]), 0.0)
+    (plain,) = rvo_polygons([box])
+    (grown,) = rvo_polygons([box], 0.05)
+    assert len(grown) == 4
+    np.testing.assert_allclose(np.abs(grown - [1.0, 2.0]).max(axis=0), [1.05, 0.55])
+    np.testing.assert_allclose(np.abs(plain - [1.0, 2.0]).max(axis=0), [1.0, 0.5])
+    pillar = Obstacle("c", ObstacleKind.CYLINDER, np.zeros(2), np.array([0.3, 0.3]), 0.0)
+    (ring,) = rvo_polygons([pillar], 0.05)
+    inner = np.hypot(*((ring[:-1] + ring[1:]) / 2).T)  # edge midpoints: the inscribed radius
+    assert inner.min() >= 0.35 - 1e-9
+
+
+@pytest.mark.parametrize("name", ["Doorway", "Corridor", "Room"])
+def test_the_orca_robot_keeps_out_of_the_wall_margin(name):
+    """A robot contact within physics.wall_margin of a wall is a collision, so the ORCA
+    baseline is given obstacles grown by it; before, it drove into the band in 75 % of
+    Doorway episodes (a QA pass)."""
+    env = SocNavEnv(name)  # humans push it wallwards
+    margin = env.cfg.physics.wall_margin
+    gaps = []
+    step = env.step
+
+    def watched(action):
+        out = step(action)
+        trace = env.robot_trace()
+        gaps.append(float((obstacle_distances(env.obstacles, trace) - env._radii[0]).min()))
+        return out
+
+    env.step = watched
+    outcomes = [str(run_episode(Recorder(env), OrcaRobotPolicy(), s).outcome) for s in range(10)]
+    assert len(gaps) > 10 and min(gaps) > margin, (outcomes, min(gaps))
+    assert outcomes.count("success") >= 5, outcomes
