@@ -17,7 +17,14 @@ from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 from socnav_mj.errors import ConfigError, suggest
-from socnav_mj.types import CollisionTest, Crossing, CrowdMix, Kinematics, StandingPlace
+from socnav_mj.types import (
+    CollisionTest,
+    Crossing,
+    CrowdMix,
+    Kinematics,
+    StandingPlace,
+    WallDistance,
+)
 
 T = TypeVar("T")
 
@@ -130,6 +137,8 @@ class SocialForceConfig:
     out_of_view_factor: float = 0.5
     wall_u0: float = 10.0
     wall_r: float = 0.2
+    wall_distance: WallDistance = WallDistance.CENTRE
+    """What the wall repulsion's distance is measured from (socnav_mj.types.WallDistance)."""
     epsilon: float = 1e-6
 
     def __post_init__(self) -> None:

@@ -70,6 +70,17 @@ class StandingPlace(StrEnum):
     PATH = "path"
 
 
+class WallDistance(StrEnum):
+    """Where Social Force's wall repulsion U0 exp(-d / R) measures d from. ``centre``: the
+    agent's centre, as Helbing and Molnar define it (default). ``surface``: the agent's
+    surface, radius-adjusted like the pedestrian term, our earlier form: exp(r / R), 4-7x
+    stronger for radii of 0.3-0.4 m, which held Social Force humans in front of Doorway's
+    1.2 m door (docs/differences.md)."""
+
+    CENTRE = "centre"
+    SURFACE = "surface"
+
+
 class MemoryAtSwitch(StrEnum):
     """The replay memory at a curriculum switch. ``keep``: the first stage's samples stay and
     age out as new ones arrive (one process, our default). ``refill``: emptied and refilled

@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import rvo2
@@ -8,7 +10,7 @@ from socnav_mj.crowd.orca import preferred_velocities
 from socnav_mj.crowd.social_force import obstacle_forces, social_force_setpoints
 from socnav_mj.presets import env_config
 from socnav_mj.scenarios import sample
-from socnav_mj.types import HumanModel
+from socnav_mj.types import HumanModel, WallDistance
 
 
 def random_snapshot(rng, n):
@@ -188,7 +190,11 @@ def test_wall_repulsion_points_away_and_decays():
     nearest = np.array([[[0.0, 0.0]], [[0.0, 0.0]]])
     f = obstacle_forces(pos, np.full(2, 0.3), nearest, cfg)
     assert f[0, 1] > f[1, 1] > 0 and np.allclose(f[:, 0], 0)
-    np.testing.assert_allclose(f[0, 1], 10 / 0.2 * np.exp(-0.2 / 0.2))
+    # Helbing-Molnar: the distance from the agent's centre, 0.5 m
+    np.testing.assert_allclose(f[:, 1], 10 / 0.2 * np.exp(-np.array([0.5, 1.0]) / 0.2))
+    surface = replace(cfg, wall_distance=WallDistance.SURFACE)  # from its surface, 0.2 m
+    g = obstacle_forces(pos, np.full(2, 0.3), nearest, surface)
+    np.testing.assert_allclose(g[:, 1], 10 / 0.2 * np.exp(-np.array([0.2, 0.7]) / 0.2))
 
 
 def test_crowd_mixes_models_and_parks_arrivals():

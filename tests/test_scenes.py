@@ -234,3 +234,30 @@ def test_the_orca_robot_keeps_out_of_the_wall_margin(name):
     outcomes = [str(run_episode(Recorder(env), OrcaRobotPolicy(), s).outcome) for s in range(10)]
     assert len(gaps) > 10 and min(gaps) > margin, (outcomes, min(gaps))
     assert outcomes.count("success") >= 5, outcomes
+
+
+def _door_crossings(wall_distance: str, episodes: int = 6) -> tuple[int, int]:
+    """Social Force humans that end Doorway on the other side of the wall (all of them have
+    their goals there), the robot parked at its start."""
+    cfg = {"crowd": {"social_force": {"wall_distance": wall_distance}}}
+    env = SocNavEnv("Doorway", human_model="sf", config=cfg)
+    crossed = total = 0
+    for ep in range(episodes):
+        env.reset(seed=2000 + ep)
+        side = np.sign(env.agent_states()[0][1:, 0])
+        assert np.all(np.sign(env.scenario.human_goals[:, 0]) == -side)
+        done = False
+        while not done:
+            _, _, term, trunc, _ = env.step(np.zeros(2))
+            done = term or trunc
+        crossed += int((np.sign(env.agent_states()[0][1:, 0]) != side).sum())
+        total += len(side)
+    return crossed, total
+
+
+def test_social_force_humans_get_through_the_doorway():
+    """Helbing's wall term measured from the centre lets them through the 1.2 m door; from
+    the surface (our earlier form, an option) its jambs held every one back (a QA pass)."""
+    crossed, total = _door_crossings("centre")
+    assert total == 36 and crossed >= 4, crossed
+    assert _door_crossings("surface") == (0, 36)

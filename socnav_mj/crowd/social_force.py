@@ -22,6 +22,7 @@ import numpy as np
 
 from socnav_mj.config import SocialForceConfig
 from socnav_mj.jit import kernel
+from socnav_mj.types import WallDistance
 
 
 def obstacle_forces(
@@ -30,14 +31,18 @@ def obstacle_forces(
     """Boundary repulsion -grad U, U = U0 exp(-|d_iB| / R), summed over obstacles.
 
     ``nearest`` (K, W, 2) holds each agent's nearest point on each of W obstacles;
-    d_iB is measured from the agent's surface, like the pedestrian displacement.
+    d_iB is measured from the agent's centre (Helbing-Molnar), or with
+    ``cfg.wall_distance`` surface from its surface, like the pedestrian displacement.
     """
     if nearest.shape[1] == 0:
         return np.zeros_like(positions)
     r = positions[:, None, :] - nearest
     dist = np.maximum(np.hypot(r[..., 0], r[..., 1]), 1e-12)
-    surface = np.maximum(dist - radii[:, None], 0.0)
-    mag = cfg.wall_u0 / cfg.wall_r * np.exp(-surface / cfg.wall_r)
+    if cfg.wall_distance == WallDistance.SURFACE:
+        dist_b = np.maximum(dist - radii[:, None], 0.0)
+    else:
+        dist_b = dist
+    mag = cfg.wall_u0 / cfg.wall_r * np.exp(-dist_b / cfg.wall_r)
     return np.sum(mag[..., None] * r / dist[..., None], axis=1)
 
 
