@@ -154,6 +154,28 @@ def test_trajectory_figure(tmp_path, traj):
     assert out.stat().st_size > 10_000
 
 
+def _grey(image: np.ndarray) -> np.ndarray:
+    """Pixels of the figures' obstacle grey (#9a9a9a)."""
+    return np.all(np.abs(image[..., :3].astype(int) - 0x9A) <= 3, axis=-1)
+
+
+def test_trajectory_figure_draws_the_scene(tmp_path):
+    """Doorway's six walls in grey, at the data coordinates of their centres; none in an
+    open arena."""
+    from socnav_mj.recording.figures import _scene_obstacles, trajectory_figure
+
+    env = SocNavEnv("Doorway", n_humans=1)
+    walled = run_episode(Recorder(env), OrcaRobotPolicy(), 0)
+    walls = _scene_obstacles(walled)
+    assert sorted(o.name for o in walls) == sorted(o.name for o in env.obstacles)
+    image = iio.imread(trajectory_figure(walled, tmp_path / "door.png"))
+    assert _grey(image).mean() > 0.02
+    open_arena = run_episode(Recorder(SocNavEnv("SimpleCircle", n_humans=1)), OrcaRobotPolicy(), 0)
+    assert _scene_obstacles(open_arena) == []
+    share = _grey(iio.imread(trajectory_figure(open_arena, tmp_path / "open.png"))).mean()
+    assert share < 0.002  # antialiased text only
+
+
 def test_figure_cli_takes_env_overrides(tmp_path):
     import subprocess
     import sys

@@ -18,10 +18,11 @@ from typing import Any
 import numpy as np
 
 from socnav_mj.robot import N_HEADINGS, N_SPEEDS, headings, speed_fractions
-from socnav_mj.types import HumanModel
+from socnav_mj.types import HumanModel, ObstacleKind
 
 MODEL_COLOURS = {HumanModel.ORCA: "#3373e6", HumanModel.SOCIAL_FORCE: "#e04040"}
 ROBOT_COLOUR = "#f2c71a"
+OBSTACLE_COLOUR = "#9a9a9a"
 
 
 def _pyplot():
@@ -33,12 +34,31 @@ def _pyplot():
     return plt
 
 
+def _scene_obstacles(traj) -> list:
+    """The walls and furniture of the trajectory's scene (its MJCF travels in the file's
+    metadata, as for videos); none for open arenas."""
+    xml = traj.meta.get("scene_xml") if isinstance(traj.meta, dict) else None
+    if not xml:
+        return []
+    from socnav_mj.world.scene import Scene
+
+    return Scene.from_string(xml).obstacles()
+
+
 def trajectory_figure(traj, out: str | Path, *, every_s: float = 1.0, title: str = "") -> Path:
-    """PNG of a trajectory: discs every ``every_s`` seconds, later ones darker, with times."""
+    """PNG of a trajectory: discs every ``every_s`` seconds, later ones darker, with times,
+    over the scene's obstacles in grey."""
     plt = _pyplot()
-    from matplotlib.patches import Circle
+    from matplotlib.patches import Circle, Polygon
 
     fig, ax = plt.subplots(figsize=(7, 7))
+    obstacles = _scene_obstacles(traj)
+    for o in obstacles:
+        if o.kind == ObstacleKind.CYLINDER:
+            shape = Circle(o.center, o.half[0], fc=OBSTACLE_COLOUR, ec="k", lw=0.5, zorder=1)
+        else:
+            shape = Polygon(o.polygon(), closed=True, fc=OBSTACLE_COLOUR, ec="k", lw=0.5, zorder=1)
+        ax.add_patch(shape)
     step = max(1, round(every_s / traj.dt))
     ticks = list(range(0, traj.n_steps + 1, step))
     ax.plot(traj.robot_pos[:, 0], traj.robot_pos[:, 1], color=ROBOT_COLOUR, lw=1.5, zorder=3)
@@ -82,7 +102,8 @@ def trajectory_figure(traj, out: str | Path, *, every_s: float = 1.0, title: str
                     zorder=2,
                 )
     ax.plot(*traj.robot_goal, marker="*", color="green", ms=14, zorder=6)
-    lim = np.abs(np.concatenate([traj.robot_pos, traj.human_pos.reshape(-1, 2)])).max() + 1.0
+    points = [traj.robot_pos, traj.human_pos.reshape(-1, 2), *(o.polygon() for o in obstacles)]
+    lim = np.abs(np.concatenate(points)).max() + (0.3 if obstacles else 1.0)
     ax.set(
         xlim=(-lim, lim),
         ylim=(-lim, lim),
