@@ -108,33 +108,24 @@ def test_robot_driven_into_a_wall_collides():
     assert r == -0.25
 
 
-def _penetration(env) -> float:
-    """Deepest agent-obstacle overlap over every physics substep of one episode."""
-    sim, worst = env.unwrapped.sim, [0.0]
-    step = sim.step
+def _wall_overlap_bench():
+    """bench/wall_overlap.py, the script whose numbers the docs quote."""
+    import importlib.util
+    from pathlib import Path
 
-    def watched(setpoints):
-        ev = step(setpoints)
-        base = env.unwrapped
-        n = base.scenario.n_humans
-        pts = ev.trace[:, : n + 1].reshape(-1, 2)
-        radii = np.tile(base._radii[: n + 1], len(ev.trace))
-        worst[0] = min(worst[0], float((obstacle_distances(base.obstacles, pts) - radii).min()))
-        return ev
-
-    sim.step = watched
-    return worst
+    path = Path(__file__).resolve().parents[1] / "bench" / "wall_overlap.py"
+    spec = importlib.util.spec_from_file_location("wall_overlap", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.mark.parametrize("name", ["Corridor", "Doorway"])
 @pytest.mark.parametrize("model", ["orca", "sf", "diverse"])
 def test_crowds_respect_walls(name, model, episodes=6):
-    env = Recorder(SocNavEnv(name, human_model=model))
-    assert env.unwrapped.sim.stride == 1  # the trace samples every physics step
-    worst = _penetration(env)
-    for seed in range(episodes):
-        run_episode(env, OrcaRobotPolicy(), seed)
-    assert worst[0] > -0.02  # never more than 2 cm into a wall, so no centre ever inside
+    assert SocNavEnv(name).sim.stride == 1  # the trace samples every physics step
+    worst = _wall_overlap_bench().worst_overlap(name, model, episodes)
+    assert 0 <= worst < 0.02  # never more than 2 cm into a wall, so no centre ever inside
 
 
 @pytest.mark.slow
