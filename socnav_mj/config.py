@@ -156,6 +156,9 @@ class CrowdConfig:
     robot_visible: bool = True
     orca: OrcaConfig = field(default_factory=OrcaConfig)
     social_force: SocialForceConfig = field(default_factory=SocialForceConfig)
+    routes: bool = True
+    """In scenes, a human whose goal a wall hides heads for the first corner of its shortest
+    way round (socnav_mj.crowd.routes); false: straight for the goal, as in open scenes."""
 
 
 @dataclass(frozen=True)

@@ -509,3 +509,14 @@ def test_same_step_final_entries_are_the_ending_worlds_own():
             obs["robot"][k] = 123.0  # the batch is the next episode's, and not shared
             assert (final_obs["robot"] == before).all() and not (before == 123.0).all()
     assert ended >= 4
+
+
+@pytest.mark.parametrize("name", ["Doorway", "Room"])
+def test_routed_crowds_match_the_single_env(name):
+    """Humans steering round walls (crowd.routes): each world's ORCA and Social Force
+    humans get the single env's steering targets, bit for bit, over whole episodes."""
+    options = {"human_model": "diverse"}
+    single = single_episodes(name, 3, 60, options)
+    vector, venv = vector_episodes(name, 3, 60, options)
+    assert venv.crowd.routes is not None and len(venv.crowd.routes.nodes) > 4
+    assert_same(single, vector)

@@ -38,6 +38,9 @@ class CrowdBatch:
         self._goals = np.zeros((n_worlds, n_max, 2))
         self._radii = np.zeros((n_worlds, n_max))
         self._present = np.zeros((n_worlds, n_max), dtype=bool)
+        self.routes = self.crowds[0].routes  # one layout: every world's waypoints the same
+        if self.routes is not None:
+            self._route_lengths = np.zeros((n_worlds, n_max, len(self.routes.nodes)))
         self._layout_stale = True
         self._parts: list[tuple[np.ndarray, ...] | None] = [None] * n_worlds
         self._sf_parts: list[dict[str, np.ndarray] | None] = [None] * n_worlds
@@ -63,6 +66,8 @@ class CrowdBatch:
         self._radii[k, :n] = crowd.radii
         self._present[k] = False
         self._present[k, :n] = True
+        if self.routes is not None:
+            self._route_lengths[k, :n] = crowd.route_lengths
         self._restarted.add(k)
         self._layout_stale = True
 
@@ -155,7 +160,16 @@ class CrowdBatch:
         if self.cfg.robot_visible:
             seen = np.append(seen, k * n_agents)
             hum = np.append(hum, k * (self.n_max + 1) + self.n_max)
-        return {"rows": seen, "reached": hum, "ti": c.sf_idx, "out": k * self.n_max + c.sf_idx}
+        # where each agent seen finds its steering target among all worlds' humans (-1:
+        # the robot, whose goal stays)
+        steer = np.append(k * self.n_max + np.arange(c.n), [-1] * self.cfg.robot_visible)
+        return {
+            "rows": seen,
+            "reached": hum,
+            "ti": c.sf_idx,
+            "out": k * self.n_max + c.sf_idx,
+            "steer": steer,
+        }
 
     def _social_force_layout(self) -> dict[str, np.ndarray] | None:
         """Every world with Social Force humans concatenated in ``worlds_setpoints``'
@@ -184,6 +198,7 @@ class CrowdBatch:
             "target_rows": np.repeat(agent_start[:-1], per_world) + targets,
             "radii": cat([c._radii for c in crowds]),
             "goals": cat([c._goals for c in crowds]),
+            "steer": cat([p["steer"] for p in parts]),
             "v_pref": cat([c._v_pref for c in crowds]),
             "out": cat([p["out"] for p in parts]),
         }
@@ -196,28 +211,44 @@ class CrowdBatch:
             self._layout(a)
         out = np.zeros((b, self.n_max, 2))
         flat_out = out.reshape(-1, 2)
+        steer = None
+        if self.routes is not None:  # Crowd.world_setpoints' steering targets, every world
+            steer = self.routes.steer(
+                pos[:, 1 : 1 + self.n_max].reshape(-1, 2),
+                self._goals.reshape(-1, 2),
+                self._route_lengths.reshape(b * self.n_max, -1),
+                (self._present & ~self.reached).ravel(),
+            )
         if len(self._rows):
             orca = self.cfg.orca  # Crowd.world_setpoints' rows, for all worlds in one call
             speeds = np.ones(len(self._orca_v_pref)) if orca.unit_pref_speed else self._orca_v_pref
+            goals = self._orca_goals if steer is None else steer[self._orca_out]
             rows, finite = orca_rows(
                 pos.reshape(-1, 2), vel.reshape(-1, 2), self._rows, self._orca_rows,
-                self._orca_goals, speeds, orca.slowdown_distance,
+                goals, speeds, orca.slowdown_distance,
             )  # fmt: skip
             if not finite:
                 raise ValueError("ORCA input contains NaN or inf")
             solved = self._solve(rows, worlds[self._orca_worlds])
             flat_out[self._orca_out] = solved[self._orca_rows]
         if self._sf is not None:
-            self._social_forces(pos, vel, flat_out)
+            self._social_forces(pos, vel, flat_out, steer)
         out[self.reached] = 0.0
         out[~worlds] = 0.0
         return out
 
-    def _social_forces(self, pos: np.ndarray, vel: np.ndarray, flat_out: np.ndarray) -> None:
+    def _social_forces(
+        self, pos: np.ndarray, vel: np.ndarray, flat_out: np.ndarray, steer: np.ndarray | None
+    ) -> None:
         """``Crowd.social_force`` of every world in one compiled call
         (socnav_mj.crowd.social_force.worlds_setpoints: each world's own arithmetic), into
-        the flattened (B * n_max, 2) output."""
+        the flattened (B * n_max, 2) output; ``steer``: every human's steering target."""
         cfg, sf = self.cfg.social_force, self._sf
+        goals = sf["goals"]
+        if steer is not None:
+            goals = goals.copy()
+            humans = sf["steer"] >= 0
+            goals[humans] = steer[sf["steer"][humans]]
         p, v = pos.reshape(-1, 2)[sf["rows"]], vel.reshape(-1, 2)[sf["rows"]]
         standing = np.zeros((len(self.crowds), self.n_max + 1), dtype=bool)
         standing[:, : self.n_max] = self.reached
@@ -234,7 +265,7 @@ class CrowdBatch:
             p,
             v,
             sf["radii"],
-            sf["goals"],
+            goals,
             sf["v_pref"],
             standing.ravel()[sf["reached"]],
             self.crowds[0].dt,

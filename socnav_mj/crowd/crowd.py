@@ -18,6 +18,7 @@ from socnav_mj.crowd.orca import (
     OrcaSolver,
     orca_rows,
 )
+from socnav_mj.crowd.routes import Routes
 from socnav_mj.crowd.social_force import social_force_setpoints
 from socnav_mj.jit import kernel
 from socnav_mj.obstacles import Obstacle, ObstacleSet, rvo_polygons
@@ -80,6 +81,7 @@ class Crowd:
         self.obstacles = ObstacleSet(obstacles)
         self.orca = OrcaSolver(cfg.orca, dt)
         self.orca.set_obstacles(rvo_polygons(self.obstacles.obstacles))
+        self.routes = Routes(self.obstacles.obstacles) if cfg.routes and obstacles else None
         self.start(None)
 
     def start(self, scenario: Scenario | None) -> None:
@@ -99,6 +101,8 @@ class Crowd:
             self.robot_goal = scenario.robot_goal.copy()
             self.robot_radius, self.robot_v_pref = scenario.robot_radius, scenario.robot_v_pref
         self.reached = np.zeros(self.n, dtype=bool)
+        if self.routes is not None:  # each waypoint's way to each human's goal
+            self.route_lengths = self.routes.goal_distances(self.goals)
         models = self.models.tolist()  # a list's scan beats two flatnonzero calls
         self._all_orca = _SOCIAL_FORCE not in models
         if self._all_orca:
@@ -140,22 +144,31 @@ class Crowd:
         n = self.n
         if n == 0:
             return np.zeros((0, 2))
+        orca_goals, goals = self._orca_goals, self._goals
+        if self.routes is not None:  # steering targets instead of goals hidden by walls
+            steer = self.routes.steer(
+                agent_pos[1 : n + 1], self.goals, self.route_lengths, ~self.reached
+            )
+            orca_goals = steer[self.orca_idx]
+            goals = np.concatenate((steer, self._goals[n:]))  # the robot's, when seen, stays
         if self._all_orca:
-            return self._stand(self._orca_solve(agent_pos, agent_vel)[:n])
+            return self._stand(self._orca_solve(agent_pos, agent_vel, orca_goals)[:n])
         out = np.zeros((n, 2))
         if len(self.orca_idx):
-            out[self.orca_idx] = self._orca_solve(agent_pos, agent_vel)[self.orca_idx]
+            out[self.orca_idx] = self._orca_solve(agent_pos, agent_vel, orca_goals)[self.orca_idx]
         if len(self.sf_idx):
             # every agent the humans see (K, 2): the humans, then the robot when visible
             pos, vel = agent_pos[self._world_rows], agent_vel[self._world_rows]
-            out[self.sf_idx] = self.social_force(pos, vel)
+            out[self.sf_idx] = self.social_force(pos, vel, goals)
         return self._stand(out)
 
-    def _orca_solve(self, agent_pos: np.ndarray, agent_vel: np.ndarray) -> np.ndarray:
+    def _orca_solve(
+        self, agent_pos: np.ndarray, agent_vel: np.ndarray, goals: np.ndarray
+    ) -> np.ndarray:
         """RVO2's new velocities (K, 2) of every agent seen, from rows built in one compiled
-        call (orca_rows: every agent prefers its velocity, ORCA humans their goals)."""
+        call (orca_rows: every agent prefers its velocity, ORCA humans their ``goals``)."""
         rows, finite = orca_rows(
-            agent_pos, agent_vel, self._world_rows, self.orca_idx, self._orca_goals,
+            agent_pos, agent_vel, self._world_rows, self.orca_idx, goals,
             self._orca_speeds, self.cfg.orca.slowdown_distance,
         )  # fmt: skip
         if not finite:
@@ -168,8 +181,11 @@ class Crowd:
             out[self.reached] = 0.0
         return out
 
-    def social_force(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
-        """Setpoints (S, 2) of the Social Force humans from ``world_setpoints``' arrays."""
+    def social_force(
+        self, pos: np.ndarray, vel: np.ndarray, goals: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Setpoints (S, 2) of the Social Force humans from ``world_setpoints``' arrays;
+        ``goals`` of every agent seen (default: their own)."""
         reached = self.reached
         if self.cfg.robot_visible:  # the robot, seen last, never stands
             reached = self._seen_reached
@@ -180,7 +196,7 @@ class Crowd:
             pos,
             vel,
             self._radii,
-            self._goals,
+            self._goals if goals is None else goals,
             self._v_pref,
             reached,
             self.dt,
