@@ -256,37 +256,43 @@ class SocNavVectorEnv(VectorEnv):
         r = np.where(resetting, 0.0, r)
         terminated &= ~resetting
         truncated &= ~resetting
-        info = {
-            "time": np.where(resetting, 0.0, self.time),
-            "d_min": np.where(resetting, np.inf, d_min),
-            "discomfort": ~resetting & (d_min < self.cfg.reward.discomfort_dist),
-            "collision": collision & ~resetting,
-            "obstacle_collision": ev.robot_obstacle_contact & ~resetting,
-            "outcome": np.where(resetting, None, _OUTCOMES[code]),
+        ended = {
+            "time": self.time.copy(),
+            "d_min": d_min,
+            "discomfort": d_min < self.cfg.reward.discomfort_dist,
+            "collision": collision,
+            "obstacle_collision": ev.robot_obstacle_contact.copy(),
+            "outcome": _OUTCOMES[code],
             "human_pairs": _object_array(ev.human_pairs),
-            **{t: np.where(resetting, 0.0, terms[t]).astype(float) for t in TERMS},
+            **{t: np.asarray(terms[t], dtype=float) for t in TERMS},
         }
         done = terminated | truncated
+        final = None
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             for k in np.flatnonzero(resetting).tolist():
                 self._start_episode(k)
             self._needs_reset = done
             obs = self._observations()
+            fresh = resetting  # these worlds only reset this step
         else:
             obs = self._observations()
+            fresh = done  # these worlds end and reset in this step
             if done.any():
-                info["final_obs"] = _worlds(obs, done)
-                info["final_info"] = _worlds(info, done)
-                info["_final_obs"] = info["_final_info"] = done.copy()
+                final = (_worlds(obs, done), _masked(ended, done))
                 for k in np.flatnonzero(done).tolist():
                     self._start_episode(k)
-                fresh = self._observations(done)
+                new = self._observations(done)
                 for key in obs:
-                    obs[key][done] = fresh[key]
-        every = np.ones(n, dtype=bool)  # every world reports every key (one shared mask)
-        for key in list(info):
-            if not key.startswith("_") and key not in ("final_obs", "final_info"):
-                info["_" + key] = every
+                    obs[key][done] = new[key]
+        info = _masked(ended, ~fresh)
+        if fresh.any():  # gymnasium: a world that reset reports its reset info
+            info["time"] = np.where(fresh, 0.0, info["time"] if "time" in info else 0.0)
+            info["_time"] = np.ones(n, dtype=bool)
+            n_humans = [s.n_humans if f else 0 for s, f in zip(self.scenarios, fresh, strict=True)]
+            info["n_humans"], info["_n_humans"] = np.array(n_humans), fresh.copy()
+        if final is not None:
+            info["final_obs"], info["final_info"] = final
+            info["_final_obs"], info["_final_info"] = done.copy(), done.copy()
         return obs, r, terminated, truncated, info
 
     # ------------------------------------------------------------------ helpers
@@ -408,6 +414,28 @@ def _world(batch: dict[str, np.ndarray], k: int) -> dict[str, Any]:
         for key, v in batch.items()
         if not key.startswith("_") and key not in ("final_obs", "final_info")
     }
+
+
+_BLANK = {"d_min": np.inf, "outcome": None}
+"""What a step key holds for a world that reports no step (0 / False otherwise)."""
+
+
+def _masked(batch: dict[str, np.ndarray], valid: np.ndarray) -> dict[str, np.ndarray]:
+    """gymnasium's vector info: each key's array (worlds not ``valid`` blanked) and its
+    ``_key`` mask, a copy of ``valid`` each."""
+    out: dict[str, np.ndarray] = {}
+    if not valid.any():  # as gymnasium: a key no world reports is absent
+        return out
+    everywhere = bool(valid.all())
+    for key, v in batch.items():
+        if not everywhere:
+            if v.dtype == object:
+                v = v.copy()
+                v[~valid] = _BLANK.get(key)
+            else:
+                v = np.where(valid, v, np.asarray(_BLANK.get(key, 0), dtype=v.dtype))
+        out[key], out["_" + key] = v, valid.copy()
+    return out
 
 
 def _worlds(batch: dict[str, np.ndarray], done: np.ndarray) -> np.ndarray:

@@ -288,12 +288,14 @@ def _define_sb3_vec_env(base: type) -> type:
             infos: list[dict[str, Any]] = []
             for k in range(self.num_envs):
                 done = bool(dones[k])
-                src = info["final_info"][k] if done else info
+                src = info["final_info"] if done else info  # gymnasium's masked arrays
                 d = {
-                    key: (v if done else v[k]) for key, v in src.items() if not key.startswith("_")
+                    key: v[k]
+                    for key, v in src.items()
+                    if not key.startswith("_")
+                    and key not in ("final_obs", "final_info")
+                    and src["_" + key][k]
                 }
-                d.pop("final_obs", None)
-                d.pop("final_info", None)
                 if done:
                     d["terminal_observation"] = self._terminal(info["final_obs"][k])
                     d["TimeLimit.truncated"] = bool(truncated[k] and not terminated[k])

@@ -74,9 +74,12 @@ def vector_episodes(name, n_worlds, steps, options, mode="same_step"):
                 continue
             if sum(e[0] == "step" for e in out[k]) >= steps:
                 continue
-            last = info["final_obs"][k] if mode == "same_step" and (te[k] or tr[k]) else world
+            ended = mode == "same_step" and (te[k] or tr[k])
+            last = info["final_obs"][k] if ended else world
+            src = info["final_info"] if ended else info  # gymnasium: the ended step's info
+            assert src["_outcome"][k] and src["_collision"][k]
             out[k].append(
-                ("step", last, r[k], te[k], tr[k], info["outcome"][k], info["collision"][k])
+                ("step", last, r[k], te[k], tr[k], src["outcome"][k], src["collision"][k])
             )
             if mode == "same_step" and (te[k] or tr[k]):
                 out[k].append(("reset", world))
@@ -483,8 +486,10 @@ def test_observations_of_some_worlds_are_their_rows_of_all(config):
 
 
 def test_same_step_final_entries_are_the_ending_worlds_own():
-    """same_step autoreset: ``final_obs[k]`` / ``final_info[k]`` hold world k's last
-    observation and info (copies, not views of the batch), None for worlds going on."""
+    """same_step autoreset, gymnasium 1.x's layout: ``final_obs`` an object array (world
+    k's last observation, a copy, None elsewhere), ``final_info`` a dict of arrays with
+    ``_key`` masks set for the ending worlds; at the top level an ending world reports its
+    reset (time 0, n_humans), not the ended step."""
     venv = SocNavVectorEnv("SimpleCircle", num_envs=4, autoreset_mode="same_step", n_humans=2)
     venv.reset(seed=2)
     rng = np.random.default_rng(0)
@@ -492,23 +497,66 @@ def test_same_step_final_entries_are_the_ending_worlds_own():
     for _ in range(120):
         obs, r, te, tr, info = venv.step(rng.uniform(-1, 1, (4, 2)))
         done = te | tr
+        stepped = info.get("_outcome", np.zeros(4, dtype=bool))  # absent if all ended
+        assert (stepped == ~done).all() and (info["_time"]).all()
         if not done.any():
-            assert "final_obs" not in info
+            assert "final_obs" not in info and "n_humans" not in info
             continue
+        final_obs, final = info["final_obs"], info["final_info"]
+        assert (info["_final_obs"] == done).all() and (info["_final_info"] == done).all()
+        assert (final["_outcome"] == done).all() and (final["_reward_success"] == done).all()
+        assert (info["_n_humans"] == done).all() and (info["n_humans"][done] == 2).all()
         for k in range(4):
-            final_obs, final_info = info["final_obs"][k], info["final_info"][k]
             if not done[k]:
-                assert final_obs is None and final_info is None
+                assert final_obs[k] is None and final["outcome"][k] is None
                 continue
             ended += 1
-            assert final_info["outcome"] == info["outcome"][k] != None  # noqa: E711
-            assert final_info["time"] == info["time"][k] > 0
-            assert final_info["reward_success"] == info["reward_success"][k]
-            assert sorted(final_obs) == sorted(obs)
-            before = final_obs["robot"].copy()
+            assert final["outcome"][k] in ("success", "collision", "timeout")
+            assert final["time"][k] > 0 and info["time"][k] == 0.0
+            if "outcome" in info:  # masked: the ended step is in final_info
+                assert info["outcome"][k] is None and not info["_outcome"][k]
+            assert sorted(final_obs[k]) == sorted(obs)
+            before = final_obs[k]["robot"].copy()
             obs["robot"][k] = 123.0  # the batch is the next episode's, and not shared
-            assert (final_obs["robot"] == before).all() and not (before == 123.0).all()
+            assert (final_obs[k]["robot"] == before).all() and not (before == 123.0).all()
     assert ended >= 4
+
+
+@pytest.mark.parametrize("mode", ["same_step", "next_step"])
+def test_info_has_the_layout_of_gymnasiums_sync_vector_env(mode):
+    """Keys, masks and dtypes as gymnasium's SyncVectorEnv over the single env gives them,
+    step by step, with worlds ending and resetting (final_info nested the same way)."""
+    kw = {"autoreset_mode": mode, "n_humans": 2}
+    ours = SocNavVectorEnv("SimpleCircle", num_envs=3, **kw)
+    sync = gym.make_vec(
+        "socnav_mj/SimpleCircle-v0",
+        3,
+        vectorization_mode="sync",
+        vector_kwargs={"autoreset_mode": gym.vector.AutoresetMode[mode.upper()]},
+        n_humans=2,
+    )
+    (_, i1), (_, i2) = ours.reset(seed=4), sync.reset(seed=4)
+    assert sorted(i1) == sorted(i2)
+    rng = np.random.default_rng(1)
+    resets = 0
+    for _ in range(150):
+        a = rng.uniform(-1, 1, (3, 2))
+        s1, s2 = ours.step(a), sync.step(a)
+        for x, y in zip(s1[1:4], s2[1:4], strict=True):
+            np.testing.assert_array_equal(x, y)
+        i1, i2 = s1[4], s2[4]
+        assert sorted(i1) == sorted(i2)
+        for key in i1:
+            if key.startswith("_"):
+                np.testing.assert_array_equal(i1[key], i2[key], err_msg=key)
+        if "final_info" in i1:
+            f1, f2 = i1["final_info"], i2["final_info"]
+            assert sorted(f1) == sorted(f2)
+            for key in f1:
+                if key.startswith("_"):
+                    np.testing.assert_array_equal(f1[key], f2[key], err_msg=key)
+        resets += int(i1.get("_n_humans", np.zeros(3)).sum())
+    assert resets >= 3
 
 
 @pytest.mark.parametrize("name", ["Doorway", "Room"])
