@@ -323,6 +323,8 @@ class SocNavEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
+        if self.scenario is None:
+            raise SocNavError("render() needs an episode: call env.reset() first")
         from socnav_mj.world.render import FrameState, SceneRenderer, scenario_extent
 
         s, n = self.scenario, self.scenario.n_humans

@@ -144,6 +144,7 @@ class SocNavVectorEnv(VectorEnv):
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
         """Start a new episode in every world; ``seed`` an int (world i gets seed + i), a
         list (one per world) or None (each world's generator goes on, or a fresh one)."""
+        self._check_open()
         if options is not None and not isinstance(options, dict):
             raise ConfigError(f"reset options must be a dict, got {type(options).__name__}")
         if options:
@@ -193,6 +194,7 @@ class SocNavVectorEnv(VectorEnv):
         self._v_pref[k] = scenario.robot_v_pref
 
     def step(self, actions: Any):
+        self._check_open()
         if not self._started:
             raise SocNavError("call reset() before step()")
         actions = self._validate_actions(actions)
@@ -368,6 +370,10 @@ class SocNavVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self.crowd = None
+
+    def _check_open(self) -> None:
+        if self.crowd is None:
+            raise SocNavError("this vector env is closed: make a new one")
 
 
 def world_spacing(cfg: EnvConfig, obstacles: list) -> float:

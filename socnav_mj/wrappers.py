@@ -90,6 +90,16 @@ def to_robot_frame(
     return out, Frame(float(np.cos(rot)), float(np.sin(rot)), float(robot[7]))
 
 
+def _require_holonomic(env: Any, what: str) -> None:
+    """Goal-frame actions are (vx, vy); a unicycle env would read them as (v, omega)."""
+    cfg = getattr(env, "cfg", None)
+    if cfg is not None and cfg.robot.kinematics != Kinematics.HOLONOMIC:
+        raise ConfigError(
+            f"{what} drives holonomic robots (goal-frame (vx, vy) actions); this env's robot "
+            f"is {cfg.robot.kinematics}: its (v, omega) actions are already the robot's own"
+        )
+
+
 class Frame(NamedTuple):
     """The goal-aligned frame of one observation: its x-axis (cos, sin) and v_pref."""
 
@@ -107,11 +117,14 @@ class Frame(NamedTuple):
         )
 
 
-class RobotFrame(gym.Wrapper):
-    """A SocNavEnv seen and driven from the robot's goal-aligned frame."""
+class RobotFrame(gym.Wrapper, gym.utils.RecordConstructorArgs):
+    """A SocNavEnv seen and driven from the robot's goal-aligned frame (holonomic robots:
+    its actions are goal-frame velocities)."""
 
     def __init__(self, env: gym.Env, *, flatten: bool = False, slots: int | None = None) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, flatten=flatten, slots=slots)
         super().__init__(env)
+        _require_holonomic(env.unwrapped, "RobotFrame")
         self.flatten = flatten
         if slots is not None and (
             isinstance(slots, bool) or not isinstance(slots, (int, np.integer)) or slots < 0
@@ -215,6 +228,8 @@ def sb3_vec_env(venv: Any, *, robot_frame: bool = False, flatten: bool = False) 
         ) from None
     if venv.autoreset_mode != gym.vector.AutoresetMode.SAME_STEP:
         raise ConfigError("sb3_vec_env needs a vector env made with autoreset_mode='same_step'")
+    if robot_frame:
+        _require_holonomic(venv, "sb3_vec_env(robot_frame=True)")
     global _SB3VecEnv
     if _SB3VecEnv is None:
         _SB3VecEnv = _define_sb3_vec_env(VecEnv)
@@ -267,8 +282,10 @@ def _define_sb3_vec_env(base: type) -> type:
 
         def reset(self) -> Any:
             seeds = [s for s in self._seeds] if any(s is not None for s in self._seeds) else None
-            obs, _ = self.venv.reset(seed=seeds)
+            options = self._options[0] if any(self._options) else None  # refused if given
+            obs, _ = self.venv.reset(seed=seeds, options=options)
             self._reset_seeds()
+            self._reset_options()
             return self._batch(obs)
 
         def step_async(self, actions: np.ndarray) -> None:
@@ -306,14 +323,39 @@ def _define_sb3_vec_env(base: type) -> type:
             self.venv.close()
 
         def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
-            return [getattr(self.venv, attr_name)] * len(self._indices(indices))
+            """World k's entry of a per-world attribute (an array or list of num_envs
+            items, e.g. ``theta``, ``scenarios``); the vector env's own one otherwise."""
+            value = getattr(self.venv, attr_name)
+            rows = self._indices(indices)
+            if self._per_world(value):
+                return [value[k] for k in rows]
+            return [value] * len(rows)
 
         def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
-            setattr(self.venv, attr_name, value)
+            current = getattr(self.venv, attr_name, None)
+            rows = self._indices(indices)
+            if self._per_world(current):
+                for k in rows:
+                    current[k] = value
+            elif rows == list(range(self.num_envs)):
+                setattr(self.venv, attr_name, value)
+            else:
+                raise ConfigError(
+                    f"{attr_name!r} is the vector env's, not per world: set it for all worlds"
+                )
 
         def env_method(self, method_name: str, *args: Any, indices: Any = None, **kw: Any):
-            out = getattr(self.venv, method_name)(*args, **kw)
-            return [out] * len(self._indices(indices))
+            """The vector env's method, once, for all worlds (the worlds are one env:
+            calling it for some of them only is refused rather than applied to all)."""
+            if self._indices(indices) != list(range(self.num_envs)):
+                raise ConfigError(
+                    f"env_method({method_name!r}) acts on all worlds of the vector env at "
+                    "once; call it without indices"
+                )
+            return [getattr(self.venv, method_name)(*args, **kw)] * self.num_envs
+
+        def _per_world(self, value: Any) -> bool:
+            return isinstance(value, (list, np.ndarray)) and len(value) == self.num_envs
 
         def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
             return [False] * len(self._indices(indices))

@@ -105,3 +105,93 @@ def test_gymnasium_vector_envs(mode):
     assert reward.shape == (2,) and obs["humans"].shape[0] == 2
     assert math.isfinite(float(reward.sum()))
     envs.close()
+
+
+@pytest.mark.filterwarnings("ignore:.*is different from the unwrapped version")
+@pytest.mark.parametrize("flatten", [False, True])
+def test_robot_frame_passes_gymnasiums_env_checker(flatten):
+    """check_env recreates the env from its spec: the wrapper records its arguments."""
+    from gymnasium.utils.env_checker import check_env
+
+    env = RobotFrame(gym.make("socnav_mj/SimpleCircle-v0", n_humans=2), flatten=flatten, slots=3)
+    check_env(env, skip_render_check=False)
+    again = env.spec.make()
+    assert isinstance(again, RobotFrame) and (again.flatten, again.slots) == (flatten, 3)
+
+
+def test_goal_frame_wrappers_refuse_unicycle_robots():
+    from socnav_mj.errors import ConfigError
+    from socnav_mj.vector import SocNavVectorEnv
+
+    unicycle = {"config": {"robot": {"kinematics": "unicycle"}}}
+    with pytest.raises(ConfigError, match="RobotFrame drives holonomic robots"):
+        RobotFrame(SocNavEnv("SimpleCircle", **unicycle))
+    pytest.importorskip("stable_baselines3")
+    from socnav_mj.wrappers import sb3_vec_env
+
+    venv = SocNavVectorEnv("SimpleCircle", num_envs=2, autoreset_mode="same_step", **unicycle)
+    with pytest.raises(ConfigError, match=r"sb3_vec_env\(robot_frame=True\) drives holonomic"):
+        sb3_vec_env(venv, robot_frame=True)
+    assert sb3_vec_env(venv).num_envs == 2  # the env's own (v, omega) actions are fine
+
+
+def test_sb3_adapter_attributes_and_methods_per_world():
+    pytest.importorskip("stable_baselines3")
+    from socnav_mj.errors import ConfigError
+    from socnav_mj.vector import SocNavVectorEnv
+    from socnav_mj.wrappers import sb3_vec_env
+
+    venv = SocNavVectorEnv("SimpleCircle", num_envs=3, autoreset_mode="same_step", n_humans=1)
+    vec = sb3_vec_env(venv)
+    vec.seed(5)
+    vec.reset()
+    assert vec.get_attr("theta", indices=[1]) == [venv.theta[1]]
+    assert vec.get_attr("num_envs") == [3, 3, 3]
+    vec.set_attr("theta", 0.5, indices=[2])
+    assert venv.theta[2] == 0.5 and venv.theta[0] != 0.5
+    with pytest.raises(ConfigError, match="set it for all worlds"):
+        vec.set_attr("dt", 0.1, indices=[0])
+    with pytest.raises(ConfigError, match="call it without indices"):
+        vec.env_method("reset", indices=[0])
+    vec.set_options({"scenario": None})
+    with pytest.raises(ConfigError, match="reset options are not supported"):
+        vec.reset()
+
+
+def test_clear_errors_before_reset_and_after_close():
+    from socnav_mj.errors import SocNavError
+    from socnav_mj.vector import SocNavVectorEnv
+
+    env = SocNavEnv("SimpleCircle", render_mode="rgb_array")
+    with pytest.raises(SocNavError, match=r"render\(\) needs an episode"):
+        env.render()
+    venv = SocNavVectorEnv("SimpleCircle", num_envs=2)
+    venv.reset(seed=0)
+    venv.close()
+    for call in (lambda: venv.step(np.zeros((2, 2))), lambda: venv.reset(seed=0)):
+        with pytest.raises(SocNavError, match="this vector env is closed"):
+            call()
+
+
+def test_a_failed_gl_context_is_not_asked_for_again(monkeypatch):
+    """MuJoCo's GLFW backend aborts the process on a second try without a display: after
+    one failure every render raises the same one-line error without touching GL."""
+    import mujoco
+
+    from socnav_mj.errors import SocNavError
+    from socnav_mj.world import render
+
+    calls = []
+
+    def no_context(*args, **kwargs):
+        calls.append(1)
+        raise RuntimeError("gladLoadGL error")
+
+    monkeypatch.setattr(mujoco, "Renderer", no_context)
+    monkeypatch.setattr(render, "_GL_FAILURE", None)
+    env = SocNavEnv("SimpleCircle", render_mode="rgb_array")
+    env.reset(seed=0)
+    for _ in range(2):
+        with pytest.raises(SocNavError, match="set MUJOCO_GL=egl"):
+            env.render()
+    assert calls == [1]

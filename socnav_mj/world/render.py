@@ -51,6 +51,11 @@ class FrameState:
     """(world-frame beam angles, ranges, the range that means no hit) to draw, if any."""
 
 
+_GL_FAILURE: str | None = None
+"""Why this process could not get a GL context, once it tried: MuJoCo's GLFW backend
+aborts the whole process (libc++ recursive-init guard) if asked again."""
+
+
 class SceneRenderer:
     """Renders agent states of one World (the env's own, or a replay world)."""
 
@@ -71,14 +76,18 @@ class SceneRenderer:
         self.world = world
         self.width, self.height = width, height
         self.camera_mode = camera
+        global _GL_FAILURE
+        if _GL_FAILURE is not None:  # a second try can abort the process (GLFW, no display)
+            raise SocNavError(_GL_FAILURE)
         try:
             self.renderer = mujoco.Renderer(world.model, height=height, width=width)
         except Exception as exc:  # GL context creation errors vary by backend
             first = str(exc).splitlines()[0] if str(exc) else ""
-            raise SocNavError(
+            _GL_FAILURE = (
                 f"could not create an OpenGL context for rendering ({type(exc).__name__}: "
                 f"{first}); set MUJOCO_GL=egl (headless, Mesa) before starting Python"
-            ) from None
+            )
+            raise SocNavError(_GL_FAILURE) from None
         self.camera = mujoco.MjvCamera()
         if camera == "top":
             self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
