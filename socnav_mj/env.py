@@ -345,6 +345,14 @@ class SocNavEnv(gym.Env):
         )
         return self._renderer.render(state, goal=s.robot_goal, radii=s.human_radii)
 
+    def __reduce_ex__(self, protocol: Any) -> Any:
+        """Pickling and ``copy.deepcopy`` end here with one line instead of a TypeError
+        from deep inside (MuJoCo's MjSpec cannot be pickled)."""
+        raise SocNavError(
+            "a SocNavEnv cannot be pickled or copied (MuJoCo's MjSpec cannot): make another "
+            "with gymnasium.make(env.spec) and reset it with the same seed"
+        )
+
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()

@@ -195,3 +195,16 @@ def test_a_failed_gl_context_is_not_asked_for_again(monkeypatch):
         with pytest.raises(SocNavError, match="set MUJOCO_GL=egl"):
             env.render()
     assert calls == [1]
+
+
+def test_copying_an_env_is_a_one_line_error_that_says_what_to_do():
+    import copy
+    import pickle
+
+    from socnav_mj.errors import SocNavError
+
+    env = gym.make("socnav_mj/SimpleCircle-v0")
+    for copier in (pickle.dumps, copy.deepcopy, lambda e: copy.deepcopy(e.unwrapped)):
+        with pytest.raises(SocNavError, match=r"make another with gymnasium.make\(env.spec\)"):
+            copier(env)
+    assert isinstance(gym.make(env.spec).unwrapped, SocNavEnv)
