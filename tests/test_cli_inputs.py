@@ -188,3 +188,61 @@ def test_robot_frame_slots_are_counts(slots):
     with pytest.raises(ConfigError, match="slots must be an integer >= 0"):
         RobotFrame(SocNavEnv("SimpleCircle", n_humans=1), slots=slots)
     assert RobotFrame(SocNavEnv("SimpleCircle", n_humans=1), slots=np.int64(3)).slots == 3
+
+
+def test_a_run_stopped_before_rl_points_to_overwrite_only(capsys, tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "config.json").write_text("{}")
+    argv = ["--policy", "cadrl", "--out", str(out), "--episodes", "1"]
+    refused(train_cli.main, argv, capsys, "no checkpoint to resume (stopped before RL began?)")
+    one_line(refused(train_cli.main, [*argv, "--resume"], capsys, "rerun with --overwrite"))
+    assert sorted(p.name for p in out.iterdir()) == ["config.json"]
+
+
+def test_a_sweep_refuses_to_table_a_model_trained_with_other_arguments(capsys, tmp_path):
+    """A finished trial is never retrained; rerun with other arguments, its results would
+    pass for theirs."""
+    from socnav_mj.config import to_dict
+    from socnav_mj.files import write_json_atomic
+    from socnav_mj.learning.run_config import make_run_config
+
+    run_dir = tmp_path / "s" / "bl-cadrl-s0"
+    run_dir.mkdir(parents=True)
+    write_json_atomic(run_dir / "config.json", to_dict(make_run_config("cadrl", episodes=20)))
+    (run_dir / "model.pt").write_bytes(b"finished")
+    base = ["--out", str(tmp_path / "s"), "--policies", "cadrl", "--regimes", "baseline"]
+    err = refused(sweep_cli.main, [*base, "--episodes", "40"], capsys, "finished with other")
+    one_line(err)
+    assert "train.rl_episodes=20 there" in err and "socnav-train --resume" in err
+    err = refused(
+        sweep_cli.main,
+        [*base, "--episodes", "20", "--set", "train.rl_lr=0.01"],
+        capsys,
+        "train.rl_lr=",
+    )
+    assert "socnav-train --resume" not in err  # another learning rate cannot carry on
+    assert sorted(p.name for p in run_dir.iterdir()) == ["config.json", "model.pt"]
+
+
+def test_an_evaluation_of_other_weights_is_not_current(tmp_path):
+    from dataclasses import asdict
+
+    from socnav_mj.files import write_json_atomic
+    from socnav_mj.sweep import Settings, Trial
+    from socnav_mj.sweep.run import _eval_is_current, _trial_summaries, weights_digest
+
+    models = tmp_path / "models" / "bl-cadrl"
+    models.mkdir(parents=True)
+    (models / "model.pt").write_bytes(b"weights A")
+    settings = Settings(out=str(tmp_path / "out"), models=str(tmp_path / "models"))
+    trial = Trial("cadrl", "baseline", 0)
+    (_, paths, head), *_ = _trial_summaries(trial, settings)
+    assert head["weights"] == weights_digest(models / "model.pt") is not None
+    path = next(iter(paths.values()))
+    episodes = {"episodes": settings.eval_episodes, "seed": settings.eval_seed}
+    write_json_atomic(path, {**head, **episodes, "trial": asdict(trial)})
+    assert _eval_is_current(path, settings, head)
+    (models / "model.pt").write_bytes(b"weights B")  # other weights in the same place
+    (_, _, head_b), *_ = _trial_summaries(trial, settings)
+    assert not _eval_is_current(path, settings, head_b)

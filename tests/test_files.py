@@ -88,3 +88,16 @@ def test_json_files_are_standard_json_with_null_for_non_finite_numbers(tmp_path)
     back = json.loads(path.read_text(), parse_constant=refuse)
     assert back == {"min_ttc": None, "per_episode": [{"d": None, "h": None}, [1.5, 2]]}
     assert doc["min_ttc"] == math.inf  # the caller's object is left as it was
+
+
+def test_the_same_weights_save_to_the_same_bytes(tmp_path):
+    """Saved through a random temp name, a model file's bytes still depend only on its
+    content (torch names a zip's root folder after a path it is given)."""
+    import torch
+
+    from socnav_mj.policies.checkpoint import save_torch_atomic
+
+    blob = {"w": torch.arange(6.0).reshape(2, 3), "meta": {"kind": "sarl"}}
+    a, b = save_torch_atomic(blob, tmp_path / "a.pt"), save_torch_atomic(blob, tmp_path / "b.pt")
+    assert a.read_bytes() == b.read_bytes()
+    assert torch.equal(torch.load(a, weights_only=True)["w"], blob["w"])

@@ -28,6 +28,7 @@ import signal
 import sys
 from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 from socnav_mj import sweep
 from socnav_mj.cli.common import one_line_errors, positive_float, seed_arg
@@ -136,6 +137,29 @@ def _settings(args: argparse.Namespace) -> sweep.Settings:
         horizon_suites=tuple(args.goal_horizon_suites),
         device=args.device,
         models=models,
+    )
+
+
+def _check_finished(trial: sweep.Trial, run: Any, settings: sweep.Settings) -> None:
+    """A trial whose model is finished is never retrained; with other arguments than it was
+    trained with, its results would be tabled as these arguments' (a one-line error)."""
+    from socnav_mj.learning.training import config_difference
+
+    run_dir = sweep.model_dir(trial, settings)
+    if not (run_dir / "model.pt").exists():
+        return  # an unfinished one is checked when it resumes (prepare_run_dir)
+    difference = config_difference(run_dir, run)
+    if difference is None:
+        return
+    hint = (
+        f"; or carry it on: socnav-train --resume --out {run_dir} with its arguments and "
+        f"--episodes {run.train.rl_episodes}"
+        if difference.carries_on
+        else ""
+    )
+    raise ConfigError(
+        f"{trial.name} in {settings.out} is finished with other arguments "
+        f"({difference.which} there): rerun with those or start a new --out{hint}"
     )
 
 
@@ -333,7 +357,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if not args.eval_only:
         for t in trials:  # every bad hyper-parameter fails here, before any work
-            sweep.run_config(t, settings)
+            _check_finished(t, sweep.run_config(t, settings), settings)
     Path(settings.out).mkdir(parents=True, exist_ok=True)
     from tqdm import tqdm
 

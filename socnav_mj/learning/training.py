@@ -11,7 +11,7 @@ import json
 import shutil
 import sys
 from collections.abc import Callable
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -29,44 +29,75 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
     """Check, create or clear the run directory and write config.json; True to resume
     from checkpoint.pt. Refuses to mix a run with other arguments or to clobber it."""
     ckpt, il_model = out / "checkpoint.pt", out / "il_model.pt"
-    if out.exists() and any(out.iterdir()) and not (resume or overwrite):
+    occupied = out.exists() and any(out.iterdir())
+    if occupied and not (resume or overwrite):
+        if not ckpt.exists():  # stopped before RL began: nothing --resume could continue
+            raise SocNavError(
+                f"{out} already exists, with no checkpoint to resume (stopped before RL "
+                "began?): pass --overwrite to start it again"
+            )
         raise SocNavError(f"{out} already exists: pass --resume to continue it or --overwrite")
     if resume and not ckpt.exists():
         if il_model.exists():
             raise SocNavError(f"{out} has il_model.pt but no checkpoint.pt: rerun with --overwrite")
-        raise SocNavError(f"nothing to resume in {out} (no checkpoint.pt): start without --resume")
+        again = "rerun with --overwrite" if occupied else "start without --resume"
+        raise SocNavError(f"nothing to resume in {out} (no checkpoint.pt): {again}")
     if overwrite and out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True, exist_ok=True)
     if resume and (out / "config.json").exists():
-        saved = json.loads((out / "config.json").read_text())
-        # options added after a run started: that run behaved as before they existed
-        saved["train"] = {**asdict(TrainConfig()), **ADDED_LATER, **saved.get("train", {})}
-        now = json.loads(json.dumps(finite_or_null(to_dict(run))))  # as config.json holds it
-        if saved != now and carries_on(saved, now):
+        difference = config_difference(out, run)
+        if difference is not None and difference.carries_on:
             print(
-                f"{out}: carrying the run on from {saved['train']['rl_episodes']} to "
-                f"{now['train']['rl_episodes']} RL episodes",
+                f"{out}: carrying the run on from {difference.saved_episodes} to "
+                f"{run.train.rl_episodes} RL episodes",
                 file=sys.stderr,
             )
-        elif saved != now:
-            old, new = saved["train"], now["train"]
-            keys = sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k))
-            which = (
-                "; ".join(f"train.{k}={json.dumps(old.get(k))}" for k in keys)
-                if keys
-                else "policy, regime, seed, device or stages"
-            )
+        elif difference is not None:
             longer = (
                 " (a run carries on only to more episodes, in one stage, without overlap_sampling)"
             )
             raise SocNavError(
-                f"{out}/config.json differs from these arguments ({which} there): resume "
-                "with the original ones (or start a new --out)"
-                + (longer if keys == ["rl_episodes"] else "")
+                f"{out}/config.json differs from these arguments ({difference.which} there): "
+                "resume with the original ones (or start a new --out)"
+                + (longer if difference.keys == ["rl_episodes"] else "")
             )
     write_json_atomic(out / "config.json", to_dict(run))
     return resume
+
+
+@dataclass(frozen=True)
+class ConfigDifference:
+    """How a run directory's config.json differs from a run's arguments."""
+
+    keys: list[str]
+    """The train.* keys that differ (empty: policy, regime, seed, device or stages)."""
+    which: str
+    """The saved values, as ``train.KEY=VALUE; ...`` or the kind of difference."""
+    carries_on: bool
+    """Only more RL episodes of a one-stage run: resuming carries it on (carries_on)."""
+    saved_episodes: int
+
+
+def config_difference(out: Path, run: RunConfig) -> ConfigDifference | None:
+    """None when ``out/config.json`` describes ``run`` (or is absent), else how it differs."""
+    try:
+        saved = json.loads((out / "config.json").read_text())
+    except FileNotFoundError:
+        return None
+    # options added after a run started: that run behaved as before they existed
+    saved["train"] = {**asdict(TrainConfig()), **ADDED_LATER, **saved.get("train", {})}
+    now = json.loads(json.dumps(finite_or_null(to_dict(run))))  # as config.json holds it
+    if saved == now:
+        return None
+    old, new = saved["train"], now["train"]
+    keys = sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k))
+    which = (
+        "; ".join(f"train.{k}={json.dumps(old.get(k))}" for k in keys)
+        if keys
+        else "policy, regime, seed, device or stages"
+    )
+    return ConfigDifference(keys, which, carries_on(saved, now), int(old.get("rl_episodes", 0)))
 
 
 def carries_on(saved: dict[str, Any], now: dict[str, Any]) -> bool:

@@ -20,10 +20,11 @@ class CheckpointError(SocNavError):
 
 
 def save_torch_atomic(obj: Any, path: str | os.PathLike) -> Path:
-    """torch.save through ``files.atomic_output`` (its temp name keeps the real suffix,
-    which torch needs: NOTES)."""
-    with atomic_output(path) as tmp:
-        torch.save(obj, tmp)
+    """torch.save through ``files.atomic_output``, into an open file: given a path, torch
+    names the archive's root folder after the (random) temp file, so the same weights
+    would give other bytes each time; given a file, the root is always ``archive``."""
+    with atomic_output(path) as tmp, open(tmp, "wb") as f:
+        torch.save(obj, f)
     return Path(path)
 
 

@@ -174,10 +174,22 @@ def evaluate_trial(
 
 
 def _trial_summaries(trial: Trial, settings: Settings):
-    """Per goal horizon: the summary path of each suite and the head that marks it."""
+    """Per goal horizon: the summary path of each suite and the head that marks it (the
+    weights' digest too: a summary of other weights in the same place is not current)."""
+    weights = weights_digest(model_dir(trial, settings) / "model.pt")
     for horizon in settings.goal_horizons:
         paths = {s: eval_path(trial, settings, s, horizon) for s in suites_for(settings, horizon)}
-        yield horizon, paths, {"trial": asdict(trial), "goal_horizon": horizon}
+        yield horizon, paths, {"trial": asdict(trial), "goal_horizon": horizon, "weights": weights}
+
+
+def weights_digest(path: str | Path) -> str | None:
+    """SHA-256 of a model file's bytes (None if it is not there yet)."""
+    import hashlib
+
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
 
 
 def is_evaluated(trial: Trial, settings: Settings) -> bool:
@@ -194,11 +206,13 @@ def evaluate_reference(
 ) -> list[Path]:
     """Evaluate reference weights on the sweep's suites with the plain planner (the
     study's protocol), on the episodes every trial meets."""
+    from socnav_mj.policies.checkpoint import resolve_model_path
     from socnav_mj.policies.value_policy import load_value_policy
 
     factory = functools.partial(load_value_policy, ref.path)
     paths = {s: reference_eval_path(ref, settings, s) for s in suites_for(settings, None)}
-    head = {"reference": asdict(ref), "goal_horizon": None}
+    weights = weights_digest(resolve_model_path(ref.path))
+    head = {"reference": asdict(ref), "goal_horizon": None, "weights": weights}
     return _evaluate_suites(factory, paths, head, settings, executor, progress)
 
 
