@@ -154,11 +154,21 @@ def steer(
         out[i, 0], out[i, 1] = gx, gy
         if not active[i] or clear(px, py, gx, gy, edges):
             continue
+        # the shortest route's first waypoint: the nearest (by route length) one in sight,
+        # so sight lines are tested in that order and only until one is clear
+        k_all = nodes.shape[0]
+        hops = np.empty(k_all)
+        lengths = np.empty(k_all)
+        for k in range(k_all):
+            hops[k] = math.hypot(nodes[k, 0] - px, nodes[k, 1] - py)
+            lengths[k] = hops[k] + dist[i, k]
         best, first, hop = np.inf, -1, 0.0
-        for k in range(nodes.shape[0]):
-            d = math.hypot(nodes[k, 0] - px, nodes[k, 1] - py)
-            if d + dist[i, k] < best and clear(px, py, nodes[k, 0], nodes[k, 1], edges):
-                best, first, hop = d + dist[i, k], k, d
+        for k in np.argsort(lengths, kind="mergesort"):
+            if not lengths[k] < np.inf:
+                break
+            if clear(px, py, nodes[k, 0], nodes[k, 1], edges):
+                best, first, hop = lengths[k], k, hops[k]
+                break
         if first >= 0 and hop > 1e-9:
             scale = best / hop
             out[i, 0] = px + (nodes[first, 0] - px) * scale
