@@ -74,3 +74,27 @@ def test_routes_take_humans_through_the_door(model):
     assert with_routes > straight, (with_routes, straight)
     if model == "orca":
         assert with_routes >= 10  # of 12
+
+
+def test_no_route_through_a_corner_of_a_sealed_room():
+    """Four walls closing a room: a sight line exactly through a corner of the clearance
+    outline counts as blocked (it used to pass by rounding, so outside waypoints got a
+    route to a goal inside and humans were led to the corner)."""
+    walls = [
+        box("n", 0.0, 1.5, 1.6, 0.1),
+        box("s", 0.0, -1.5, 1.6, 0.1),
+        box("e", 1.5, 0.0, 0.1, 1.6),
+        box("w", -1.5, 0.0, 0.1, 1.6),
+    ]
+    r = Routes(walls)
+    outside = np.abs(r.nodes).max(axis=1) > 1.6
+    assert outside.sum() >= 4
+    assert np.isinf(r.goal_distances(np.zeros((1, 2)))[0, outside]).all()
+    for corner in ([-2.1, -2.1], [2.1, 2.1], [-1.5, -1.5]):
+        assert not clear(corner[0], corner[1], 0.0, 0.0, r.edges), corner
+    # a line along an outline edge but beyond its end is clear; one overlapping it is not
+    edge = r.edges[0]
+    ax, ay, bx, by = edge
+    ext = np.array([bx - ax, by - ay])
+    assert clear(bx + 0.5 * ext[0], by + 0.5 * ext[1], bx + ext[0], by + ext[1], r.edges[:1])
+    assert not clear(ax - 0.1 * ext[0], ay - 0.1 * ext[1], bx, by, r.edges[:1])

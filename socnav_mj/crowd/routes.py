@@ -102,18 +102,26 @@ def _node_paths(nodes: np.ndarray, edges: np.ndarray) -> np.ndarray:
 
 @kernel
 def clear(px: float, py: float, qx: float, qy: float, edges: np.ndarray) -> bool:
-    """Whether the segment p-q crosses no boundary segment of the sight region (touching
-    an end or running along an edge does not count as crossing)."""
+    """Whether the segment p-q meets no boundary segment of the sight region. Touching
+    counts as meeting (a line through an outline's corner goes through the obstacle as
+    often as past it, by rounding): p and q themselves lie outside the region, so a touch
+    is always between them."""
     for e in range(edges.shape[0]):
         ax, ay, bx, by = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
         d1 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
         d2 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
-        if d1 * d2 >= 0.0:
+        if d1 * d2 > 0.0:
             continue
         d3 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
         d4 = (qx - px) * (by - py) - (qy - py) * (bx - px)
-        if d3 * d4 < 0.0:
-            return False
+        if d3 * d4 > 0.0:
+            continue
+        if d1 == 0.0 and d2 == 0.0:  # on one line: they meet only where they overlap
+            if max(min(px, qx), min(ax, bx)) > min(max(px, qx), max(ax, bx)):
+                continue
+            if max(min(py, qy), min(ay, by)) > min(max(py, qy), max(ay, by)):
+                continue
+        return False
     return True
 
 
