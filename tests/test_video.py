@@ -154,6 +154,36 @@ def test_trajectory_figure(tmp_path, traj):
     assert out.stat().st_size > 10_000
 
 
+def test_trajectory_figures_draw_the_last_state_and_exact_times():
+    from socnav_mj.recording.figures import disc_steps
+
+    assert disc_steps(79, 0.25, 1.0) == [
+        0,
+        4,
+        8,
+        12,
+        16,
+        20,
+        24,
+        28,
+        32,
+        36,
+        40,
+        44,
+        48,
+        52,
+        56,
+        60,
+        64,
+        68,
+        72,
+        76,
+        79,
+    ]
+    assert disc_steps(8, 0.25, 1.0) == [0, 4, 8]
+    assert [f"{t * 0.25:g}" for t in disc_steps(7, 0.25, 0.5)] == ["0", "0.5", "1", "1.5", "1.75"]
+
+
 def _grey(image: np.ndarray) -> np.ndarray:
     """Pixels of the figures' obstacle grey (#9a9a9a)."""
     return np.all(np.abs(image[..., :3].astype(int) - 0x9A) <= 3, axis=-1)

@@ -45,6 +45,13 @@ def _scene_obstacles(traj) -> list:
     return Scene.from_string(xml).obstacles()
 
 
+def disc_steps(n_steps: int, dt: float, every_s: float) -> list[int]:
+    """The states a trajectory figure draws: every ``every_s`` seconds from the start, and
+    the last one, where the episode ended, even off that grid."""
+    ticks = list(range(0, n_steps + 1, max(1, round(every_s / dt))))
+    return ticks if ticks[-1] == n_steps else [*ticks, n_steps]
+
+
 def trajectory_figure(traj, out: str | Path, *, every_s: float = 1.0, title: str = "") -> Path:
     """PNG of a trajectory: discs every ``every_s`` seconds, later ones darker, with times,
     over the scene's obstacles in grey."""
@@ -59,8 +66,7 @@ def trajectory_figure(traj, out: str | Path, *, every_s: float = 1.0, title: str
         else:
             shape = Polygon(o.polygon(), closed=True, fc=OBSTACLE_COLOUR, ec="k", lw=0.5, zorder=1)
         ax.add_patch(shape)
-    step = max(1, round(every_s / traj.dt))
-    ticks = list(range(0, traj.n_steps + 1, step))
+    ticks = disc_steps(traj.n_steps, traj.dt, every_s)
     ax.plot(traj.robot_pos[:, 0], traj.robot_pos[:, 1], color=ROBOT_COLOUR, lw=1.5, zorder=3)
     for rank, t in enumerate(ticks):
         alpha = 0.25 + 0.75 * rank / max(len(ticks) - 1, 1)
@@ -76,7 +82,7 @@ def trajectory_figure(traj, out: str | Path, *, every_s: float = 1.0, title: str
             )
         )
         ax.text(
-            *traj.robot_pos[t], f"{t * traj.dt:.0f}", ha="center", va="center", fontsize=6, zorder=5
+            *traj.robot_pos[t], f"{t * traj.dt:g}", ha="center", va="center", fontsize=6, zorder=5
         )
         for i in range(traj.n_humans):
             colour = MODEL_COLOURS[HumanModel(int(traj.human_models[i]))]
@@ -94,7 +100,7 @@ def trajectory_figure(traj, out: str | Path, *, every_s: float = 1.0, title: str
             if rank == len(ticks) - 1 or rank % 4 == 0:
                 ax.text(
                     *traj.human_pos[t, i],
-                    f"{t * traj.dt:.0f}",
+                    f"{t * traj.dt:g}",
                     ha="center",
                     va="center",
                     fontsize=5,
