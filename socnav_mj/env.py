@@ -155,7 +155,9 @@ class SocNavEnv(gym.Env):
         pos = self.world.state.pos
         d_min = events.min_surface_distance(ev.trace, self._radii, n)
         self.crowd.mark_arrivals(pos[1 : n + 1])
-        collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact
+        # a contact at any substep, or bodies that end the step overlapping: MuJoCo would
+        # list that contact only at the next step's first substep
+        collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact or d_min < 0.0
         hit = collision or ev.robot_obstacle_contact
         success = events.reached(pos[0].tolist(), self._goal_xy, self.scenario.robot_radius)
         outcome = events.outcome(hit, success, self.time, self.cfg.time_limit)

@@ -245,7 +245,8 @@ class SocNavVectorEnv(VectorEnv):
             success[k] = math.hypot(x - gx, y - gy) < radius[k]
             if shaped:
                 progress[k] -= math.hypot(x - gx, y - gy)
-        collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact
+        # as the single env: a contact, or bodies that end the step overlapping
+        collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact | (d_min < 0.0)
         hit = collision | ev.robot_obstacle_contact
         code = events.batch_outcome(hit, success, self.time, self.cfg.time_limit)
         timeout = code == 3

@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from socnav_mj.config import RewardConfig
+from socnav_mj.env import SocNavEnv
 from socnav_mj.metrics import aggregate, combine, contact_onsets, episode_metrics, wilson_interval
 from socnav_mj.reward import TERMS, reward
 from socnav_mj.trajectory import Trajectory
@@ -183,3 +184,25 @@ def test_batch_outcome_precedence_by_hand():
     assert [None if OUTCOME_CODES[c] is None else OUTCOME_CODES[c].value for c in codes] == [
         None, "collision", "success", "timeout", "collision", "timeout"
     ]  # fmt: skip
+
+
+def test_a_step_that_ends_overlapping_is_the_collision_step():
+    """MuJoCo lists a contact at the substep after the overlap; when that falls in the next
+    control step, the overlapping step itself is the collision (not a discomfort step with
+    negative d_min and a collision booked one step late: a QA pass)."""
+    from socnav_mj.policies.orca_robot import OrcaRobotPolicy
+
+    env = SocNavEnv("DenseSquare", human_model="diverse")
+    policy = OrcaRobotPolicy()
+    overlapping = collisions = 0
+    for seed in range(1000, 1012):
+        obs, _ = env.reset(seed=seed)
+        done = False
+        while not done:
+            obs, r, term, trunc, info = env.step(policy.act(obs))
+            done = term or trunc
+            if info["d_min"] < 0:
+                overlapping += 1
+                assert info["collision"] and term and info["outcome"] == "collision", seed
+        collisions += info["outcome"] == "collision"
+    assert overlapping >= 1 and collisions >= overlapping
