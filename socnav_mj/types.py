@@ -97,10 +97,10 @@ class CollisionTest(StrEnum):
     ``contact``: a MuJoCo contact between the robot's and a human's geoms at any physics
     substep of the control step, or the two ending the step overlapping (the bodies
     touch; MuJoCo would list that contact at the next step's first substep).
-    ``crowdnav``: CrowdNav's (and SNT's) test, made before the step: the robot moving at its new command and each human at
-    the velocity it had at the step's start come within the sum of radii along the
-    straight relative segment of one control step, even though the human then moves with
-    its new velocity (docs/differences.md, "collision test").
+    ``crowdnav``: CrowdNav's (and SNT's) test, made before the step: the robot moving at
+    its new command and each human at the velocity it had at the step's start come within
+    the sum of radii along the straight relative segment of one control step, even though
+    the human then moves with its new velocity (docs/differences.md, "collision test").
     """
 
     CONTACT = "contact"
