@@ -246,3 +246,12 @@ def test_an_evaluation_of_other_weights_is_not_current(tmp_path):
     (models / "model.pt").write_bytes(b"weights B")  # other weights in the same place
     (_, _, head_b), *_ = _trial_summaries(trial, settings)
     assert not _eval_is_current(path, settings, head_b)
+
+
+@pytest.mark.parametrize("name", ["eval", "train", "sweep", "render", "figure", "scene"])
+def test_an_unknown_option_is_one_line_in_every_command(name, capsys):
+    """argparse would print its usage block first (cli.common.Parser)."""
+    import importlib
+
+    main = importlib.import_module(f"socnav_mj.cli.{name}").main
+    one_line(refused(main, ["--bogus"], capsys, "(see socnav-"))

@@ -8,8 +8,18 @@ import math
 import os
 import sys
 from collections.abc import Callable
+from typing import NoReturn
 
-from socnav_mj.errors import SocNavError
+from socnav_mj.errors import ConfigError, SocNavError
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with the project's one-line errors: a bad option raises ConfigError, which
+    ``one_line_errors`` prints as ``error: ...`` with status 2 (argparse would print the
+    usage block first); subcommands' parsers are of this class too."""
+
+    def error(self, message: str) -> NoReturn:
+        raise ConfigError(f"{message} (see {self.prog} --help)")
 
 
 def one_line_errors(main: Callable[..., int | None]) -> Callable[..., int]:

@@ -13,7 +13,13 @@ import os
 import sys
 
 from socnav_mj import evaluation, presets
-from socnav_mj.cli.common import add_goal_horizon, env_name_from_id, one_line_errors, seed_arg
+from socnav_mj.cli.common import (
+    Parser,
+    add_goal_horizon,
+    env_name_from_id,
+    one_line_errors,
+    seed_arg,
+)
 from socnav_mj.config import parse_overrides
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import check_writable_dir, check_writable_file, write_json_atomic
@@ -22,7 +28,7 @@ from socnav_mj.types import CrowdMix
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="socnav-eval", description=__doc__.split("\n")[0])
+    p = Parser(prog="socnav-eval", description=__doc__.split("\n")[0])
     p.add_argument(
         "--policy",
         help="orca, or with --model the expected kind "

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from socnav_mj.cli.common import (
+    Parser,
     add_goal_horizon,
     env_name_from_id,
     finite_float,
@@ -38,7 +39,7 @@ if TYPE_CHECKING:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="socnav-figure", description=__doc__.split("\n")[0])
+    p = Parser(prog="socnav-figure", description=__doc__.split("\n")[0])
     sub = p.add_subparsers(dest="figure", required=True)
     t = sub.add_parser("trajectory", help="agent discs every second and the robot's path")
     t.add_argument("--replay", type=nonempty, metavar="NPZ", help="a saved trajectory")

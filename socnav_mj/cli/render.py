@@ -20,6 +20,7 @@ from types import ModuleType
 from typing import TYPE_CHECKING
 
 from socnav_mj.cli.common import (
+    Parser,
     add_goal_horizon,
     env_name_from_id,
     finite_float,
@@ -41,7 +42,7 @@ STILL_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".gif", ".webp")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="socnav-render", description=__doc__.split("\n")[0])
+    p = Parser(prog="socnav-render", description=__doc__.split("\n")[0])
     src = p.add_mutually_exclusive_group()
     src.add_argument(
         "--policy", type=nonempty, help="orca (default), or with --model the expected kind"

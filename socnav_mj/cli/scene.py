@@ -23,9 +23,8 @@ import os
 import re
 import sys
 from pathlib import Path
-from typing import NoReturn
 
-from socnav_mj.cli.common import finite_float, one_line_errors, positive_float
+from socnav_mj.cli.common import Parser, finite_float, one_line_errors, positive_float
 from socnav_mj.errors import ConfigError, suggest
 from socnav_mj.types import ObstacleKind
 
@@ -46,15 +45,6 @@ EMPTY = """<mujoco model="scene">
 # the preview's formats: imageio picks its writer by the extension, so check it first
 PREVIEW_SUFFIXES = (".png", ".jpg", ".jpeg")
 NAME = re.compile(r"\w[\w.:-]{0,63}")
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with the project's one-line errors: a bad option raises ConfigError, which
-    ``one_line_errors`` prints as ``error: ...`` with status 2 (argparse would print the
-    usage first); subcommands' parsers are of this class too."""
-
-    def error(self, message: str) -> NoReturn:
-        raise ConfigError(f"{message} (see {self.prog} --help)")
 
 
 def obstacle_name(text: str) -> str:
@@ -78,7 +68,7 @@ def yaw_degrees(text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="socnav-scene", description=__doc__.split("\n")[0])
+    p = Parser(prog="socnav-scene", description=__doc__.split("\n")[0])
     sub = p.add_subparsers(dest="cmd", required=True)
     new = sub.add_parser("new", help="create a scene file")
     new.add_argument("file")

@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from socnav_mj import sweep
-from socnav_mj.cli.common import one_line_errors, positive_float, seed_arg
+from socnav_mj.cli.common import Parser, one_line_errors, positive_float, seed_arg
 from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.files import check_writable_dir
 from socnav_mj.learning import stopping
@@ -39,7 +39,7 @@ from socnav_mj.presets import SUITES
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="socnav-sweep", description=__doc__.split("\n")[0])
+    p = Parser(prog="socnav-sweep", description=__doc__.split("\n")[0])
     p.add_argument("--out", default="runs/sweep", help="sweep directory (default runs/sweep)")
     p.add_argument("--policies", nargs="+", choices=sweep.POLICIES, default=list(sweep.POLICIES))
     p.add_argument("--regimes", nargs="+", choices=list(sweep.REGIMES), default=list(sweep.REGIMES))

@@ -19,7 +19,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from socnav_mj.cli.common import one_line_errors, seed_arg
+from socnav_mj.cli.common import Parser, one_line_errors, seed_arg
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import check_writable_dir
 from socnav_mj.learning.run_config import RunConfig, TrainConfig, make_run_config
@@ -30,7 +30,7 @@ __all__ = ["RunConfig", "TrainConfig", "build_parser", "main", "resolve_config"]
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="socnav-train", description=__doc__.split("\n")[0])
+    p = Parser(prog="socnav-train", description=__doc__.split("\n")[0])
     p.add_argument("--policy", choices=[k.value for k in PolicyKind], required=True)
     p.add_argument(
         "--regime",
