@@ -34,7 +34,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="orca, or with --model the expected kind "
         "(cadrl, lstm_rl, sarl) (default: orca, or the model's own)",
     )
-    p.add_argument("--model", metavar="DIR", help="a trained run directory or model .pt file")
+    p.add_argument(
+        "--model",
+        metavar="DIR",
+        help="a shipped model's name (e.g. cd-sarl), a run directory, a model .pt, or a CrowdNav rl_model.pth or output directory",
+    )
     where = p.add_mutually_exclusive_group()
     where.add_argument(
         "--suite", choices=sorted(presets.SUITES), help="evaluation suite (default: diverse-4)"

@@ -44,7 +44,12 @@ def build_parser() -> argparse.ArgumentParser:
     t = sub.add_parser("trajectory", help="agent discs every second and the robot's path")
     t.add_argument("--replay", type=nonempty, metavar="NPZ", help="a saved trajectory")
     t.add_argument("--policy", type=nonempty)
-    t.add_argument("--model", type=nonempty, metavar="DIR")
+    t.add_argument(
+        "--model",
+        type=nonempty,
+        metavar="DIR",
+        help="a shipped model's name (e.g. cd-sarl), a run directory, a model .pt, or a CrowdNav rl_model.pth or output directory",
+    )
     t.add_argument("--every", type=positive_float, default=1.0, help="seconds between discs")
     h = sub.add_parser("heatmap", help="80 action values on a polar grid, side by side")
     h.add_argument("--models", type=nonempty, nargs="+", required=True, metavar="DIR")

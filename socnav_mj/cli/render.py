@@ -51,7 +51,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--replay", type=nonempty, metavar="NPZ", help="render a saved trajectory instead"
     )
     p.add_argument(
-        "--model", type=nonempty, metavar="DIR", help="a trained run directory or model .pt"
+        "--model",
+        type=nonempty,
+        metavar="DIR",
+        help="a shipped model's name (e.g. cd-sarl), a run directory, a model .pt, or a CrowdNav rl_model.pth or output directory",
     )
     p.add_argument("--env", type=nonempty, default="SimpleCircle", help="environment id or name")
     p.add_argument("--human-model", choices=[m.value for m in CrowdMix])
