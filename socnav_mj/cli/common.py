@@ -12,6 +12,12 @@ from typing import NoReturn
 
 from socnav_mj.errors import ConfigError, SocNavError
 
+MODEL_HELP = (
+    "a shipped model's name (e.g. cd-sarl), a run directory, a model .pt, or a CrowdNav "
+    "rl_model.pth or output directory"
+)
+"""``--model``'s help: every form socnav_mj.policies.checkpoint.resolve_model_path takes."""
+
 
 class Parser(argparse.ArgumentParser):
     """argparse with the project's one-line errors: a bad option raises ConfigError, which

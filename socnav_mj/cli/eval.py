@@ -14,6 +14,7 @@ import sys
 
 from socnav_mj import evaluation, presets
 from socnav_mj.cli.common import (
+    MODEL_HELP,
     Parser,
     add_goal_horizon,
     env_name_from_id,
@@ -37,7 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--model",
         metavar="DIR",
-        help="a shipped model's name (e.g. cd-sarl), a run directory, a model .pt, or a CrowdNav rl_model.pth or output directory",
+        help=MODEL_HELP,
     )
     where = p.add_mutually_exclusive_group()
     where.add_argument(

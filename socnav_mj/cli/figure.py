@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from socnav_mj.cli.common import (
+    MODEL_HELP,
     Parser,
     add_goal_horizon,
     env_name_from_id,
@@ -48,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--model",
         type=nonempty,
         metavar="DIR",
-        help="a shipped model's name (e.g. cd-sarl), a run directory, a model .pt, or a CrowdNav rl_model.pth or output directory",
+        help=MODEL_HELP,
     )
     t.add_argument("--every", type=positive_float, default=1.0, help="seconds between discs")
     h = sub.add_parser("heatmap", help="80 action values on a polar grid, side by side")

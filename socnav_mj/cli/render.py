@@ -20,6 +20,7 @@ from types import ModuleType
 from typing import TYPE_CHECKING
 
 from socnav_mj.cli.common import (
+    MODEL_HELP,
     Parser,
     add_goal_horizon,
     env_name_from_id,
@@ -54,7 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--model",
         type=nonempty,
         metavar="DIR",
-        help="a shipped model's name (e.g. cd-sarl), a run directory, a model .pt, or a CrowdNav rl_model.pth or output directory",
+        help=MODEL_HELP,
     )
     p.add_argument("--env", type=nonempty, default="SimpleCircle", help="environment id or name")
     p.add_argument("--human-model", choices=[m.value for m in CrowdMix])
