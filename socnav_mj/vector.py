@@ -423,25 +423,23 @@ def _world(batch: dict[str, np.ndarray], k: int) -> dict[str, Any]:
     }
 
 
-_BLANK = {"d_min": np.inf, "outcome": None}
-"""What a step key holds for a world that reports no step (0 / False otherwise)."""
+_BLANK = {"d_min": np.inf}
+"""What a step key holds for a world that reports no step (otherwise 0, False or None)."""
 
 
 def _masked(batch: dict[str, np.ndarray], valid: np.ndarray) -> dict[str, np.ndarray]:
     """gymnasium's vector info: each key's array (worlds not ``valid`` blanked) and its
-    ``_key`` mask, a copy of ``valid`` each."""
+    ``_key`` mask (one copy of ``valid``, shared by the keys: they all hold the same)."""
     out: dict[str, np.ndarray] = {}
     if not valid.any():  # as gymnasium: a key no world reports is absent
         return out
-    everywhere = bool(valid.all())
+    blank = np.flatnonzero(~valid).tolist()
+    mask = valid.copy()
     for key, v in batch.items():
-        if not everywhere:
-            if v.dtype == object:
-                v = v.copy()
-                v[~valid] = _BLANK.get(key)
-            else:
-                v = np.where(valid, v, np.asarray(_BLANK.get(key, 0), dtype=v.dtype))
-        out[key], out["_" + key] = v, valid.copy()
+        if blank:
+            v = v.copy()
+            v[blank] = _BLANK.get(key, None if v.dtype == object else 0)
+        out[key], out["_" + key] = v, mask
     return out
 
 
