@@ -158,7 +158,8 @@ class SocNavEnv(gym.Env):
         # a contact at any substep, or bodies that end the step overlapping: MuJoCo would
         # list that contact only at the next step's first substep
         collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact or d_min < 0.0
-        hit = collision or ev.robot_obstacle_contact
+        obstacle_hit = ev.robot_obstacle_contact or self._ends_at_a_wall(pos[0])
+        hit = collision or obstacle_hit
         success = events.reached(pos[0].tolist(), self._goal_xy, self.scenario.robot_radius)
         outcome = events.outcome(hit, success, self.time, self.cfg.time_limit)
         r, terms = reward(
@@ -178,12 +179,20 @@ class SocNavEnv(gym.Env):
             "d_min": d_min,
             "discomfort": d_min < self.cfg.reward.discomfort_dist,
             "collision": collision,
-            "obstacle_collision": ev.robot_obstacle_contact,
+            "obstacle_collision": obstacle_hit,
             "outcome": None if outcome is None else outcome.value,
             "human_pairs": ev.human_pairs,
             **{k: float(t) for k, t in terms.items()},
         }
         return self._observation(), float(r), terminated, truncated, info
+
+    def _ends_at_a_wall(self, robot: np.ndarray) -> bool:
+        """Whether the robot ends the step within the obstacles' contact margin: a contact
+        MuJoCo lists only at the next step's first substep (as for humans, d_min < 0)."""
+        if not self.obstacles:
+            return False
+        gap = self._obstacle_set.distances(robot)[0] - self._radii[0]
+        return bool(gap < self.cfg.physics.wall_margin)
 
     def _crowdnav_collision(self, command: np.ndarray) -> bool:
         """CrowdNav's test before the step (CollisionTest.CROWDNAV): the humans at their

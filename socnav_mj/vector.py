@@ -247,7 +247,8 @@ class SocNavVectorEnv(VectorEnv):
                 progress[k] -= math.hypot(x - gx, y - gy)
         # as the single env: a contact, or bodies that end the step overlapping
         collision = crowdnav_hit if self._crowdnav_test else ev.robot_human_contact | (d_min < 0.0)
-        hit = collision | ev.robot_obstacle_contact
+        obstacle_hit = ev.robot_obstacle_contact | self._end_at_walls(pos[:, 0])
+        hit = collision | obstacle_hit
         code = events.batch_outcome(hit, success, self.time, self.cfg.time_limit)
         timeout = code == 3
         r, terms = reward(
@@ -264,7 +265,7 @@ class SocNavVectorEnv(VectorEnv):
             "d_min": d_min,
             "discomfort": d_min < self.cfg.reward.discomfort_dist,
             "collision": collision,
-            "obstacle_collision": ev.robot_obstacle_contact.copy(),
+            "obstacle_collision": obstacle_hit,
             "outcome": _OUTCOMES[code],
             "human_pairs": _object_array(ev.human_pairs),
             **{t: np.asarray(terms[t], dtype=float) for t in TERMS},
@@ -368,6 +369,14 @@ class SocNavVectorEnv(VectorEnv):
             obstacle_radius=self.cfg.physics.wall_margin,
             lidar=lidar,
         )
+
+    def _end_at_walls(self, robots: np.ndarray) -> np.ndarray:
+        """(N,) robots ending the step within the obstacles' contact margin, as
+        SocNavEnv._ends_at_a_wall (MuJoCo lists that contact only at the next step)."""
+        walls = self.crowd.crowds[0].obstacles
+        if not len(walls):
+            return np.zeros(len(robots), dtype=bool)
+        return walls.distances(robots) - self._radii[:, 0] < self.cfg.physics.wall_margin
 
     def close_extras(self, **kwargs: Any) -> None:
         self.crowd = None

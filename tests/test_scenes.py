@@ -252,3 +252,23 @@ def test_social_force_humans_get_through_the_doorway():
     crossed, total = _door_crossings("centre")
     assert total == 36 and crossed >= 4, crossed
     assert _door_crossings("surface") == (0, 36)
+
+
+def test_a_robot_that_ends_a_step_in_the_wall_margin_collides_in_that_step():
+    """A robot contact with a wall means "within physics.wall_margin"; when a step ends
+    inside that band, MuJoCo lists the contact only at the next step's first substep: the
+    step itself is the collision (as for humans, tests/test_reward_metrics.py). Approaches
+    at 24 speeds: some cross into the band in a step's last substep."""
+    env = SocNavEnv("Corridor", n_humans=0)
+    margin = env.cfg.physics.wall_margin
+    for speed in np.linspace(0.2, 1.0, 24):
+        env.reset(seed=1)
+        for _ in range(80):
+            _, _, term, trunc, info = env.step([0.0, speed])  # straight at the north wall
+            robot = env.agent_states()[0][:1]
+            gap = float(obstacle_distances(env.obstacles, robot)[0]) - env._radii[0]
+            if gap < margin:
+                assert info["obstacle_collision"] and term and info["outcome"] == "collision"
+            if term or trunc:
+                break
+        assert info["outcome"] == "collision", speed
