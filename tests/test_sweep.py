@@ -566,3 +566,18 @@ def test_a_running_sweep_keeps_its_sitting_row_current(tmp_path):
     rows = (tmp_path / "sittings.csv").read_text().splitlines()
     assert len(rows) == 3 and float(rows[2].split(",")[1]) >= 0.3
     assert sweep.sittings_wall_s(tmp_path) > 60.25  # both sittings (disjoint)
+
+
+def test_an_undefined_time_is_one_dash_in_the_tables():
+    """No success to time (every episode a collision or timeout): the time cell is "—",
+    not "— ± —" (a QA pass)."""
+    from socnav_mj.sweep.report import _measured
+
+    row = {f"{k}_ci95": [0.0, 0.2] for k in ("success", "collision", "timeout")}
+    row.update(success=0.0, collision=1.0, timeout=0.0, seeds=[0])
+    row.update(time_to_goal_mean=None, time_to_goal_spread=None)
+    row.update(discomfort_rate=0.1, danger_distance_mean=0.05)
+    cells = [c.strip() for c in _measured(row).split("|")]
+    assert cells[3] == "—" and cells[4:6] == ["0.10", "0.05"]
+    row.update(time_to_goal_mean=12.5, time_to_goal_spread=1.25)
+    assert "12.50 ± 1.2" in _measured(row)

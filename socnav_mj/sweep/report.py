@@ -144,6 +144,13 @@ def _f(v: float | None, d: int = 2) -> str:
     return "—" if v is None else f"{v:.{d}f}"
 
 
+def _mean_spread(mean: float | None, spread: float | None) -> str:
+    """``mean ± spread``; a dash alone where the mean is undefined (no success to time)."""
+    if mean is None:
+        return "—"
+    return f"{_f(mean)} ± {_f(spread, 1)}"
+
+
 def _rate(row: dict, k: str) -> str:
     lo, hi = row[f"{k}_ci95"]
     spread = f" ± {row[f'{k}_std']:.2f}" if len(row["seeds"]) > 1 else ""
@@ -187,7 +194,7 @@ def _measured(r: dict[str, Any]) -> str:
     """A table row's measured columns: rates with intervals, time, discomfort, danger."""
     return (
         f"{_rate(r, 'success')} | {_rate(r, 'collision')} | {_rate(r, 'timeout')} | "
-        f"{_f(r['time_to_goal_mean'])} ± {_f(r['time_to_goal_spread'], 1)} | "
+        f"{_mean_spread(r['time_to_goal_mean'], r['time_to_goal_spread'])} | "
         f"{_f(r['discomfort_rate'])} | {_f(r['danger_distance_mean'])} |"
     )
 
