@@ -59,9 +59,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     h.add_argument("--time", type=finite_float, default=0.0, help="seconds into the episode")
     for q in (t, h):
-        q.add_argument("--env", type=nonempty, default="SimpleCircle")
+        q.add_argument("--env", type=nonempty, help="environment (default SimpleCircle)")
         q.add_argument("--human-model", choices=[m.value for m in CrowdMix])
-        q.add_argument("--seed", type=seed_arg, default=1000)
+        q.add_argument("--seed", type=seed_arg, help="the episode's seed (default 1000)")
         q.add_argument("--out", required=True, help="image path (.png, .pdf, .svg, ...)")
         q.add_argument(
             "--set",
@@ -191,6 +191,18 @@ def trajectory(args: argparse.Namespace) -> int:
 @one_line_errors
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if getattr(args, "replay", None) is not None:  # the file fixes the episode
+        chosen = {"policy": None, "model": None, "env": None, "human_model": None}
+        chosen.update(seed=None, goal_horizon=None, set=[])
+        given = [
+            f"--{k.replace('_', '-')}" for k, unset in chosen.items() if getattr(args, k) != unset
+        ]
+        if given:
+            raise ConfigError(
+                f"--replay draws the recorded episode: {', '.join(given)} do not apply to it"
+            )
+    args.env = args.env or "SimpleCircle"
+    args.seed = 1000 if args.seed is None else args.seed
     return heatmap(args) if args.figure == "heatmap" else trajectory(args)
 
 

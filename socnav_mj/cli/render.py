@@ -40,6 +40,8 @@ if TYPE_CHECKING:
 # tifffile); the writer picks the format by the name, so another extension would fail only
 # after the frame was rendered.
 STILL_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".gif", ".webp")
+EPISODE_OPTIONS = ("model", "env", "human_model", "seed", "episodes", "scene", "goal_horizon")
+"""Options that choose a new episode, none of which a --replay takes."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -57,10 +59,10 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help=MODEL_HELP,
     )
-    p.add_argument("--env", type=nonempty, default="SimpleCircle", help="environment id or name")
+    p.add_argument("--env", type=nonempty, help="environment id or name (default SimpleCircle)")
     p.add_argument("--human-model", choices=[m.value for m in CrowdMix])
-    p.add_argument("--seed", type=seed_arg, default=1000)
-    p.add_argument("--episodes", type=int, default=1, help="seeds SEED .. SEED + K - 1")
+    p.add_argument("--seed", type=seed_arg, help="the first episode's seed (default 1000)")
+    p.add_argument("--episodes", type=int, help="seeds SEED .. SEED + K - 1 (default 1)")
     p.add_argument("--out", type=nonempty, help="output directory for videos")
     p.add_argument("--camera", choices=["top", "follow"], default="top")
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (even numbers)")
@@ -96,6 +98,17 @@ def main(argv: list[str] | None = None) -> int:
     # every check first (options, then the inputs, then the output), so bad input is one
     # line before any rendering or episode and before an output folder is made
     width, height = render.parse_size(args.size)
+    if args.replay is not None:  # the file fixes the episode: these would be ignored
+        given = [
+            f"--{k.replace('_', '-')}" for k in EPISODE_OPTIONS if getattr(args, k) is not None
+        ]
+        if given:
+            raise ConfigError(
+                f"--replay renders the recorded episode: {', '.join(given)} do not apply to it"
+            )
+    args.env = args.env or "SimpleCircle"
+    args.seed = 1000 if args.seed is None else args.seed
+    args.episodes = 1 if args.episodes is None else args.episodes
     if not 1 <= args.fps <= 60:
         raise ConfigError(f"--fps must be in 1..60, got {args.fps}")
     if args.episodes < 1:
