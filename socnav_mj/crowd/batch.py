@@ -32,13 +32,16 @@ class CrowdBatch:
         obstacles: Sequence[Obstacle] = (),
     ) -> None:
         self.cfg = cfg
-        self.crowds = [Crowd(cfg, dt, obstacles) for _ in range(n_worlds)]
+        first = Crowd(cfg, dt, obstacles)  # the waypoints, built once for every world
+        self.crowds = [first] + [
+            Crowd(cfg, dt, obstacles, first.routes) for _ in range(n_worlds - 1)
+        ]
         self.n_max = n_max
         self.reached = np.zeros((n_worlds, n_max), dtype=bool)
         self._goals = np.zeros((n_worlds, n_max, 2))
         self._radii = np.zeros((n_worlds, n_max))
         self._present = np.zeros((n_worlds, n_max), dtype=bool)
-        self.routes = self.crowds[0].routes  # one layout: every world's waypoints the same
+        self.routes = first.routes  # one layout: every world's waypoints the same
         if self.routes is not None:
             self._route_lengths = np.zeros((n_worlds, n_max, len(self.routes.nodes)))
         self._layout_stale = True

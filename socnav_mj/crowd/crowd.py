@@ -75,13 +75,22 @@ class CrowdSnapshot:
 class Crowd:
     """Human setpoints for a whole crowd from one snapshot (SPEC section 3)."""
 
-    def __init__(self, cfg: CrowdConfig, dt: float, obstacles: Sequence[Obstacle] = ()) -> None:
+    def __init__(
+        self,
+        cfg: CrowdConfig,
+        dt: float,
+        obstacles: Sequence[Obstacle] = (),
+        routes: Routes | None = None,
+    ) -> None:
+        """``routes``: the layout's waypoints when another crowd of it has built them."""
         self.cfg = cfg
         self.dt = dt
         self.obstacles = ObstacleSet(obstacles)
         self.orca = OrcaSolver(cfg.orca, dt)
         self.orca.set_obstacles(rvo_polygons(self.obstacles.obstacles))
-        self.routes = Routes(self.obstacles.obstacles) if cfg.routes and obstacles else None
+        if routes is None and cfg.routes and obstacles:
+            routes = Routes(self.obstacles.obstacles)
+        self.routes = routes if cfg.routes and obstacles else None
         self.start(None)
 
     def start(self, scenario: Scenario | None) -> None:

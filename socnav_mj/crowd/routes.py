@@ -90,11 +90,7 @@ def _node_paths(nodes: np.ndarray, edges: np.ndarray) -> np.ndarray:
     """(K, K) shortest path lengths over the waypoints' visibility graph (Floyd-Warshall)."""
     k = len(nodes)
     paths = np.full((k, k), np.inf)
-    for a in range(k):
-        paths[a, a] = 0.0
-        for b in range(a + 1, k):
-            if clear(nodes[a, 0], nodes[a, 1], nodes[b, 0], nodes[b, 1], edges):
-                paths[a, b] = paths[b, a] = math.dist(nodes[a], nodes[b])
+    _sight_lengths(nodes, edges, paths)
     for m in range(k):
         paths = np.minimum(paths, paths[:, m : m + 1] + paths[m : m + 1, :])
     return paths
@@ -123,6 +119,19 @@ def clear(px: float, py: float, qx: float, qy: float, edges: np.ndarray) -> bool
                 continue
         return False
     return True
+
+
+@kernel
+def _sight_lengths(nodes: np.ndarray, edges: np.ndarray, paths: np.ndarray) -> None:
+    """paths[a, b]: the straight length between waypoints a and b that see each other."""
+    k = nodes.shape[0]
+    for a in range(k):
+        paths[a, a] = 0.0
+        for b in range(a + 1, k):
+            if clear(nodes[a, 0], nodes[a, 1], nodes[b, 0], nodes[b, 1], edges):
+                d = math.hypot(nodes[a, 0] - nodes[b, 0], nodes[a, 1] - nodes[b, 1])
+                paths[a, b] = d
+                paths[b, a] = d
 
 
 @kernel
