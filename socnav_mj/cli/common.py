@@ -7,7 +7,7 @@ import functools
 import math
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import NoReturn
 
 from socnav_mj.errors import ConfigError, SocNavError
@@ -106,3 +106,13 @@ def nonempty(text: str) -> str:
     if not text.strip():
         raise argparse.ArgumentTypeError("give a non-empty value")
     return text
+
+
+def refuse_with_replay(args: argparse.Namespace, options: Sequence[str], verb: str) -> None:
+    """A --replay's file fixes the episode: any of ``options`` (dests) given beside it would
+    be ignored, so it is a one-line error instead (unset: None, or an empty list)."""
+    if getattr(args, "replay", None) is None:
+        return
+    given = [f"--{k.replace('_', '-')}" for k in options if getattr(args, k) not in (None, [])]
+    if given:
+        raise ConfigError(f"--replay {verb} the recorded episode: {', '.join(given)} do not apply")

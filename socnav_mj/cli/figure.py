@@ -28,6 +28,7 @@ from socnav_mj.cli.common import (
     nonempty,
     one_line_errors,
     positive_float,
+    refuse_with_replay,
     seed_arg,
 )
 from socnav_mj.config import parse_overrides
@@ -191,16 +192,8 @@ def trajectory(args: argparse.Namespace) -> int:
 @one_line_errors
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if getattr(args, "replay", None) is not None:  # the file fixes the episode
-        chosen = {"policy": None, "model": None, "env": None, "human_model": None}
-        chosen.update(seed=None, goal_horizon=None, set=[])
-        given = [
-            f"--{k.replace('_', '-')}" for k, unset in chosen.items() if getattr(args, k) != unset
-        ]
-        if given:
-            raise ConfigError(
-                f"--replay draws the recorded episode: {', '.join(given)} do not apply to it"
-            )
+    episode = ("policy", "model", "env", "human_model", "seed", "goal_horizon", "set")
+    refuse_with_replay(args, episode, "draws")
     args.env = args.env or "SimpleCircle"
     args.seed = 1000 if args.seed is None else args.seed
     return heatmap(args) if args.figure == "heatmap" else trajectory(args)

@@ -27,6 +27,7 @@ from socnav_mj.cli.common import (
     finite_float,
     nonempty,
     one_line_errors,
+    refuse_with_replay,
     seed_arg,
 )
 from socnav_mj.errors import ConfigError
@@ -98,14 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     # every check first (options, then the inputs, then the output), so bad input is one
     # line before any rendering or episode and before an output folder is made
     width, height = render.parse_size(args.size)
-    if args.replay is not None:  # the file fixes the episode: these would be ignored
-        given = [
-            f"--{k.replace('_', '-')}" for k in EPISODE_OPTIONS if getattr(args, k) is not None
-        ]
-        if given:
-            raise ConfigError(
-                f"--replay renders the recorded episode: {', '.join(given)} do not apply to it"
-            )
+    refuse_with_replay(args, EPISODE_OPTIONS, "renders")
     args.env = args.env or "SimpleCircle"
     args.seed = 1000 if args.seed is None else args.seed
     args.episodes = 1 if args.episodes is None else args.episodes
