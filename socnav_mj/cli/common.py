@@ -115,4 +115,9 @@ def refuse_with_replay(args: argparse.Namespace, options: Sequence[str], verb: s
         return
     given = [f"--{k.replace('_', '-')}" for k in options if getattr(args, k) not in (None, [])]
     if given:
-        raise ConfigError(f"--replay {verb} the recorded episode: {', '.join(given)} do not apply")
+        raise ConfigError(f"--replay {verb} the recorded episode: {do_not_apply(given)}")
+
+
+def do_not_apply(options: Sequence[str]) -> str:
+    """``--a, --b do not apply`` (``does`` for one), for options a mode would ignore."""
+    return f"{', '.join(options)} {'does' if len(options) == 1 else 'do'} not apply"

@@ -23,6 +23,7 @@ from socnav_mj.cli.common import (
     MODEL_HELP,
     Parser,
     add_goal_horizon,
+    do_not_apply,
     env_name_from_id,
     finite_float,
     nonempty,
@@ -43,6 +44,8 @@ if TYPE_CHECKING:
 STILL_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".gif", ".webp")
 EPISODE_OPTIONS = ("model", "env", "human_model", "seed", "episodes", "scene", "goal_horizon")
 """Options that choose a new episode, none of which a --replay takes."""
+SCENE_STILL_IGNORES = ("policy", "model", "env", "human_model", "seed", "episodes", "out")
+"""Options a --scene --still preview has no use for: it draws the scene, not an episode."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -100,6 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     # line before any rendering or episode and before an output folder is made
     width, height = render.parse_size(args.size)
     refuse_with_replay(args, EPISODE_OPTIONS, "renders")
+    refuse_with_scene_still(args)
     args.env = args.env or "SimpleCircle"
     args.seed = 1000 if args.seed is None else args.seed
     args.episodes = 1 if args.episodes is None else args.episodes
@@ -153,6 +157,21 @@ def main(argv: list[str] | None = None) -> int:
         path = video(traj, name, f"{task.label}  {policy.name}  seed {seed}")
         print(f"wrote {path} ({traj.n_steps} steps, {traj.outcome})")
     return 0
+
+
+def refuse_with_scene_still(args: argparse.Namespace) -> None:
+    """A ``--scene --still`` preview draws the scene alone: options for an episode beside it
+    would be ignored, so they are a one-line error (checked before defaults fill them in)."""
+    if args.still is None or args.replay is not None or args.scene is None:
+        return
+    given = [f"--{k.replace('_', '-')}" for k in SCENE_STILL_IGNORES if getattr(args, k)]
+    given += ["--goal-horizon"] * (args.goal_horizon is not None)
+    given += ["--draw-lidar"] * args.draw_lidar
+    if given:
+        raise ConfigError(
+            f"--scene --still draws the scene, not an episode: {do_not_apply(given)} "
+            "(render an episode with --out DIR, then one frame with --replay NPZ --still PNG)"
+        )
 
 
 def still(
