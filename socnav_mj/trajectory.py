@@ -18,6 +18,7 @@ import numpy as np
 
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import write_bytes_atomic
+from socnav_mj.types import Outcome
 
 
 @dataclass
@@ -144,6 +145,44 @@ def save(traj: Trajectory, path: str | os.PathLike) -> Path:
     return write_bytes_atomic(path, buf.getvalue())
 
 
+def check_consistent(traj: Trajectory) -> None:
+    """Raise ValueError unless the arrays agree with one another (T steps, N humans), so a
+    file edited or written by other code fails here, not deep in a video or metric."""
+    t, n = len(traj.rewards), len(traj.human_radii)
+    shapes = {
+        "robot_start": (2,),
+        "robot_goal": (2,),
+        "human_radii": (n,),
+        "human_goals": (n, 2),
+        "human_models": (n,),
+        "robot_pos": (t + 1, 2),
+        "robot_vel": (t + 1, 2),
+        "human_pos": (t + 1, n, 2),
+        "human_vel": (t + 1, n, 2),
+        "standing": (t + 1, n),
+        "actions": (t, 2),
+        "rewards": (t,),
+        "d_min": (t,),
+        "collision": (t,),
+    }
+    optional = {"obstacle_collision": (t,)}  # empty in files from before it was recorded
+    for name, shape in [*shapes.items(), *optional.items()]:
+        got = np.shape(getattr(traj, name))
+        if got != shape and not (name in optional and got == (0,)):
+            raise ValueError(f"{name} has shape {got}, {shape} for {t} steps and {n} humans")
+    trace = np.shape(traj.robot_trace)
+    if len(trace) != 2 or trace[1] != 2 or (trace[0] and trace[0] < t + 1):
+        raise ValueError(f"robot_trace has shape {trace}, not (samples >= {t + 1}, 2)")
+    if np.shape(traj.pair_steps) != np.shape(traj.pair_codes) or np.ndim(traj.pair_steps) != 1:
+        raise ValueError("pair_steps and pair_codes are not two equally long lists")
+    if len(traj.pair_steps) and not 0 <= np.min(traj.pair_steps) <= np.max(traj.pair_steps) < t:
+        raise ValueError(f"pair_steps index steps outside 0..{t - 1}")
+    if traj.outcome not in set(Outcome):
+        raise ValueError(f"unknown outcome {traj.outcome!r}")
+    if not (np.isfinite(traj.dt) and traj.dt > 0):
+        raise ValueError(f"dt must be a positive number of seconds, got {traj.dt}")
+
+
 def load(path: str | os.PathLike) -> Trajectory:
     """Read a trajectory written by ``save`` (numpy only: no MuJoCo needed). A missing,
     foreign, truncated or corrupt file is a one-line ConfigError, never a traceback."""
@@ -153,7 +192,9 @@ def load(path: str | os.PathLike) -> Trajectory:
             arrays = {k: z[k] for k in _ARRAYS if k in z.files}
             extras = {k[len("extra.") :]: z[k] for k in z.files if k.startswith("extra.")}
         extra_meta = meta.pop("meta", {})
-        return Trajectory(**meta, **arrays, extras=extras, meta=extra_meta)
+        traj = Trajectory(**meta, **arrays, extras=extras, meta=extra_meta)
+        check_consistent(traj)
+        return traj
     # a damaged file fails deep in zipfile, zlib, numpy's header parser (SyntaxError,
     # TokenError), json or the constructor (missing or unknown fields): any of them means
     # the same to the user, so all are one error

@@ -338,3 +338,31 @@ def test_damaged_replays_are_one_line_config_errors(tmp_path, replay):
     with pytest.raises(ConfigError, match="not a socnav_mj trajectory file"):
         tr.load(path)
     assert math.isclose(tr.load(replay).dt, 0.25)
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda z: z.update(human_pos=z["human_pos"][:-1]), "human_pos has shape"),
+        (lambda z: z.update(robot_vel=z["robot_vel"][:, :1]), "robot_vel has shape"),
+        (lambda z: z.update(actions=z["actions"][1:]), "actions has shape"),
+        (lambda z: z.update(human_radii=z["human_radii"][:2]), "has shape"),
+        (lambda z: z.update(pair_codes=np.zeros(3, dtype=np.int64)), "pair_steps and pair_codes"),
+        (lambda z: z.update(pair_steps=np.array([10**6]), pair_codes=np.array([1])), "outside"),
+        (lambda z: z.update(robot_trace=z["robot_trace"][:2]), "robot_trace has shape"),
+    ],
+)
+def test_replay_with_inconsistent_arrays_is_refused_in_one_line(
+    edit, message, replay, tmp_path, capsys
+):
+    """A file whose arrays disagree (edited, or written by other code) fails on load with the
+    array named, not deep in a video or figure."""
+    z = dict(np.load(replay))
+    edit(z)
+    path = tmp_path / "x.npz"
+    np.savez(path, **z)
+    with pytest.raises(ConfigError, match=f"not a socnav_mj trajectory file.*{message}"):
+        tr.load(path)
+    assert message in one_line(
+        render.main, ["--replay", path, "--still", tmp_path / "x.png"], tmp_path, capsys
+    )
