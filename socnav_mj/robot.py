@@ -79,7 +79,9 @@ def unicycle_step(
     angular_accel: float | None = None,
 ) -> tuple[float, float, float]:
     """(v, omega, new heading) of a unicycle command after its bounds (0 <= v <= v_max,
-    |omega| <= omega_max) and acceleration limits relative to ``previous`` (v, omega)."""
+    |omega| <= omega_max) and acceleration limits relative to ``previous`` (v, omega). The
+    heading is wrapped to [-pi, pi], the range of the planner's lookahead headings (atan2),
+    so a value network sees one number for one heading in training and in planning."""
     v = min(max(v, 0.0), v_max)
     omega = min(max(omega, -omega_max), omega_max)
     if accel is not None:
@@ -87,7 +89,7 @@ def unicycle_step(
     if angular_accel is not None:
         lo, hi = previous[1] - angular_accel * dt, previous[1] + angular_accel * dt
         omega = min(max(omega, lo), hi)
-    return v, omega, theta + omega * dt
+    return v, omega, math.remainder(theta + omega * dt, 2.0 * math.pi)
 
 
 def velocity_command(

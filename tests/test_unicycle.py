@@ -36,6 +36,22 @@ def test_turn_in_place_then_a_straight_run_along_the_heading():
     assert abs(pos[0, 1] - start[1]) < 1e-6
 
 
+def test_the_heading_stays_in_the_lookahead_range_through_many_turns():
+    """robot[8] stays in [-pi, pi], where the planner's lookahead puts a candidate's heading
+    (atan2 of its velocity): unwrapped, one heading reached the value net as two numbers."""
+    from socnav_mj.robot import action_velocities
+
+    env, obs = lone_robot()
+    left = 1 + 5 * 15 + 4  # full speed, the largest turn to the left (+pi/4 a step)
+    for _ in range(40):  # five full turns
+        theta = float(obs["robot"][8])
+        vx, vy = action_velocities(1.0, theta, Kinematics.UNICYCLE)[left]
+        obs, *_ = env.step(command(left, 1.0, theta, Kinematics.UNICYCLE, 0.25))
+        assert -math.pi <= obs["robot"][8] <= math.pi
+        # the same angle (at +-pi both ends name it), not 2 pi apart
+        assert abs(obs["robot"][8] - math.atan2(vy, vx)) < 1e-6 or abs(obs["robot"][8]) > 3.14
+
+
 def test_bounds_and_acceleration_limits_are_respected():
     limits = {"robot": {"kinematics": "unicycle", "max_turn_rate": 1.0, "max_accel": 0.5,
                         "max_angular_accel": 2.0}}  # fmt: skip
