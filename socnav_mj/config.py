@@ -22,6 +22,7 @@ from socnav_mj.types import (
     Crossing,
     CrowdMix,
     Kinematics,
+    LidarFrame,
     StandingPlace,
     WallDistance,
 )
@@ -279,8 +280,11 @@ class LidarConfig:
     enabled: bool = False
     beams: int = 360
     fov_deg: float = 360.0
-    """Spread of the beams about the reference direction (world +x: the robot is
-    holonomic). A full circle has no duplicate beam at +-180 degrees."""
+    """Spread of the beams about the reference direction (``frame``). A full circle has no
+    duplicate beam at +-180 degrees."""
+    frame: LidarFrame = LidarFrame.WORLD
+    """The reference direction of the beams (socnav_mj.types.LidarFrame): world +x, the
+    robot's heading, or the robot-to-goal direction."""
     range: float = 10.0
     """m; a beam that hits nothing reads this."""
     height: float = 0.5

@@ -21,7 +21,7 @@ from socnav_mj.obstacles import ObstacleSet
 from socnav_mj.reward import reward
 from socnav_mj.scenarios import Scenario, sample
 from socnav_mj.sim import Simulator
-from socnav_mj.types import CollisionTest, Kinematics, Outcome
+from socnav_mj.types import CollisionTest, Kinematics, LidarFrame, Outcome
 from socnav_mj.world import build_world
 from socnav_mj.world.rays import RayCaster, beam_angles
 
@@ -41,8 +41,8 @@ class SocNavEnv(gym.Env):
 
     ``scene`` (a path, a bare name from socnav_mj/assets/scenes, a Scene or an MjSpec)
     adds walls and obstacles; the observation then gains ``obstacles`` (W, 5): the
-    nearest point of each obstacle to the robot, in the humans' layout (px, py, 0, 0, 0),
-    and ``obstacles_mask`` (W,).
+    nearest point of each obstacle to the robot, in the humans' layout (px, py, 0, 0, r)
+    with r = ``physics.wall_margin``, and ``obstacles_mask`` (W,).
 
     ``reset(options={"scenario": Scenario})`` replays a given scenario instead of
     sampling one (its human count must not exceed ``n_max``).
@@ -318,12 +318,24 @@ class SocNavEnv(gym.Env):
         )
 
     def _scan(self) -> np.ndarray | None:
-        """The lidar's reading now (None without a lidar); angles from world +x."""
+        """The lidar's reading now (None without a lidar); beam angles about
+        ``lidar_reference()``."""
         lidar = self.cfg.sensors.lidar
         if self._rays is None or not lidar.enabled:
             return None
-        dist, _ = self._rays.cast(0, self._beams, lidar.height, lidar.range)
+        angles = self._beams
+        if lidar.frame != LidarFrame.WORLD:
+            angles = angles + self.lidar_reference()
+        dist, _ = self._rays.cast(0, angles, lidar.height, lidar.range)
         return observation.lidar_reading(dist, lidar, self._sensor_rng)
+
+    def lidar_reference(self) -> float:
+        """The world angle (rad) of the lidar's zero beam offset now (``sensors.lidar.frame``:
+        0 for ``world``); recordings keep it so a video draws the beams where they were."""
+        robot = self.world.state.pos[0]
+        return sensing.lidar_reference(
+            self.cfg.sensors.lidar.frame, robot, self.scenario.robot_goal, self.theta
+        )
 
     def _obstacle_points(self, robot_pos: np.ndarray) -> np.ndarray | None:
         """Nearest point (W, 2) of each obstacle to the robot, or None in an open scene."""

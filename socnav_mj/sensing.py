@@ -4,10 +4,26 @@ occlusion by obstacles and other humans (numpy; the rays come from socnav_mj.wor
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from socnav_mj.config import SensorsConfig
+from socnav_mj.types import LidarFrame
 from socnav_mj.world.rays import RayCaster
+
+
+def lidar_reference(
+    frame: LidarFrame, robot: np.ndarray, goal: np.ndarray, heading: float
+) -> float:
+    """The world angle (rad) the lidar's beam offsets are measured from (``frame``): 0, the
+    robot's ``heading``, or the direction from ``robot`` (2,) to ``goal`` (2,) (CrowdNav's
+    robot frame, computed as RobotFrame computes it)."""
+    if frame == LidarFrame.HEADING:
+        return float(heading)
+    if frame == LidarFrame.GOAL:
+        return math.atan2(float(goal[1]) - float(robot[1]), float(goal[0]) - float(robot[0]))
+    return 0.0
 
 
 def in_view(

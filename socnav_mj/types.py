@@ -70,6 +70,17 @@ class StandingPlace(StrEnum):
     PATH = "path"
 
 
+class LidarFrame(StrEnum):
+    """What the lidar's beam angles are measured from. ``world``: world +x (default).
+    ``heading``: the robot's heading (``robot[8]``; a robot-mounted scanner, for the
+    unicycle). ``goal``: the robot-to-goal direction, the x-axis of CrowdNav's robot-centric
+    frame (what ``wrappers.RobotFrame`` needs)."""
+
+    WORLD = "world"
+    HEADING = "heading"
+    GOAL = "goal"
+
+
 class WallDistance(StrEnum):
     """Where Social Force's wall repulsion U0 exp(-d / R) measures d from. ``centre``: the
     agent's centre, as Helbing and Molnar define it (default). ``surface``: the agent's

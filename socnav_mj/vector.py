@@ -38,7 +38,7 @@ from socnav_mj.obstacles import ObstacleSet
 from socnav_mj.reward import TERMS, reward
 from socnav_mj.scenarios import Scenario, sample
 from socnav_mj.sim import VectorSimulator
-from socnav_mj.types import CollisionTest, Kinematics
+from socnav_mj.types import CollisionTest, Kinematics, LidarFrame
 from socnav_mj.world.builder import WORLD_SPACING, build_vector_world
 from socnav_mj.world.rays import RayCaster, beam_angles
 
@@ -351,7 +351,12 @@ class SocNavVectorEnv(VectorEnv):
         if self._rays is not None and cfg.enabled:
             lidar = np.full((len(which), len(self._beams)), cfg.range, dtype=np.float32)
             for j, k in enumerate(which):
-                dist = self._rays[k].cast(0, self._beams, cfg.height, cfg.range)[0]
+                angles = self._beams
+                if cfg.frame != LidarFrame.WORLD:
+                    angles = angles + sensing.lidar_reference(
+                        cfg.frame, pos[j, 0], self._goals[k], float(self.theta[k])
+                    )
+                dist = self._rays[k].cast(0, angles, cfg.height, cfg.range)[0]
                 lidar[j] = observation.lidar_reading(dist, cfg, self._sensor_rngs[k])
         points = self._obstacle_set.nearest(pos[:, 0]) if self.obstacles else None
         return observation.make_observations(

@@ -8,7 +8,8 @@ takes actions in that frame, scaled to [-1, 1]:
 * ``humans`` ((n_max + W) * 7,): px, py, vx, vy, radius, centre distance, radius sum of
   each perceived human (then each obstacle's nearest point, standing still), zeros
   elsewhere, row after row (1-D, as SB3's MultiInputPolicy wants its entries);
-* ``humans_mask`` (n_max + W,), and ``lidar`` (beams,) when the env has one;
+* ``humans_mask`` (n_max + W,), and ``lidar`` (beams,) when the env has one (cast in the
+  goal frame: ``sensors.lidar.frame=goal``, which RobotFrame requires);
 * with ``flatten=True`` all of them concatenated into one Box, for an ``MlpPolicy``
   (gymnasium's order: keys sorted; ``gym.spaces.unflatten(wrapper.dict_space, obs)``).
 
@@ -27,7 +28,7 @@ import torch
 
 from socnav_mj.errors import ConfigError
 from socnav_mj.policies.features import N_FEATURES, N_SELF, rotate
-from socnav_mj.types import Kinematics
+from socnav_mj.types import Kinematics, LidarFrame
 
 N_OTHER = N_FEATURES - N_SELF
 
@@ -90,13 +91,24 @@ def to_robot_frame(
     return out, Frame(float(np.cos(rot)), float(np.sin(rot)), float(robot[7]))
 
 
-def _require_holonomic(env: Any, what: str) -> None:
-    """Goal-frame actions are (vx, vy); a unicycle env would read them as (v, omega)."""
+def _require_goal_frame_env(env: Any, what: str) -> None:
+    """Goal-frame actions are (vx, vy): a unicycle env would read them as (v, omega). And
+    every entry must be in the goal frame: a lidar cast about another direction would pass
+    through with no way to tell how it lies relative to the rows beside it."""
     cfg = getattr(env, "cfg", None)
-    if cfg is not None and cfg.robot.kinematics != Kinematics.HOLONOMIC:
+    if cfg is None:
+        return
+    if cfg.robot.kinematics != Kinematics.HOLONOMIC:
         raise ConfigError(
             f"{what} drives holonomic robots (goal-frame (vx, vy) actions); this env's robot "
             f"is {cfg.robot.kinematics}: its (v, omega) actions are already the robot's own"
+        )
+    lidar = cfg.sensors.lidar
+    if lidar.enabled and lidar.frame != LidarFrame.GOAL:
+        raise ConfigError(
+            f"{what} shows the robot's goal frame, but this env's lidar is cast about "
+            f"{'world +x' if lidar.frame == LidarFrame.WORLD else 'the heading'}: set "
+            "sensors.lidar.frame=goal so the scan turns with the rows"
         )
 
 
@@ -124,7 +136,7 @@ class RobotFrame(gym.Wrapper, gym.utils.RecordConstructorArgs):
     def __init__(self, env: gym.Env, *, flatten: bool = False, slots: int | None = None) -> None:
         gym.utils.RecordConstructorArgs.__init__(self, flatten=flatten, slots=slots)
         super().__init__(env)
-        _require_holonomic(env.unwrapped, "RobotFrame")
+        _require_goal_frame_env(env.unwrapped, "RobotFrame")
         self.flatten = flatten
         if slots is not None and (
             isinstance(slots, bool) or not isinstance(slots, (int, np.integer)) or slots < 0
@@ -229,7 +241,7 @@ def sb3_vec_env(venv: Any, *, robot_frame: bool = False, flatten: bool = False) 
     if venv.autoreset_mode != gym.vector.AutoresetMode.SAME_STEP:
         raise ConfigError("sb3_vec_env needs a vector env made with autoreset_mode='same_step'")
     if robot_frame:
-        _require_holonomic(venv, "sb3_vec_env(robot_frame=True)")
+        _require_goal_frame_env(venv, "sb3_vec_env(robot_frame=True)")
     global _SB3VecEnv
     if _SB3VecEnv is None:
         _SB3VecEnv = _define_sb3_vec_env(VecEnv)

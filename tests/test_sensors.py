@@ -115,6 +115,71 @@ def test_agents_not_taking_part_and_the_robot_itself_are_never_hit(staged_env):
     assert dist.min() > open_env.scenario.robot_radius
 
 
+@pytest.mark.parametrize("frame", ["world", "goal", "heading"])
+def test_the_lidar_frame_turns_the_beams_about_the_robot(frame):
+    """Beam k of a ``frame`` scan points at reference + offset k: world +x, the direction
+    to the goal, or the heading (a unicycle robot turned by hand here)."""
+    kinematics = "unicycle" if frame == "heading" else "holonomic"
+    config = {
+        "robot": {"kinematics": kinematics},
+        "sensors": {"lidar": {"enabled": True, "beams": 720, "range": 12.0, "frame": frame}},
+    }
+    env = SocNavEnv("SimpleCircle", n_humans=3, config=config)
+    humans = [(2.0, 2.0), (-2.5, 1.0), (1.0, -2.5)]
+    scenario = make_scenario(humans, humans, robot_start=(0.0, 0.0), robot_goal=(3.0, 3.0))
+    obs, _ = env.reset(seed=0, options={"scenario": scenario})
+    if frame == "heading":
+        obs, *_ = env.step([0.0, 2.0])  # turn in place: heading pi/4 + 0.5 rad
+    reference = {"world": 0.0, "goal": math.pi / 4, "heading": math.pi / 4 + 0.5}[frame]
+    assert env.lidar_reference() == pytest.approx(reference)
+    pos = env.agent_states()[0]
+    angles = beam_angles(720, 360.0) + reference
+    near = np.array([min(ray_circle(pos[0], a, pos[i], 0.3) for i in (1, 2, 3)) for a in angles])
+    seen = near < 12.0
+    assert seen.sum() > 20
+    np.testing.assert_allclose(obs["lidar"][seen], near[seen], atol=1e-3)
+    if frame == "goal":  # the human on the way to the goal is dead ahead: offset 0
+        assert obs["lidar"][360] == pytest.approx(math.hypot(2.0, 2.0) - 0.3, abs=1e-3)
+
+
+def test_a_video_draws_the_beams_where_the_scan_was_cast(tmp_path):
+    """The recording keeps each scan's reference angle; the frame states add it."""
+    from socnav_mj import trajectory
+    from socnav_mj.policies.orca_robot import OrcaRobotPolicy
+    from socnav_mj.recording import Recorder, run_episode
+    from socnav_mj.recording.video import frame_states
+
+    config = {"sensors": {"lidar": {"enabled": True, "beams": 8, "frame": "goal"}}}
+    traj = run_episode(Recorder(SocNavEnv("SimpleCircle", config=config)), OrcaRobotPolicy(), 7)
+    traj = trajectory.load(traj.save(tmp_path / "t.npz"))
+    ref = traj.extras["lidar_reference"]
+    assert ref.shape == (traj.n_steps + 1,)
+    goal = traj.robot_goal - traj.robot_pos
+    np.testing.assert_allclose(ref, np.arctan2(goal[:, 1], goal[:, 0]), atol=1e-9)
+    states = list(frame_states(traj, lidar=True))
+    assert len(states) == traj.n_steps + 1
+    for t in (0, traj.n_steps // 2):
+        np.testing.assert_allclose(states[t].lidar[0], beam_angles(8, 360.0) + ref[t])
+
+
+def test_nothing_beyond_the_cutoff_is_a_hit():
+    """MuJoCo's ray cutoff only skips geoms whose bounds lie beyond it: a long wall's face
+    can still be hit farther out. cast() reports inf there, as its contract says."""
+    env = SocNavEnv("Corridor", n_humans=1, config={"sensors": {"lidar": {"enabled": True}}})
+    env.reset(seed=0)
+    caster = RayCaster(env.world)
+    angles = np.linspace(-math.pi, math.pi, 720, endpoint=False)
+    far, far_who = caster.cast(0, angles, 0.5, 100.0)
+    assert np.isfinite(far).sum() > 100
+    for cutoff in (2.0, 5.0, 8.0):
+        near, who = caster.cast(0, angles, 0.5, cutoff)
+        within = far <= cutoff
+        assert within.any() and (~within & np.isfinite(far)).any()
+        np.testing.assert_array_equal(near[within], far[within])
+        assert np.isinf(near[~within]).all() and (who[~within] == -1).all()
+        np.testing.assert_array_equal(who[within], far_who[within])
+
+
 def test_noise_and_dropout_are_reproducible_per_seed():
     cfg = {"sensors": {"lidar": {"enabled": True, "noise_std": 0.05, "dropout": 0.1}}}
     clean, noisy, again, other = (

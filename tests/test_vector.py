@@ -171,8 +171,20 @@ def test_crowd_layout_refreshed_in_place_is_a_full_rebuild(human_model, monkeypa
             "sensors": {"lidar": {"enabled": True, "noise_std": 0.02, "dropout": 0.1}},
         },
         {"collision_test": "crowdnav"},
+        {
+            "robot": {"kinematics": "unicycle"},
+            "sensors": {"lidar": {"enabled": True, "beams": 32, "frame": "heading"}},
+        },
+        {"sensors": {"lidar": {"enabled": True, "beams": 32, "frame": "goal"}}},
     ],
-    ids=["unicycle", "partial-view", "shaped-noisy-lidar", "crowdnav-collision-test"],
+    ids=[
+        "unicycle",
+        "partial-view",
+        "shaped-noisy-lidar",
+        "crowdnav-collision-test",
+        "unicycle-heading-lidar",
+        "goal-frame-lidar",
+    ],
 )
 def test_options_match_the_single_env(config):
     options = {"config": config, "human_model": "diverse"}

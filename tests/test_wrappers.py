@@ -10,6 +10,7 @@ from conftest import make_scenario
 
 import socnav_mj
 from socnav_mj.env import SocNavEnv
+from socnav_mj.errors import ConfigError
 from socnav_mj.policies.checkpoint import CheckpointError
 from socnav_mj.wrappers import RobotFrame
 
@@ -59,7 +60,7 @@ def test_actions_are_robot_frame_velocities_in_units_of_v_pref():
 
 
 def test_flat_observations_include_the_scan_and_obstacles():
-    lidar = {"sensors": {"lidar": {"enabled": True, "beams": 16}}}
+    lidar = {"sensors": {"lidar": {"enabled": True, "beams": 16, "frame": "goal"}}}
     env = RobotFrame(SocNavEnv("Corridor", config=lidar), flatten=True)
     obs, _ = env.reset(seed=2)
     inner = env.unwrapped.observation_space
@@ -68,6 +69,30 @@ def test_flat_observations_include_the_scan_and_obstacles():
     parts = gym.spaces.unflatten(env.dict_space, obs)
     np.testing.assert_array_equal(parts["lidar"], env.unwrapped._scan())
     assert parts["humans_mask"][-inner["obstacles"].shape[0] :].all()  # obstacles: present
+
+
+def test_the_scan_lies_in_the_frame_of_the_rows():
+    """A human's row at robot-frame angle a shows on the beam at offset a: the goal-frame
+    lidar turns with the rows (a world-frame one is refused, it would not)."""
+    from socnav_mj.world.rays import beam_angles
+
+    lidar = {"enabled": True, "beams": 720, "range": 12.0}
+    humans = [(2.0, 3.0)]
+    scenario = make_scenario(humans, humans, robot_start=(0.0, 0.0), robot_goal=(-3.0, 3.0))
+    env = RobotFrame(
+        SocNavEnv(
+            "SimpleCircle", n_humans=1, config={"sensors": {"lidar": {**lidar, "frame": "goal"}}}
+        )
+    )
+    obs, _ = env.reset(seed=0, options={"scenario": scenario})
+    px, py = obs["humans"][:2]
+    beam = int(
+        np.argmin(np.abs(np.angle(np.exp(1j * (beam_angles(720, 360.0) - math.atan2(py, px))))))
+    )
+    assert obs["lidar"][beam] == pytest.approx(math.hypot(px, py) - 0.3, abs=0.01)
+    assert abs(math.atan2(py, px)) > 1.0  # off the goal axis: a world-frame beam would differ
+    with pytest.raises(ConfigError, match="sensors.lidar.frame=goal"):
+        RobotFrame(SocNavEnv("SimpleCircle", config={"sensors": {"lidar": lidar}}))
 
 
 def test_stable_baselines3_checks_and_learns_a_rollout(tmp_path):
@@ -120,7 +145,6 @@ def test_robot_frame_passes_gymnasiums_env_checker(flatten):
 
 
 def test_goal_frame_wrappers_refuse_unicycle_robots():
-    from socnav_mj.errors import ConfigError
     from socnav_mj.vector import SocNavVectorEnv
 
     unicycle = {"config": {"robot": {"kinematics": "unicycle"}}}
@@ -137,7 +161,6 @@ def test_goal_frame_wrappers_refuse_unicycle_robots():
 
 def test_sb3_adapter_attributes_and_methods_per_world():
     pytest.importorskip("stable_baselines3")
-    from socnav_mj.errors import ConfigError
     from socnav_mj.vector import SocNavVectorEnv
     from socnav_mj.wrappers import sb3_vec_env
 

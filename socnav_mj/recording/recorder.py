@@ -31,6 +31,7 @@ class Recorder(gym.Wrapper):
         self.trajectory = None
         self._staged = None
         self._scans: list[np.ndarray] = []
+        self._scan_reference: list[float] = []  # the beams' world angle offset per scan
         self._buf = {k: [] for k in RECORDED}
         self._pairs: list[tuple[int, np.ndarray]] = []
         self._extras: dict[str, list] = {}
@@ -49,6 +50,7 @@ class Recorder(gym.Wrapper):
         b["standing"].append(base.standing_humans())
         if "lidar" in obs:
             self._scans.append(obs["lidar"])
+            self._scan_reference.append(base.lidar_reference())
 
     def stage_extras(self, extras: dict[str, np.ndarray]) -> None:
         """Extras for the next ``step`` (the one loop hands them over this way)."""
@@ -114,7 +116,14 @@ class Recorder(gym.Wrapper):
             trace_dt=base.trace_dt,
             extras={
                 **{k: np.stack(v) for k, v in self._extras.items()},
-                **({"lidar": np.stack(self._scans)} if self._scans else {}),
+                **(
+                    {
+                        "lidar": np.stack(self._scans),
+                        "lidar_reference": np.array(self._scan_reference),
+                    }
+                    if self._scans
+                    else {}
+                ),
             },
             meta={
                 "config": to_dict(base.cfg),

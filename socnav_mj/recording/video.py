@@ -38,7 +38,10 @@ def frame_states(traj, *, attention: bool = True, lidar: bool = False) -> Iterat
                 "(socnav-render --draw-lidar, or sensors.lidar.enabled)"
             )
         cfg = traj.meta["config"]["sensors"]["lidar"]
-        scan = (beam_angles(cfg["beams"], cfg["fov_deg"]), traj.extras["lidar"], cfg["range"])
+        scans = traj.extras["lidar"]
+        # the beams' world angle offset at each scan (files from before it: world +x)
+        reference = traj.extras.get("lidar_reference", np.zeros(len(scans)))
+        scan = (beam_angles(cfg["beams"], cfg["fov_deg"]), scans, cfg["range"], reference)
     for t in range(traj.n_steps + 1):
         lo = max(0, t - TRAIL_STEPS + 1)
         a = None
@@ -53,7 +56,7 @@ def frame_states(traj, *, attention: bool = True, lidar: bool = False) -> Iterat
             traj.robot_pos[lo : t + 1],
             traj.human_pos[lo : t + 1],
             a,
-            None if scan is None else (scan[0], scan[1][t], scan[2]),
+            None if scan is None else (scan[0] + scan[3][t], scan[1][t], scan[2]),
         )
 
 

@@ -71,7 +71,7 @@ class RayCaster:
         mujoco.mj_multiRay(
             self.model, self.data, origin, vec, None, 1, body, geom, dist, None, n, cutoff
         )
-        hit = geom >= 0
+        hit = (geom >= 0) & (dist <= cutoff)  # MuJoCo's cutoff only skips far geoms early
         out = np.where(hit, dist, np.inf)
         who = np.where(hit, self._owner[np.maximum(geom, 0)], -1)
         return out, who
