@@ -245,16 +245,14 @@ def markdown_table(result: dict[str, Any], *, policy: str) -> str:
             lo, hi = m[f"{k}_ci95"]
             return f"{m[k]:.2f} [{lo:.2f}, {hi:.2f}]"
 
-        time = (
-            f"{_fmt(m['time_to_goal_mean'])} ± {_fmt(m['time_to_goal_std'])}"
-            if m["time_to_goal_mean"] is not None
-            else "—"
-        )
-        closest = f"{_fmt(m['closest_distance_mean'])} ± {_fmt(m['closest_distance_std'])}"
+        def spread(k: str, m: dict = m) -> str:  # one dash where undefined (no humans)
+            mean, std = m[f"{k}_mean"], m.get(f"{k}_std")
+            return "—" if mean is None else _fmt(mean) + ("" if std is None else f" ± {_fmt(std)}")
+
         lines.append(
             f"| {label} | {policy} | {rate('success')} | {rate('collision')} | {rate('timeout')} | "
-            f"{time} | {_fmt(m['discomfort_rate'])} | {closest} | "
-            f"{_fmt(m['danger_distance_mean'])} | "
+            f"{spread('time_to_goal')} | {_fmt(m['discomfort_rate'])} | "
+            f"{spread('closest_distance')} | {spread('danger_distance')} | "
             f"{_fmt(m['path_length_mean'])} | {_fmt(m['human_contacts_mean'])} |"
         )
     return "\n".join(lines)

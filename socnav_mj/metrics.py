@@ -29,8 +29,9 @@ class EpisodeMetrics:
 
     ``discomfort_steps`` counts steps with d_min < discomfort distance that did
     not end the episode (CrowdNav's "Danger" events: the collision step is
-    counted as a collision, not as discomfort). ``danger_sum`` is the sum of
-    d_min over those steps. ``closest_distance`` is the smallest robot-human
+    counted as a collision, not as discomfort). ``danger_sum`` and ``danger_sum_sq``
+    are the sums of d_min and d_min^2 over those steps (pooled over episodes they give
+    the danger distance's mean and std). ``closest_distance`` is the smallest robot-human
     surface distance of the whole episode (negative when bodies overlapped).
     ``human_contacts`` counts contact onsets between human pairs.
     """
@@ -46,6 +47,7 @@ class EpisodeMetrics:
     seed: int | None = None
     obstacle_hit: bool = False
     """The episode ended by touching an obstacle (not a human)."""
+    danger_sum_sq: float = 0.0
     # the field's social metrics (socnav_mj.social_metrics has each definition)
     path_efficiency: float = float("nan")
     path_irregularity: float = 0.0
@@ -93,6 +95,7 @@ def episode_metrics(traj: Trajectory, *, discomfort_dist: float = 0.2) -> Episod
         n_steps=traj.n_steps,
         discomfort_steps=int(danger.sum()),
         danger_sum=float(d[danger].sum()),
+        danger_sum_sq=float(np.square(d[danger]).sum()),
         closest_distance=float(finite.min()) if len(finite) else float("inf"),
         path_length=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
         human_contacts=contact_onsets(traj.pair_steps, traj.pair_codes),
@@ -168,9 +171,11 @@ def aggregate(episodes: list[EpisodeMetrics]) -> dict[str, Any]:
     out["discomfort_rate"] = n_danger / total_steps if total_steps else 0.0
     closest = [e.closest_distance for e in episodes if math.isfinite(e.closest_distance)]
     out["closest_distance_mean"], out["closest_distance_std"] = mean_std(closest)
-    out["danger_distance_mean"] = (
-        sum(e.danger_sum for e in episodes) / n_danger if n_danger else None
-    )
+    out["danger_distance_mean"] = out["danger_distance_std"] = None
+    if n_danger:  # over the pooled discomfort steps (the study's "closest distance" +- std)
+        mean = sum(e.danger_sum for e in episodes) / n_danger
+        var = sum(e.danger_sum_sq for e in episodes) / n_danger - mean * mean
+        out["danger_distance_mean"], out["danger_distance_std"] = mean, math.sqrt(max(var, 0.0))
     out["path_length_mean"], _ = mean_std([e.path_length for e in episodes])
     out["human_contacts_mean"], _ = mean_std([float(e.human_contacts) for e in episodes])
     ok = [e for e in episodes if e.outcome == Outcome.SUCCESS]

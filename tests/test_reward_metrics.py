@@ -115,7 +115,24 @@ def test_aggregate_by_hand():
     )
     assert m["discomfort_rate"] == pytest.approx(9 / 210)
     assert m["danger_distance_mean"] == pytest.approx(0.1)
+    assert m["danger_distance_std"] == pytest.approx(0.0, abs=1e-9)  # nine steps at 0.1 m
     assert m["closest_distance_mean"] == pytest.approx((0.5 * 3 + 0.1) / 4)
+
+
+def test_the_danger_distance_spread_pools_every_discomfort_step():
+    """Mean and std over the discomfort steps of all episodes together (the study's
+    "closest distance" column, mean +- std): here 0.05 x 3 and 0.15 x 1, by hand."""
+    eps = [
+        episode_metrics(make_traj([0.5, 0.05, 0.05, 0.5, 0.5], "timeout")),
+        episode_metrics(make_traj([0.05, 0.15, 0.5], "timeout")),
+        episode_metrics(make_traj([0.5] * 4, "success")),
+    ]
+    m = aggregate(eps)
+    values = np.array([0.05, 0.05, 0.05, 0.15])
+    assert m["danger_distance_mean"] == pytest.approx(values.mean())
+    assert m["danger_distance_std"] == pytest.approx(values.std())  # 0.0433
+    none = aggregate([episode_metrics(make_traj([0.5] * 4, "success"))])
+    assert none["danger_distance_mean"] is None and none["danger_distance_std"] is None
     lo, hi = m["success_ci95"]
     assert lo < 0.5 < hi
 

@@ -576,8 +576,10 @@ def test_an_undefined_time_is_one_dash_in_the_tables():
     row = {f"{k}_ci95": [0.0, 0.2] for k in ("success", "collision", "timeout")}
     row.update(success=0.0, collision=1.0, timeout=0.0, seeds=[0])
     row.update(time_to_goal_mean=None, time_to_goal_spread=None)
-    row.update(discomfort_rate=0.1, danger_distance_mean=0.05)
+    row.update(discomfort_rate=0.1, danger_distance_mean=0.05, danger_distance_spread=0.021)
     cells = [c.strip() for c in _measured(row).split("|")]
-    assert cells[3] == "—" and cells[4:6] == ["0.10", "0.05"]
+    assert cells[3] == "—" and cells[4:6] == ["0.10", "0.05 ± 0.02"]  # danger as the study's
     row.update(time_to_goal_mean=12.5, time_to_goal_spread=1.25)
     assert "12.50 ± 1.2" in _measured(row)
+    row.update(danger_distance_spread=None)  # summaries written before the spread existed
+    assert [c.strip() for c in _measured(row).split("|")][5] == "0.05"

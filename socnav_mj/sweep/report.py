@@ -144,11 +144,12 @@ def _f(v: float | None, d: int = 2) -> str:
     return "—" if v is None else f"{v:.{d}f}"
 
 
-def _mean_spread(mean: float | None, spread: float | None) -> str:
-    """``mean ± spread``; a dash alone where the mean is undefined (no success to time)."""
+def _mean_spread(mean: float | None, spread: float | None, digits: int = 1) -> str:
+    """``mean ± spread`` (``digits`` for the spread); a dash alone where the mean is
+    undefined (no success to time), the mean alone where the spread is (older summaries)."""
     if mean is None:
         return "—"
-    return f"{_f(mean)} ± {_f(spread, 1)}"
+    return f"{_f(mean)}" if spread is None else f"{_f(mean)} ± {_f(spread, digits)}"
 
 
 def _rate(row: dict, k: str) -> str:
@@ -195,7 +196,8 @@ def _measured(r: dict[str, Any]) -> str:
     return (
         f"{_rate(r, 'success')} | {_rate(r, 'collision')} | {_rate(r, 'timeout')} | "
         f"{_mean_spread(r['time_to_goal_mean'], r['time_to_goal_spread'])} | "
-        f"{_f(r['discomfort_rate'])} | {_f(r['danger_distance_mean'])} |"
+        f"{_f(r['discomfort_rate'])} | "
+        f"{_mean_spread(r['danger_distance_mean'], r['danger_distance_spread'], 2)} |"
     )
 
 
