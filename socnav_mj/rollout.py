@@ -2,9 +2,10 @@
 
 Evaluation and recording (``socnav_mj.recording.run_episode``), the trainer's imitation
 and exploration episodes and its validation all run ``run_episode``: reset with a seed
-(or a given scenario), hand the scene's obstacles (and, to a policy that has
-``set_collision_test``, the env's collision test) to the policy, then act until the
-episode terminates or is truncated.
+(or a given scenario), hand the scene's obstacles (and, to a policy that has them, the
+env's collision test through ``set_collision_test`` and its control step through
+``set_time_step``, as CrowdNav sets every policy's time step from its env's) to the
+policy, then act until the episode terminates or is truncated.
 """
 
 from __future__ import annotations
@@ -57,6 +58,17 @@ class Rollout:
     observations: list[dict[str, np.ndarray]] = field(default_factory=list)
 
 
+def bind_to_env(policy: Policy, base: Any) -> None:
+    """Give ``policy`` what it plans with from the env ``base`` (optional hooks): the
+    collision test its lookahead scores by and the control step it looks ahead over."""
+    follow_collision_test = getattr(policy, "set_collision_test", None)
+    if follow_collision_test is not None:
+        follow_collision_test(base.cfg.collision_test)
+    follow_time_step = getattr(policy, "set_time_step", None)
+    if follow_time_step is not None:
+        follow_time_step(base.dt)
+
+
 def run_episode(
     env: Any,
     policy: Policy,
@@ -77,11 +89,9 @@ def run_episode(
         )
     obs, _ = env.reset(seed=seed, options=None if scenario is None else {"scenario": scenario})
     policy.reset()
+    bind_to_env(policy, base)  # first: a new time step may give a policy a new solver
     if base.obstacles:  # grown by the margin within which touching a wall is a collision
         policy.set_obstacles(rvo_polygons(base.obstacles, base.cfg.physics.wall_margin))
-    follow_collision_test = getattr(policy, "set_collision_test", None)
-    if follow_collision_test is not None:  # optional: planners score by the env's own rule
-        follow_collision_test(base.cfg.collision_test)
     observations, rewards = [], []
     while True:
         if keep_observations:

@@ -221,6 +221,35 @@ def test_run_episode_hands_the_envs_collision_test_to_the_planner():
     assert policy.planner.collision_test == "contact"
 
 
+def test_policies_plan_over_the_envs_control_step():
+    """As CrowdNav sets every policy's time step from its env: a value policy's lookahead
+    moves the robot over the env's control step (0.125 s here, the default 0.25 s before),
+    and the ORCA robot's RVO2 solves over it, obstacles kept."""
+    from socnav_mj.policies.orca_robot import OrcaRobotPolicy
+    from socnav_mj.policies.value_policy import ValuePolicy
+    from socnav_mj.rollout import run_episode
+
+    fine = {"physics": {"control_dt": 0.125}, "time_limit": 1.0}
+    policy = ValuePolicy(GoalDistance(), Planner(GoalDistance()))
+    env = SocNavEnv("SimpleCircle", config=fine)
+    obs, _ = env.reset(seed=0)
+    run_episode(env, policy, seed=0)
+    assert policy.planner.dt == 0.125
+    alone = SocNavEnv("SimpleCircle", n_humans=0, config=fine)
+    run_episode(alone, policy, seed=0)
+    obs, _ = alone.reset(seed=0)
+    values, _ = policy.planner.evaluate(obs, alone.predict_humans())
+    robot = obs["robot"].astype(float)
+    nxt = robot[0:2] + policy.planner.actions(float(robot[7]), 0.0) * 0.125  # V = -dg there
+    expected = -np.hypot(*(nxt - robot[5:7]).T) * policy.planner.gamma ** (0.125 * robot[7])
+    np.testing.assert_allclose(values, expected, rtol=1e-5)  # no human: no reward term
+    run_episode(SocNavEnv("SimpleCircle", time_limit=1.0), policy, seed=0)
+    assert policy.planner.dt == 0.25
+    orca = OrcaRobotPolicy()
+    run_episode(SocNavEnv("Corridor", config=fine), orca, seed=0)
+    assert orca.solver.sim.getTimeStep() == 0.125 and orca.solver.sim.getNumObstacleVertices() > 0
+
+
 def test_shipped_models_load_by_name(tmp_path, monkeypatch):
     import socnav_mj.policies.checkpoint as ck
 

@@ -112,6 +112,7 @@ def heatmap(args: argparse.Namespace) -> int:
     from socnav_mj.evaluation import EvalTask
     from socnav_mj.policies.value_policy import load_value_policy
     from socnav_mj.recording.figures import value_heatmap
+    from socnav_mj.rollout import bind_to_env
 
     if args.time < 0:
         raise ConfigError(f"--time must be >= 0 s, got {args.time:g}")
@@ -130,6 +131,8 @@ def heatmap(args: argparse.Namespace) -> int:
     env = task.make_env().unwrapped
     obs, _ = env.reset(seed=args.seed)
     steps = round(args.time / env.dt)
+    for policy in policies:
+        bind_to_env(policy, env)
     lead = policies[0]
     for _ in range(steps):
         obs, _, term, trunc, _ = env.step(lead.act(obs, env.predict_humans()))

@@ -46,6 +46,12 @@ class EpsilonRandom:
         if follow is not None:
             follow(test)
 
+    def set_time_step(self, dt: float) -> None:
+        self.dt = dt
+        follow = getattr(self.policy, "set_time_step", None)  # optional (rollout.py)
+        if follow is not None:
+            follow(dt)
+
     def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
         self._explored = self.epsilon > 0.0 and self.rng.random() < self.epsilon
         if self._explored:

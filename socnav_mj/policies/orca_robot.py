@@ -33,6 +33,12 @@ class OrcaRobotPolicy:
     def reset(self) -> None:
         pass
 
+    def set_time_step(self, dt: float) -> None:
+        """The env's control step, RVO2's time step (a new solver only when it changes)."""
+        if dt != self.solver.sim.getTimeStep():
+            self.solver = OrcaSolver(self.cfg, dt)
+            self._layout = ()  # the new solver has no obstacles yet
+
     def set_obstacles(self, polygons: list[np.ndarray]) -> None:
         """The scene's static obstacles (counter-clockwise polygons), once per layout."""
         key = tuple(np.round(np.concatenate(polygons).ravel(), 9)) if polygons else ()

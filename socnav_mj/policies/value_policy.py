@@ -33,6 +33,11 @@ class ValuePolicy:
         """The env's collision test: the lookahead scores actions by the env's own rule."""
         self.planner.collision_test = CollisionTest(test)
 
+    def set_time_step(self, dt: float) -> None:
+        """The env's control step: the lookahead moves the robot and discounts over it, as
+        the env's humans are predicted over it (CrowdNav's ``policy.time_step``)."""
+        self.planner.dt = float(dt)
+
     @property
     def kinematics(self) -> Kinematics:
         return self.planner.kinematics
