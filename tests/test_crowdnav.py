@@ -121,6 +121,21 @@ def test_crowdnav_state_dict_gives_crowdnav_values(tmp_path, cls, kind):
         load_model(path, expected_kind=other)
 
 
+def test_a_crowdnav_output_directory_gives_the_weights_its_test_py_would(tmp_path):
+    """CrowdNav's test.py prefers resumed_rl_model.pth (written by train.py --resume) to
+    rl_model.pth; a young directory with il_model.pth only says where those weights are."""
+    from socnav_mj.policies.checkpoint import resolve_model_path
+
+    torch.save(CrowdNavSARL().state_dict(), tmp_path / "il_model.pth")
+    with pytest.raises(CheckpointError, match="imitation weights only.*il_model.pth"):
+        resolve_model_path(tmp_path)
+    assert load_model(tmp_path / "il_model.pth")[0].kind == "sarl"
+    torch.save(CrowdNavSARL().state_dict(), tmp_path / "rl_model.pth")
+    assert resolve_model_path(tmp_path) == tmp_path / "rl_model.pth"
+    torch.save(CrowdNavSARL().state_dict(), tmp_path / "resumed_rl_model.pth")
+    assert resolve_model_path(tmp_path) == tmp_path / "resumed_rl_model.pth"
+
+
 def test_unsupported_crowdnav_layouts_are_one_line_errors(tmp_path):
     torch.save(CrowdNavSARL(global_state=False).state_dict(), tmp_path / "a.pth")
     with pytest.raises(CheckpointError, match=r"attention\.0\.weight of shape \(100, 100\)"):

@@ -44,7 +44,10 @@ def shipped_models() -> list[str]:
     return sorted(p.parent.name for p in d.glob("*/model.pt")) if d.is_dir() else []
 
 
-CROWDNAV_WEIGHTS = "rl_model.pth"  # what CrowdNav's train.py leaves in its output directory
+CROWDNAV_WEIGHTS = ("resumed_rl_model.pth", "rl_model.pth")
+"""What CrowdNav's train.py leaves in its output directory, in the order its test.py
+prefers them (``resumed_`` after a ``--resume``)."""
+CROWDNAV_IL_WEIGHTS = "il_model.pth"
 
 
 def resolve_model_path(path: str | os.PathLike) -> Path:
@@ -54,8 +57,16 @@ def resolve_model_path(path: str | os.PathLike) -> Path:
     if not p.exists() and len(p.parts) == 1 and (shipped_models_dir() / p / "model.pt").is_file():
         p = shipped_models_dir() / p
     if p.is_dir():
-        ours, theirs = p / "model.pt", p / CROWDNAV_WEIGHTS
-        p = theirs if theirs.is_file() and not ours.is_file() else ours
+        folder, p = p, p / "model.pt"
+        theirs = [folder / name for name in CROWDNAV_WEIGHTS if (folder / name).is_file()]
+        if theirs and not p.is_file():
+            p = theirs[0]
+        elif not p.is_file() and (folder / CROWDNAV_IL_WEIGHTS).is_file():
+            raise CheckpointError(
+                f"{folder} holds CrowdNav's imitation weights only (its train.py writes "
+                f"rl_model.pth every checkpoint_interval RL episodes): pass "
+                f"{folder / CROWDNAV_IL_WEIGHTS} to evaluate them"
+            )
     if not p.is_file():
         names = shipped_models()
         hint = f" or name a shipped model ({', '.join(names)})" if names else ""
