@@ -133,6 +133,19 @@ class Prediction(StrEnum):
     CONSTANT_VELOCITY = "constant_velocity"
 
 
+class HumanOrder(StrEnum):
+    """The order in which the planner's lookahead hands the next humans to an
+    order-sensitive network (LSTM-RL). ``distance``: each state's humans far to near by
+    that state's own distances, the order CrowdNav's LSTM-RL trains on (its memory holds
+    sorted states) and ours, always. ``crowdnav``: CrowdNav's lookahead, which sorts
+    only the current humans: with "query env" prediction the env's own order, at constant
+    velocity the current state's far-to-near order (CrowdNav's ``lstm_rl.py`` /
+    ``multi_human_rl.py``), what a CrowdNav-trained LSTM-RL was evaluated with."""
+
+    DISTANCE = "distance"
+    CROWDNAV = "crowdnav"
+
+
 class Kinematics(StrEnum):
     """How the robot moves: holonomic (any velocity up to v_pref; actions are world-frame
     (vx, vy)) or unicycle (actions (v, omega): turn, then move along the new heading)."""

@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 from torch import nn
@@ -105,7 +106,13 @@ def test_crowdnav_state_dict_gives_crowdnav_values(tmp_path, cls, kind):
     torch.save(theirs.state_dict(), path)
     net, meta = load_model(path)
     assert net.kind == kind and meta["source"] == "crowdnav"
-    assert meta["planner"] == {"gamma": 0.9, "kinematics": "holonomic", "prediction": "query"}
+    order = {"human_order": "crowdnav"} if kind == "lstm_rl" else {}  # CrowdNav's lookahead's
+    assert meta["planner"] == {
+        "gamma": 0.9,
+        "kinematics": "holonomic",
+        "prediction": "query",
+        **order,
+    }
     x = joint_states(0)
     mask = torch.ones(x.shape[:2], dtype=torch.bool)
     with torch.no_grad():
@@ -162,7 +169,7 @@ def test_policy_config_beside_the_weights_sets_the_planner(tmp_path):
     (tmp_path / "policy.config").write_text(
         "[rl]\ngamma = 0.95\n[action_space]\nkinematics = unicycle\nquery_env = false\n"
     )
-    torch.save(CrowdNavCADRL().state_dict(), tmp_path / "rl_model.pth")
+    torch.save(CrowdNavSARL().state_dict(), tmp_path / "rl_model.pth")
     _, meta = load_model(tmp_path)
     assert meta["planner"] == {
         "gamma": 0.95,
@@ -170,6 +177,69 @@ def test_policy_config_beside_the_weights_sets_the_planner(tmp_path):
         "prediction": "constant_velocity",
     }
     assert meta["name"] == f"{tmp_path.name}-rl_model"
+    # CADRL's predict always queries the env, whatever query_env says (cadrl.py)
+    torch.save(CrowdNavCADRL().state_dict(), tmp_path / "rl_model.pth")
+    assert load_model(tmp_path)[1]["planner"]["prediction"] == "query"
+
+
+def _lookahead_by_crowdnav(theirs, planner, obs, next_humans):
+    """CrowdNav's MultiHumanRL.predict values with its LSTM-RL network, written out: for
+    each action the propagated robot beside ``next_humans`` (N, 5) in the order given,
+    rotated (CrowdNav's ``rotate``, ours is tested equal), no sort; V by their network."""
+    from socnav_mj.policies.features import rotate
+
+    robot = obs["robot"].astype(float)
+    vel = planner.actions(float(robot[7]), float(robot[8]))
+    nxt = np.repeat(robot[None], len(vel), axis=0)
+    nxt[:, 0:2], nxt[:, 2:4] = robot[0:2] + vel * planner.dt, vel
+    rows = np.vstack([np.zeros((1, 5)), next_humans])
+    with torch.no_grad():
+        x = rotate(torch.as_tensor(nxt), torch.as_tensor(rows[None]).expand(len(vel), -1, -1))
+        x = x[:, 1:].float()
+        h0 = torch.zeros(1, len(vel), 50)
+        _, (hn, _) = theirs.lstm(x, (h0, h0.clone()))
+        v = theirs.mlp(torch.cat([x[:, 0, :6], hn.squeeze(0)], dim=1)).squeeze(-1)
+    return v.double().numpy()
+
+
+def test_a_crowdnav_lstm_rl_sees_the_next_humans_in_crowdnavs_lookahead_order(tmp_path):
+    """CrowdNav's LstmRL.predict sorts the current humans only: its "query env" lookahead
+    gets the next humans in the env's order, its constant-velocity one in the current
+    far-to-near order. A CrowdNav LSTM-RL checkpoint is planned with exactly that."""
+    from socnav_mj.policies.value_policy import load_value_policy
+    from socnav_mj.types import Prediction
+
+    torch.manual_seed(5)
+    theirs = CrowdNavLSTMRL()
+    torch.save(theirs.state_dict(), tmp_path / "rl_model.pth")
+    planner = load_value_policy(str(tmp_path / "rl_model.pth")).planner
+    # five humans 2.5-4 m out (no reward term for any action: values are gamma^.. V)
+    angle = np.array([0.3, 1.9, 3.0, 4.1, 5.5])
+    dist = np.array([2.5, 4.0, 3.0, 3.5, 2.8])
+    humans = np.column_stack(
+        [dist * np.cos(angle), dist * np.sin(angle), np.sin(angle), np.cos(angle), np.full(5, 0.3)]
+    )
+    obs = {
+        "robot": np.array([0.0, 0.0, 0.2, 0.5, 0.3, 0.0, 6.0, 1.0, 1.2]),
+        "humans": humans,
+        "humans_mask": np.ones(5),
+    }
+    pred = {"mask": np.ones(5), "positions": humans[:, 0:2] + 0.1, "velocities": humans[:, 2:4]}
+    discount = planner.gamma ** (planner.dt * 1.0)
+    env_order = planner.predict_humans(humans, pred)
+    values, _ = planner.evaluate(obs, pred)
+    np.testing.assert_allclose(
+        values, discount * _lookahead_by_crowdnav(theirs, planner, obs, env_order), atol=1e-5
+    )
+    by_distance = _lookahead_by_crowdnav(theirs, planner, obs, env_order[[1, 3, 2, 4, 0]])
+    assert np.abs(values - discount * by_distance).max() > 1e-3  # the order matters here
+    planner.prediction = Prediction.CONSTANT_VELOCITY
+    values, _ = planner.evaluate(obs, pred)
+    far_to_near = [1, 3, 2, 4, 0]  # current distances 4.0, 3.5, 3.0, 2.8, 2.5
+    cv = planner.predict_humans(humans, None)[far_to_near]
+    np.testing.assert_allclose(
+        values, discount * _lookahead_by_crowdnav(theirs, planner, obs, cv), atol=1e-5
+    )
 
 
 @pytest.fixture

@@ -209,6 +209,26 @@ def test_crowdnav_collision_test_scores_actions_against_current_velocities():
     assert crowdnav[left] - contact[left] == pytest.approx(-0.01875)
 
 
+def test_crowdnavs_constant_velocity_lookahead_scores_the_steps_end_only():
+    """CrowdNav's planner without "query env" rates an action by its compute_reward: the
+    distances at the step's end, so a human who crosses the robot's path within the step
+    costs nothing; the contact test (closest approach during the step) penalises it."""
+    straight = 1 + 4 * 5 + 4  # full speed straight up: (0, 0) -> (0, 0.25)
+    obs = {
+        "robot": np.array([0.0, 0.0, 0.0, 0.0, 0.3, 0.0, 10.0, 1.0, np.pi / 2]),
+        # 1.0 m to the right at y = 0.125, running left at 8 m/s: it ends 1.0 m to the left
+        "humans": np.array([[1.0, 0.125, -8.0, 0.0, 0.3]]),
+        "humans_mask": np.ones(1),
+    }
+    cv = {"prediction": "constant_velocity"}
+    contact = Planner(GoalDistance(), **cv).evaluate(obs)[0]
+    crowdnav = Planner(GoalDistance(), collision_test="crowdnav", **cv).evaluate(obs)[0]
+    # at the end: robot (0, 0.25), human (-1, 0.125): 1.008 m apart, 0.408 m of surface gap
+    assert crowdnav[straight] - contact[straight] == pytest.approx(0.25)  # contact: collided
+    gamma = Planner(GoalDistance()).gamma
+    assert crowdnav[straight] == pytest.approx(gamma**0.25 * -(10.0 - 0.25), rel=1e-9)
+
+
 def test_run_episode_hands_the_envs_collision_test_to_the_planner():
     from socnav_mj.policies.value_policy import ValuePolicy
     from socnav_mj.rollout import run_episode

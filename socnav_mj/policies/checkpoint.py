@@ -119,7 +119,7 @@ def _load_crowdnav(
     ``policy.config`` beside the file when there is one, CrowdNav's defaults otherwise."""
     try:
         net, _ = crowdnav.convert(state_dict, expected_kind=expected_kind)
-        planner = crowdnav.planner_settings(p.parent / "policy.config")
+        planner = crowdnav.planner_settings(p.parent / "policy.config", net.kind)
     except crowdnav.CrowdNavLayoutError as exc:
         raise CheckpointError(f"{p}: {exc}") from None
     name = f"{p.parent.name}-{p.stem}" if p.parent.name else p.stem

@@ -31,7 +31,7 @@ from socnav_mj.errors import SocNavError
 from socnav_mj.policies.networks import make_network
 from socnav_mj.robot import Kinematics
 from socnav_mj.study import PolicyKind
-from socnav_mj.types import Prediction
+from socnav_mj.types import HumanOrder, Prediction
 
 LINEAR = ("weight", "bias")
 
@@ -125,9 +125,21 @@ def convert(
 ACTION_SPACE = {"speed_samples": "5", "rotation_samples": "16", "sampling": "exponential"}
 
 
-def planner_settings(policy_config: Path) -> dict[str, object]:
-    """Planner settings from CrowdNav's ``policy.config`` (gamma, kinematics, query_env);
-    CrowdNav's defaults (gamma 0.9, holonomic, query) when the file is absent."""
+def planner_settings(policy_config: Path, kind: str) -> dict[str, object]:
+    """Planner settings of a CrowdNav network of ``kind`` from CrowdNav's ``policy.config``
+    (gamma, kinematics, query_env); CrowdNav's defaults (gamma 0.9, holonomic, query) when
+    the file is absent. As in CrowdNav's code, CADRL always queries the env (its
+    ``predict`` ignores query_env) and LSTM-RL sees the next humans in CrowdNav's
+    lookahead order (socnav_mj.types.HumanOrder)."""
+    settings = _config_settings(policy_config)
+    if kind == PolicyKind.CADRL.value:
+        settings["prediction"] = Prediction.QUERY.value
+    if kind == PolicyKind.LSTM_RL.value:
+        settings["human_order"] = HumanOrder.CROWDNAV.value
+    return settings
+
+
+def _config_settings(policy_config: Path) -> dict[str, object]:
     settings: dict[str, object] = {
         "gamma": 0.9,
         "kinematics": Kinematics.HOLONOMIC.value,

@@ -22,8 +22,10 @@ class ValueNetwork(nn.Module):
     kind: str
 
     def evaluate(
-        self, x: torch.Tensor, mask: torch.Tensor
+        self, x: torch.Tensor, mask: torch.Tensor, *, keep_order: bool = False
     ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """Values and attention; ``keep_order`` takes the humans in the given order where
+        the network is order-sensitive (LSTM-RL), instead of its own far-to-near sort."""
         return self(x, mask), None
 
 
@@ -87,14 +89,22 @@ class LSTMRL(ValueNetwork):
         self.lstm = MaskedLSTM(N_FEATURES, 50)
         self.value = mlp([N_SELF + 50, 150, 100, 100, 1])
 
-    def forward(self, x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-        # far -> near; padding sorts last (distance -inf) and is skipped by the mask
-        dist = x[..., 11].masked_fill(~mask, float("-inf"))
-        order = torch.argsort(dist, dim=1, descending=True)
-        xs = torch.gather(x, 1, order[..., None].expand_as(x))
-        ms = torch.gather(mask, 1, order)
+    def forward(
+        self, x: torch.Tensor, mask: torch.Tensor, *, keep_order: bool = False
+    ) -> torch.Tensor:
+        xs, ms = x, mask
+        if not keep_order:  # far -> near; padding sorts last (-inf), skipped by the mask
+            dist = x[..., 11].masked_fill(~mask, float("-inf"))
+            order = torch.argsort(dist, dim=1, descending=True)
+            xs = torch.gather(x, 1, order[..., None].expand_as(x))
+            ms = torch.gather(mask, 1, order)
         h = self.lstm(xs, ms)
         return self.value(torch.cat([x[:, 0, :N_SELF], h], dim=1)).squeeze(-1)
+
+    def evaluate(
+        self, x: torch.Tensor, mask: torch.Tensor, *, keep_order: bool = False
+    ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        return self(x, mask, keep_order=keep_order), None
 
 
 class SARL(ValueNetwork):
@@ -135,9 +145,9 @@ class SARL(ValueNetwork):
         return torch.softmax(scores, dim=1).nan_to_num(0.0)
 
     def evaluate(
-        self, x: torch.Tensor, mask: torch.Tensor
+        self, x: torch.Tensor, mask: torch.Tensor, *, keep_order: bool = False
     ) -> tuple[torch.Tensor, torch.Tensor | None]:
-        e = self.embed(x)
+        e = self.embed(x)  # order-free: attention pools over the humans
         w = self.weights(e, mask)
         crowd = (w[..., None] * self.feature(e)).sum(1)
         return self.value(torch.cat([x[:, 0, :N_SELF], crowd], dim=1)).squeeze(-1), w

@@ -8,8 +8,10 @@ own reward function (socnav_mj.reward) on the predicted straight-line motion; it
 collision and distance test follows the env's ``collision_test``: the robot's and the
 humans' predicted motion (``contact``, default), or CrowdNav's, whose env scores an action
 against the humans' *current* velocities (``crowdnav``; CrowdNav's planner takes that
-reward from the env's ``onestep_lookahead``).
-The planner holds a network, never the env.
+reward from the env's ``onestep_lookahead``; at constant velocity its planner scores the
+step's end distances only, and so does ours under ``crowdnav``). ``human_order`` is the
+order an LSTM-RL sees the next humans in (socnav_mj.types.HumanOrder; CrowdNav-trained
+LSTM-RL weights get CrowdNav's). The planner holds a network, never the env.
 
 ``goal_horizon`` (off by default, i.e. CrowdNav's planner) is our extension for
 goals farther than the training episodes ever were: the networks see a waypoint
@@ -30,7 +32,7 @@ from socnav_mj.config import RewardConfig
 from socnav_mj.policies.features import rotate
 from socnav_mj.reward import reward
 from socnav_mj.robot import N_ACTIONS, Kinematics, action_velocities
-from socnav_mj.types import CollisionTest, Prediction
+from socnav_mj.types import CollisionTest, HumanOrder, Prediction
 
 
 @dataclass(frozen=True)
@@ -75,6 +77,7 @@ class Planner:
         reward_cfg: RewardConfig | None = None,
         goal_horizon: float | None = None,
         collision_test: CollisionTest = CollisionTest.CONTACT,
+        human_order: HumanOrder = HumanOrder.DISTANCE,
     ) -> None:
         if goal_horizon is not None and not goal_horizon > 0:
             raise ValueError(f"goal_horizon must be > 0 metres (or None), got {goal_horizon}")
@@ -88,6 +91,7 @@ class Planner:
         self.reward_cfg = reward_cfg or RewardConfig()
         self.goal_horizon = goal_horizon
         self.collision_test = CollisionTest(collision_test)
+        self.human_order = HumanOrder(human_order)
         self._velocities: dict[tuple[float, float], np.ndarray] = {}
 
     def actions(self, v_pref: float, theta: float) -> np.ndarray:
@@ -133,11 +137,14 @@ class Planner:
         # immediate reward of each action on straight-line motion
         if len(humans):
             rel0 = humans[None, :, 0:2] - robot[None, None, 0:2]
-            if self.collision_test == CollisionTest.CROWDNAV:  # current velocities vs action
+            rel_end = h_next[None, :, 0:2] - nxt_pos[:, None, :]
+            if self.collision_test != CollisionTest.CROWDNAV:
+                d = events.closest_approach(np.broadcast_to(rel0, rel_end.shape), rel_end)
+            elif self.prediction == Prediction.QUERY:  # the env's: current velocities vs a
                 rel1 = rel0 + (humans[None, :, 2:4] - vel[:, None, :]) * self.dt
-            else:
-                rel1 = h_next[None, :, 0:2] - nxt_pos[:, None, :]
-            d = events.closest_approach(np.broadcast_to(rel0, rel1.shape), rel1)
+                d = events.closest_approach(np.broadcast_to(rel0, rel1.shape), rel1)
+            else:  # CrowdNav's own compute_reward: distances at the step's end only
+                d = np.hypot(rel_end[..., 0], rel_end[..., 1])
             d_min = (d - humans[None, :, 4] - robot[4]).min(axis=1)
         else:
             d_min = np.full(N_ACTIONS, np.inf)
@@ -157,12 +164,30 @@ class Planner:
             nxt_robot[:, 8] = np.where(
                 np.hypot(*vel.T) > 0, np.arctan2(vel[:, 1], vel[:, 0]), theta
             )
-        v, attention = self._values(nxt_robot, h_next)
+        if self.human_order == HumanOrder.CROWDNAV:
+            v, attention = self._values_in_crowdnav_order(nxt_robot, robot, humans, h_next)
+        else:
+            v, attention = self._values(nxt_robot, h_next)
         values = r + self.gamma ** (self.dt * v_pref) * v
         return values, attention
 
+    def _values_in_crowdnav_order(
+        self, robots: np.ndarray, robot: np.ndarray, humans: np.ndarray, h_next: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """``_values`` with the next humans in CrowdNav's lookahead order (HumanOrder):
+        the env's with query prediction, the current far-to-near one at constant velocity
+        (Python's stable reverse sort, as CrowdNav's ``sorted(..., reverse=True)``)."""
+        if self.prediction == Prediction.QUERY or len(humans) < 2:
+            return self._values(robots, h_next, keep_order=True)
+        dist = np.hypot(*(humans[:, 0:2] - robot[0:2]).T).tolist()
+        order = sorted(range(len(humans)), key=lambda i: dist[i], reverse=True)
+        v, attention = self._values(robots, h_next[order], keep_order=True)
+        if attention is not None:  # back to the humans' own order
+            attention = attention[:, np.argsort(order)]
+        return v, attention
+
     def _values(
-        self, robots: np.ndarray, humans: np.ndarray
+        self, robots: np.ndarray, humans: np.ndarray, *, keep_order: bool = False
     ) -> tuple[np.ndarray, np.ndarray | None]:
         """V of B robot states (B, 9) that share one crowd (N, 5), in one forward pass, and
         the network's attention (B, N) if it has one."""
@@ -176,7 +201,7 @@ class Planner:
             x = rotate(rb, hb, holonomic=self.kinematics == Kinematics.HOLONOMIC)
             if self.device.type != "cpu":
                 x, mask = x.to(self.device), mask.to(self.device)
-            v, w = self.net.evaluate(x, mask)
+            v, w = self.net.evaluate(x, mask, keep_order=keep_order)
             return v.double().cpu().numpy(), None if w is None else w.cpu().numpy()
 
     def state_value(self, obs: dict[str, np.ndarray]) -> float:
