@@ -16,7 +16,7 @@ tests/test_physics.py the divergence check to every warning and non-finite value
 Compiled code is cached on disk (numba's ``cache=True``: beside the module, else in the
 user's cache directory, else nowhere). numba is imported on the first call, so ``import
 socnav_mj`` and the CLIs' argument checks stay quick. ``NUMBA_DISABLE_JIT=1`` runs the
-kernels as plain Python, for debugging.
+kernels as plain Python, for debugging (episodes may then differ in the last bits, above).
 """
 
 from __future__ import annotations
