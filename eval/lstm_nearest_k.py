@@ -32,16 +32,18 @@ HUMAN_VELOCITY = slice(COL["vx_h"], COL["vy_h"] + 1)  # the human's velocity in 
 DISTANCE = COL["da"]  # the robot-human distance, as the network's own sort reads it
 
 
-def _forward_seen(self: networks.LSTMRL, x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+def _forward_seen(
+    self: networks.LSTMRL, x: torch.Tensor, mask: torch.Tensor, **kwargs: bool
+) -> torch.Tensor:
     """LSTMRL.forward with every human beyond the ``_nearest`` closest, and every human
-    slower than ``_min_speed``, masked out."""
+    slower than ``_min_speed``, masked out (its keyword options passed on)."""
     if _nearest is not None and mask.shape[1] > _nearest:
         dist = x[..., DISTANCE].masked_fill(~mask, float("inf"))
         kth = torch.sort(dist, dim=1).values[:, _nearest - 1 : _nearest]
         mask = mask & (dist <= kth)
     if _min_speed is not None:
         mask = mask & (torch.linalg.norm(x[..., HUMAN_VELOCITY], dim=-1) >= _min_speed)
-    return _forward(self, x, mask)
+    return _forward(self, x, mask, **kwargs)
 
 
 def main(argv: list[str] | None = None) -> int:
