@@ -270,6 +270,20 @@ def test_policies_plan_over_the_envs_control_step():
     assert orca.solver.sim.getTimeStep() == 0.125 and orca.solver.sim.getNumObstacleVertices() > 0
 
 
+def test_models_of_other_training_seeds_get_their_own_labels():
+    """cd-sarl and cd-sarl-s1 both record the name CD-SARL; their labels (tables, video
+    and trajectory file names) must differ, or one seed's videos overwrite the other's."""
+    from socnav_mj.policies.checkpoint import model_name
+    from socnav_mj.policies.factory import policy_factory
+    from socnav_mj.policies.value_policy import load_value_policy
+
+    assert load_value_policy("cd-sarl").name == "CD-SARL"
+    assert load_value_policy("cd-sarl-s1").name == "CD-SARL-s1"
+    assert policy_factory(None, "bl-sarl-s2")().name == "BL-SARL-s2"
+    assert model_name({"name": "X-s3", "config": {"seed": 3}}, "sarl") == "X-s3"
+    assert model_name({}, "sarl") == "sarl"
+
+
 def test_shipped_models_load_by_name(tmp_path, monkeypatch):
     import socnav_mj.policies.checkpoint as ck
 

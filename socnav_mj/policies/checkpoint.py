@@ -74,6 +74,18 @@ def resolve_model_path(path: str | os.PathLike) -> Path:
     return p
 
 
+def model_name(meta: dict[str, Any], kind: str) -> str:
+    """A model's label in tables and file names: its recorded name, with ``-s<seed>`` for
+    a training seed other than 0 (the shipped ``cd-sarl`` and ``cd-sarl-s1`` are both
+    named CD-SARL: their videos would overwrite each other in one folder)."""
+    name = str(meta.get("name", kind))
+    config = meta.get("config")
+    seed = config.get("seed") if isinstance(config, dict) else None
+    if isinstance(seed, int) and seed != 0 and not name.endswith(f"-s{seed}"):
+        name = f"{name}-s{seed}"
+    return name
+
+
 def load_model(
     path: str | os.PathLike, *, expected_kind: str | None = None
 ) -> tuple[torch.nn.Module, dict[str, Any]]:

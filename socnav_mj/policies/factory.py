@@ -19,13 +19,13 @@ def policy_factory(
         if goal_horizon is not None:
             raise ConfigError("--goal-horizon applies to trained models (--model)")
         return functools.partial(make_policy, policy or "orca")
-    from socnav_mj.policies.checkpoint import load_model
+    from socnav_mj.policies.checkpoint import load_model, model_name
     from socnav_mj.policies.value_policy import load_value_policy
 
     if policy == "orca":
         raise ConfigError("--policy orca takes no --model (ORCA is rule-based)")
     net, meta = load_model(model, expected_kind=policy)
-    label = meta.get("name", net.kind)
+    label = model_name(meta, net.kind)
     if goal_horizon is not None and not goal_horizon > 0:
         raise ConfigError(f"--goal-horizon must be > 0 metres, got {goal_horizon}")
     return functools.partial(load_value_policy, model, name=label, goal_horizon=goal_horizon)

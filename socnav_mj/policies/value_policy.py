@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from socnav_mj.policies.checkpoint import load_model
+from socnav_mj.policies.checkpoint import load_model, model_name
 from socnav_mj.policies.planner import Decision, Planner
 from socnav_mj.robot import command
 from socnav_mj.types import CollisionTest, Kinematics
@@ -76,7 +76,7 @@ def load_value_policy(
     torch.set_num_threads(1)
     net, meta = load_model(path)
     settings = dict(meta.get("planner", {}))
-    label = name or meta.get("name", net.kind)
+    label = name or model_name(meta, net.kind)
     if goal_horizon is not None:
         settings["goal_horizon"] = goal_horizon
         label = f"{label}-gh{goal_horizon:g}"
