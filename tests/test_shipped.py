@@ -74,3 +74,32 @@ def test_committed_summaries_agree_with_their_episode_outcomes(path):
         assert len(letters) == doc["episodes"] and set(letters) <= set("SCT")
         for key, letter in (("success", "S"), ("collision", "C"), ("timeout", "T")):
             assert doc["envs"][env][key] == pytest.approx(letters.count(letter) / len(letters))
+
+
+def test_a_wheel_ships_every_data_file_of_the_package():
+    """pyproject's package-data globs cover every non-Python file git tracks inside the
+    package (models' curves and summaries, scenes): a wheel once dropped val.csv and
+    probe.csv. Python files and __pycache__ are packaged as modules, not data."""
+    import fnmatch
+    import subprocess
+    import tomllib
+
+    root = Path(__file__).resolve().parents[1]
+    globs = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"][
+        "package-data"
+    ]
+    tracked = subprocess.run(
+        ["git", "ls-files", "socnav_mj"], cwd=root, capture_output=True, text=True, check=True
+    ).stdout.split()
+    if not tracked:
+        pytest.skip("not a git checkout")
+    data = [f for f in tracked if not f.endswith(".py")]
+    assert any(f.endswith("val.csv") for f in data) and any(f.endswith(".xml") for f in data)
+    for f in data:
+        shipped = False
+        for package, patterns in globs.items():
+            prefix = package.replace(".", "/") + "/"
+            if f.startswith(prefix):
+                rest = f[len(prefix) :]
+                shipped |= any(fnmatch.fnmatchcase(rest, pat) for pat in patterns)
+        assert shipped, f"{f} is tracked but no package-data glob ships it"
