@@ -465,8 +465,23 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
 )
 def test_bad_input_is_one_line(tmp_path, args, message):
     r = cli("--out", str(tmp_path / "s"), *args)
-    assert r.returncode == 2 and not any((tmp_path / "s").glob("*"))  # nothing started
+    assert r.returncode == 2 and not (tmp_path / "s").exists()  # nothing made, not even --out
     assert r.stderr.strip().splitlines()[-1].startswith("error: ") and message in r.stderr
+    assert "trials ->" not in r.stdout
+
+
+def test_the_ray_backend_without_ray_is_refused_before_any_work(tmp_path):
+    try:
+        import ray.tune  # noqa: F401
+
+        pytest.skip("Ray Tune is installed here")
+    except ImportError:
+        pass
+    r = cli("--out", str(tmp_path / "s"), "--backend", "ray", *TINY)
+    assert r.returncode == 2 and not (tmp_path / "s").exists()  # no sittings.csv either
+    assert r.stderr.strip().splitlines() == [
+        "error: --backend ray needs Ray Tune: pip install 'socnav_mj[ray]'"
+    ]
 
 
 @pytest.mark.slow

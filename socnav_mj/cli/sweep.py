@@ -124,7 +124,6 @@ def _settings(args: argparse.Namespace) -> sweep.Settings:
 
         models = str(Path(args.models or shipped_models_dir()).resolve())
     suites = args.suites or (["original", "diverse-4"] if args.eval_only else sweep.SUITES)
-    check_writable_dir(args.out, "--out")
     return sweep.Settings(
         out=str(Path(args.out).resolve()),
         suites=tuple(suites),
@@ -297,16 +296,23 @@ def _ray_trial(config: dict, settings: sweep.Settings) -> None:
     tune.report({"done": 1, "state": res["state"]})
 
 
+def _require_ray() -> None:
+    try:
+        import ray  # noqa: F401
+        from ray import tune  # noqa: F401
+    except ImportError:
+        raise ConfigError("--backend ray needs Ray Tune: pip install 'socnav_mj[ray]'") from None
+
+
 def run_ray(
     trials: list[sweep.Trial], settings: sweep.Settings, workers: int, address: str | None
 ) -> list:
     """One Ray Tune trial per (policy, regime, seed); ``Tuner.restore`` resumes a killed
     sweep, and each trial resumes its own training from its checkpoint."""
-    try:
-        import ray
-        from ray import tune
-    except ImportError:
-        raise SocNavError("--backend ray needs Ray Tune: pip install 'socnav_mj[ray]'") from None
+    _require_ray()
+    import ray
+    from ray import tune
+
     os.environ.setdefault("RAY_AIR_NEW_OUTPUT", "0")
     if address:
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
@@ -358,7 +364,9 @@ def main(argv: list[str] | None = None) -> int:
     if not args.eval_only:
         for t in trials:  # every bad hyper-parameter fails here, before any work
             _check_finished(t, sweep.run_config(t, settings), settings)
-    Path(settings.out).mkdir(parents=True, exist_ok=True)
+        if args.backend == "ray":
+            _require_ray()
+    check_writable_dir(args.out, "--out")  # last: a refused command leaves no folder
     from tqdm import tqdm
 
     print(f"{len(trials)} trials -> {settings.out}", flush=True)
