@@ -59,6 +59,17 @@ def test_eval_output_paths_are_checked_before_work(capsys, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe.json"]
 
 
+def test_a_policy_of_other_kinematics_is_refused_before_work_and_outputs(capsys, tmp_path):
+    """A holonomic model on a unicycle robot: one line (no progress bar before it), and
+    neither the --json folder nor the --video folder is made."""
+    run = ["--model", "cd-sarl", "--env", "SimpleCircle", "--episodes", "1", "--workers", "1"]
+    run += ["--set", "robot.kinematics=unicycle"]
+    out = ["--json", str(tmp_path / "j" / "x.json"), "--video", str(tmp_path / "v")]
+    err = refused(eval_cli.main, [*run, *out], capsys, "drives a holonomic robot")
+    one_line(err)
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.parametrize(
     "extra,message",
     [

@@ -117,6 +117,17 @@ def test_missing_or_unusable_scene_files(hall, capsys):
     refused(capsys, [], "required: cmd")
 
 
+def test_a_file_that_is_not_mjcf_is_one_line_without_mujocos_warning(hall, capfd):
+    """MuJoCo picks its decoder by the extension and prints a warning (C-level stderr, so
+    capfd) for one it does not know: a scene that is no .xml file is refused before."""
+    (hall.parent / "notes").write_text("<mujoco/>")
+    with pytest.raises(SystemExit) as exit_:
+        main(["list", "notes"])
+    err = capfd.readouterr().err
+    assert exit_.value.code == 2
+    assert err.splitlines() == ["error: scene file notes is not an MJCF .xml file"], err
+
+
 def test_new_refuses_bad_targets_and_templates(hall, capsys):
     before = hall.read_bytes()
     refused(capsys, ["new", "h.xml"], "pass --overwrite")

@@ -8,9 +8,12 @@ import math
 import os
 import sys
 from collections.abc import Callable, Sequence
-from typing import NoReturn
+from typing import TYPE_CHECKING, NoReturn
 
 from socnav_mj.errors import ConfigError, SocNavError
+
+if TYPE_CHECKING:
+    from socnav_mj.evaluation import EvalTask
 
 MODEL_HELP = (
     "a shipped model's name (e.g. cd-sarl), a run directory, a model .pt, or a CrowdNav "
@@ -121,3 +124,21 @@ def refuse_with_replay(args: argparse.Namespace, options: Sequence[str], verb: s
 def do_not_apply(options: Sequence[str]) -> str:
     """``--a, --b do not apply`` (``does`` for one), for options a mode would ignore."""
     return f"{', '.join(options)} {'does' if len(options) == 1 else 'do'} not apply"
+
+
+def check_kinematics(policies: list, task: EvalTask) -> EvalTask:
+    """The task with the robot the policies drive; policies of another kinematics than the
+    env's robot (``--set robot.kinematics=...``) are a one-line error before any episode."""
+    kinds = {p.kinematics for p in policies}
+    if len(kinds) > 1:
+        have = ", ".join(f"{p.name} {p.kinematics}" for p in policies)
+        raise ConfigError(f"the models drive robots of different kinematics ({have})")
+    policy = policies[0]
+    task = task.for_robot(policy.kinematics)
+    robot = task.resolved_config().robot.kinematics
+    if robot != policy.kinematics:
+        raise ConfigError(
+            f"policy {policy.name} drives a {policy.kinematics} robot, the env's robot is "
+            f"{robot} (set robot.kinematics={policy.kinematics})"
+        )
+    return task

@@ -17,6 +17,7 @@ from socnav_mj.cli.common import (
     MODEL_HELP,
     Parser,
     add_goal_horizon,
+    check_kinematics,
     env_name_from_id,
     one_line_errors,
     seed_arg,
@@ -117,12 +118,8 @@ def main(argv: list[str] | None = None) -> int:
         raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
-    if args.json is not None:
-        check_writable_file(args.json, "--json")
-    if args.video is not None:
-        if not args.video:
-            raise ConfigError("--video needs a directory name")
-        check_writable_dir(args.video, "--video")
+    if args.video is not None and not args.video:
+        raise ConfigError("--video needs a directory name")
     updates = parse_overrides(args.set)
     if args.env:
         name = env_name_from_id(args.env)
@@ -141,8 +138,14 @@ def main(argv: list[str] | None = None) -> int:
         else None
     )
     factory = policy_factory(args.policy, args.model, args.goal_horizon)
-    name = factory().name  # fail fast on an unknown policy or a bad model, before any worker
-    args.policy = name
+    policy = factory()  # fail fast on an unknown policy or a bad model, before any worker
+    for t in tasks:
+        check_kinematics([policy], t)
+    args.policy = policy.name
+    if args.json is not None:  # outputs last: a refused command leaves nothing behind
+        check_writable_file(args.json, "--json")
+    if args.video is not None:
+        check_writable_dir(args.video, "--video")
     result = evaluation.evaluate(
         tasks,
         factory,

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,6 +22,7 @@ from socnav_mj.cli.common import (
     MODEL_HELP,
     Parser,
     add_goal_horizon,
+    check_kinematics,
     env_name_from_id,
     finite_float,
     nonempty,
@@ -35,9 +35,6 @@ from socnav_mj.config import parse_overrides
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import atomic_output, check_writable_file, write_json_atomic
 from socnav_mj.types import CrowdMix
-
-if TYPE_CHECKING:
-    from socnav_mj.evaluation import EvalTask
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -88,24 +85,6 @@ def figure_suffixes() -> set[str]:
     if shutil.which(matplotlib.rcParams["pgf.texsystem"]) is None:
         kinds.discard("pgf")
     return {f".{k}" for k in kinds}
-
-
-def check_kinematics(policies: list, task: EvalTask) -> EvalTask:
-    """The task with the robot the policies drive; policies of another kinematics than the
-    env's robot (``--set robot.kinematics=...``) are a one-line error, as in socnav-eval."""
-    kinds = {p.kinematics for p in policies}
-    if len(kinds) > 1:
-        have = ", ".join(f"{p.name} {p.kinematics}" for p in policies)
-        raise ConfigError(f"the models drive robots of different kinematics ({have})")
-    policy = policies[0]
-    task = task.for_robot(policy.kinematics)
-    robot = task.resolved_config().robot.kinematics
-    if robot != policy.kinematics:
-        raise ConfigError(
-            f"policy {policy.name} drives a {policy.kinematics} robot, the env's robot is "
-            f"{robot} (set robot.kinematics={policy.kinematics})"
-        )
-    return task
 
 
 def heatmap(args: argparse.Namespace) -> int:

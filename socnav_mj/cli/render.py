@@ -23,6 +23,7 @@ from socnav_mj.cli.common import (
     MODEL_HELP,
     Parser,
     add_goal_horizon,
+    check_kinematics,
     do_not_apply,
     env_name_from_id,
     finite_float,
@@ -147,8 +148,9 @@ def main(argv: list[str] | None = None) -> int:
     task = EvalTask(env_name_from_id(args.env), args.human_model, updates)
     task.validate()
     policy = policy_factory(args.policy, args.model, args.goal_horizon)()
+    task = check_kinematics([policy], task)
     check_writable_dir(out, "--out")
-    env = task.for_robot(policy.kinematics).make_env()
+    env = task.make_env()
     for seed in range(args.seed, args.seed + args.episodes):
         traj = run_episode(env, policy, seed)
         traj.meta["policy"] = policy.name

@@ -72,6 +72,8 @@ class Scene:
         if not p.is_file():
             what = "is not a file" if p.exists() else "does not exist"
             raise SceneError(f"scene file {p} {what}")
+        if p.suffix.lower() != ".xml":  # MuJoCo picks its decoder by the extension (and warns)
+            raise SceneError(f"scene file {p} is not an MJCF .xml file")
         try:
             spec = mujoco.MjSpec.from_file(str(p))
         except ValueError as exc:
