@@ -5,11 +5,16 @@ disc each control step, drawn from its own seeded generator) in every named
 environment and crowd model, and records the deepest human-human overlap
 (centre distance below the radii sum) at every physics sample of the trace. With
 ``--compare`` it plays the same episodes again with ``physics.human_margin=0`` (the
-margin-0 contacts of before) and prints both worst overlaps and the env step time,
-measured in alternating blocks so machine noise hits both alike.
+margin-0 contacts of before) and prints both worst overlaps and the env step time (the two
+variants of a cell play one after the other, so drift between cells hits both alike). A
+cell with no overlap at all prints 0.00 (none); otherwise the seed and time of the worst.
+Commands (each on one line):
 
-    python bench/human_overlap.py                       # 9 envs x 3 crowds x 40 episodes
-    python bench/human_overlap.py --episodes 10 --compare
+    python bench/human_overlap.py                 # every env (13) x 3 crowds x 40 episodes
+    python bench/human_overlap.py --envs SimpleCircle SimpleSquare LargeCircle LargeSquare
+        DenseCircle DenseSquare Corridor Doorway Room --compare     # 2026-12-16's 9 envs
+    python bench/human_overlap.py --envs Corridor --crowds sf
+        --set crowd.social_force.wall_distance=surface              # any env config value
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ import time
 
 import numpy as np
 
+from socnav_mj.config import deep_merge, parse_overrides
 from socnav_mj.env import SocNavEnv
 from socnav_mj.presets import ENVIRONMENTS
 
@@ -37,9 +43,18 @@ def worst_human_overlap(trace: np.ndarray, radii: np.ndarray, n: int) -> float:
     return float(max(0.0, -gap[:, iu[0], iu[1]].min()))
 
 
-def play(env_name: str, crowd: str, episodes: int, seed: int, margin: float | None) -> dict:
+def play(
+    env_name: str,
+    crowd: str,
+    episodes: int,
+    seed: int,
+    margin: float | None,
+    config: dict | None = None,
+) -> dict:
     """Worst overlap, collisions and seconds spent in env.step over seeded episodes."""
-    updates = {} if margin is None else {"physics": {"human_margin": margin}}
+    updates = dict(config or {})
+    if margin is not None:
+        updates = deep_merge(updates, {"physics": {"human_margin": margin}})
     env = SocNavEnv(env_name, human_model=crowd, config=updates)
     worst, where, steps, spent, collisions = 0.0, None, 0, 0.0, 0
     step = env.sim.step
@@ -85,7 +100,15 @@ def main() -> None:
     p.add_argument("--episodes", type=int, default=40)
     p.add_argument("--seed", type=int, default=1000)
     p.add_argument("--compare", action="store_true", help="also run with human_margin=0")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an env config value for every run, as socnav-eval's --set",
+    )
     args = p.parse_args()
+    config = parse_overrides(args.set)
     variants = [("default", None)] + ([("margin 0", 0.0)] if args.compare else [])
     print("| env | crowd | " + " | ".join(f"worst overlap ({v}) cm" for v, _ in variants), end="")
     print(" | step ms (default / margin 0) |" if args.compare else " |")
@@ -94,11 +117,15 @@ def main() -> None:
     time_default = time_zero = 0.0
     for env_name in args.envs:
         for crowd in args.crowds:
-            res = {v: play(env_name, crowd, args.episodes, args.seed, m) for v, m in variants}
+            res = {
+                v: play(env_name, crowd, args.episodes, args.seed, m, config) for v, m in variants
+            }
             cells = []
             for v, _ in variants:
                 overall[v] = max(overall[v], res[v]["worst"])
-                cells.append(f"{100 * res[v]['worst']:.2f} (seed, t = {res[v]['where']})")
+                where = res[v]["where"]
+                at = "none" if where is None else f"seed {where[0]}, t = {where[1]:.2f} s"
+                cells.append(f"{100 * res[v]['worst']:.2f} ({at})")
             row = f"| {env_name} | {crowd} | " + " | ".join(cells)
             if args.compare:
                 a = 1e3 * res["default"]["seconds"] / res["default"]["steps"]
