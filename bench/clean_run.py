@@ -5,13 +5,19 @@
 EXPORTED is ``socnav-sweep --out OUT --export EXPORTED`` of a sweep that trained shipped
 cells again (e.g. docs/results/clean). For each cell folder in it, the script prints
 whether the re-run is the shipped model: bitwise equal weights (when ``model.pt`` was
-kept), equal ``val.csv``, ``probe.csv`` and ``config.json`` where both have them, and the
-same outcome letters in every evaluation summary; where a cell differs and both
+kept), equal ``val.csv`` and ``probe.csv`` where both have them, the same ``config.json``
+and the same outcome letters in every evaluation summary; where a cell differs and both
 trainings recorded ``machines.json``, what differed between their machines. It also prints
 the two trainings' minutes (``sweep.train_seconds``) and RL SGD per minibatch, and the
 re-run's evaluation minutes, and, where EXPORTED holds the re-run's ``sittings.csv``, its
 measured wall clock (the sittings' union, ``sweep.sittings_wall_s``). It exits 1 when a
 cell differs.
+
+Two ``config.json`` are the same run when they agree once the train options one of them
+predates are filled in with the behaviour before those options existed (as a resume reads
+an old run directory: ``TrainConfig``'s defaults, or ``training.ADDED_LATER`` where the
+default changed the behaviour). Such keys are listed after "yes", with their values; any
+other difference is "NO: config.json (train.KEY, ...)".
 """
 
 from __future__ import annotations
@@ -24,7 +30,7 @@ from pathlib import Path
 from socnav_mj import sweep
 from socnav_mj.policies.checkpoint import shipped_models_dir
 
-SAME_FILES = ("val.csv", "probe.csv", "config.json")
+SAME_FILES = ("val.csv", "probe.csv")
 
 
 def same_weights(a: Path, b: Path) -> bool:
@@ -35,8 +41,40 @@ def same_weights(a: Path, b: Path) -> bool:
     return x.keys() == y.keys() and all(torch.equal(x[k], y[k]) for k in x)
 
 
-def differences(rerun: Path, shipped: Path) -> list[str]:
-    """What differs between a re-run cell and the shipped one (empty: the same model)."""
+def with_later_options(train: dict) -> dict:
+    """A config.json's train options with those it predates filled in as they behaved."""
+    from socnav_mj.config import to_dict
+    from socnav_mj.files import finite_or_null
+    from socnav_mj.learning.run_config import TrainConfig
+    from socnav_mj.learning.training import ADDED_LATER
+
+    defaults = json.loads(json.dumps(finite_or_null(to_dict(TrainConfig()))))  # as saved
+    return {**defaults, **ADDED_LATER, **train}
+
+
+def config_differences(a: Path, b: Path) -> tuple[list[str], list[str]]:
+    """(keys that change the run, keys only one side lists at the behaviour before them)
+    between two config.json; ``train.KEY`` for train options."""
+    x, y = json.loads(a.read_text()), json.loads(b.read_text())
+    if x == y:
+        return [], []
+    top = sorted(k for k in (x.keys() | y.keys()) - {"train"} if x.get(k) != y.get(k))
+    tx, ty = x.get("train", {}), y.get("train", {})
+    fx, fy = with_later_options(tx), with_later_options(ty)
+    keys = sorted(tx.keys() | ty.keys())
+    real = top + [f"train.{k}" for k in keys if fx.get(k) != fy.get(k)]
+    noop = [
+        f"train.{k}={json.dumps(fx[k])}"
+        for k in keys
+        if fx.get(k) == fy.get(k) and (k in tx) != (k in ty)
+    ]
+    return real, noop
+
+
+def differences(rerun: Path, shipped: Path, notes: list[str] | None = None) -> list[str]:
+    """What differs between a re-run cell and the shipped one (empty: the same model).
+    ``notes`` collects config.json keys that only one side lists, at the behaviour the
+    other ran with (no difference)."""
     out = []
     if (rerun / "model.pt").exists() and not same_weights(rerun / "model.pt", shipped / "model.pt"):
         out.append("weights")
@@ -44,6 +82,13 @@ def differences(rerun: Path, shipped: Path) -> list[str]:
         a, b = rerun / name, shipped / name
         if a.exists() and b.exists() and a.read_bytes() != b.read_bytes():
             out.append(name)
+    a, b = rerun / "config.json", shipped / "config.json"
+    if a.exists() and b.exists():
+        real, noop = config_differences(a, b)
+        if real:
+            out.append(f"config.json ({', '.join(real)})")
+        if notes is not None:
+            notes.extend(noop)
     summaries = sorted(rerun.glob("eval_*.json"))
     if not summaries:
         out.append("no evaluation summaries")
@@ -100,10 +145,13 @@ def main() -> int:
         if not (shipped / "timing.json").exists():
             print(f"error: {run.name} is not a shipped cell in {args.models}", file=sys.stderr)
             return 2
-        diff = differences(run, shipped)
+        notes: list[str] = []
+        diff = differences(run, shipped, notes)
         bad += bool(diff)
         why = machine_differences(run, shipped) if diff else []
         same = "yes" if not diff else "NO: " + ", ".join(diff)
+        if notes and not diff:
+            same += f" (config.json also lists {', '.join(notes)}: the shipped run's behaviour)"
         same += f" (trained on another machine: {', '.join(why)})" if why else ""
         print(
             f"| {run.name} | {same} | "
