@@ -266,3 +266,24 @@ def test_an_unknown_option_is_one_line_in_every_command(name, capsys):
 
     main = importlib.import_module(f"socnav_mj.cli.{name}").main
     one_line(refused(main, ["--bogus"], capsys, "(see socnav-"))
+
+
+def test_help_shows_every_options_default():
+    """--help names each option's default (argparse shows none by itself), once."""
+    import re
+
+    from socnav_mj.cli import render as render_cli
+    from socnav_mj.cli import scene as scene_cli
+
+    def flat(text: str) -> str:
+        return re.sub(r"\s+", " ", text)
+
+    render = flat(render_cli.build_parser().format_help())
+    assert "(default: 8)" in render and "(default: 640x480)" in render
+    assert "(default: top)" in render  # an option without help text of its own
+    sweep = flat(sweep_cli.build_parser().format_help())
+    assert "per environment (default: 200)" in sweep and "training seeds (default: 0)" in sweep
+    assert "trials at a time (default 2)" in sweep and "(default 2) (default" not in sweep
+    wall = scene_cli.build_parser()._subparsers._group_actions[0].choices["add-wall"]
+    assert "(default: 0.2)" in flat(wall.format_help())
+    assert "--draw-lidar draw" in render  # store_true flags get no "(default: False)"

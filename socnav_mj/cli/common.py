@@ -22,10 +22,37 @@ MODEL_HELP = (
 """``--model``'s help: every form socnav_mj.policies.checkpoint.resolve_model_path takes."""
 
 
+class DefaultsFormatter(argparse.HelpFormatter):
+    """``--help`` with each option's default, where its help text does not say it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" in text
+            or not action.option_strings
+            or default in (None, False, [], argparse.SUPPRESS)
+            or isinstance(action, argparse._StoreTrueAction)
+        ):
+            return text
+        shown = " ".join(map(str, default)) if isinstance(default, list) else default
+        return f"{text} (default: {shown})".lstrip()
+
+
 class Parser(argparse.ArgumentParser):
     """argparse with the project's one-line errors: a bad option raises ConfigError, which
     ``one_line_errors`` prints as ``error: ...`` with status 2 (argparse would print the
-    usage block first); subcommands' parsers are of this class too."""
+    usage block first), and every option's default in ``--help``; subcommands' parsers
+    are of this class too."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        kwargs.setdefault("formatter_class", DefaultsFormatter)
+        super().__init__(*args, **kwargs)
+
+    def add_argument(self, *args: object, **kwargs: object) -> argparse.Action:
+        if kwargs.get("help") is None and kwargs.get("default") not in (None, False, []):
+            kwargs["help"] = "(default: %(default)s)"  # argparse shows no line without help
+        return super().add_argument(*args, **kwargs)
 
     def error(self, message: str) -> NoReturn:
         raise ConfigError(f"{message} (see {self.prog} --help)")
