@@ -348,7 +348,8 @@ def episode_summary(blocks: list[dict[str, Any]]) -> str:
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    # plain argparse: the CrowdNav worker runs this file in CrowdNav's venv, without socnav_mj
+    p = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
     p.add_argument("--envs", nargs="+", choices=list(SCENARIOS), default=list(SCENARIOS))
     p.add_argument("--visible", choices=["both", "true", "false"], default="both")
     p.add_argument("--rounds", type=int, default=5)

@@ -13,7 +13,6 @@ alternating blocks, median of rounds.
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import time
 
@@ -21,6 +20,7 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, Dataset
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.env import SocNavEnv
 from socnav_mj.learning.memory import ReplayMemory
 from socnav_mj.learning.value_learning import ValueLearner
@@ -78,7 +78,7 @@ class _Mem(Dataset):
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--decisions", type=int, default=200)
     p.add_argument("--batches", type=int, default=300)
     p.add_argument("--rounds", type=int, default=3)

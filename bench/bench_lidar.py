@@ -9,7 +9,6 @@ scene), same seeds and goal-seeking robot in both envs; alternating blocks, medi
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 from pathlib import Path
@@ -21,11 +20,12 @@ import time  # noqa: E402
 from bench_scene import ring_scene  # noqa: E402
 from bench_step import env_block  # noqa: E402
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.env import SocNavEnv  # noqa: E402
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--steps", type=int, default=1000)
     p.add_argument("--rounds", type=int, default=5)
     p.add_argument("--beams", type=int, default=360)

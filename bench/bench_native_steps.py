@@ -13,7 +13,6 @@ native ratio (> 1: native faster).
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 import time
@@ -25,6 +24,8 @@ from socnav_mj.world import native_steps
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_shells import alternate, ratio_text  # noqa: E402
 from bench_vector import goal_seeking  # noqa: E402
+
+from socnav_mj.cli.common import script_parser
 
 
 def block_us(env: SocNavEnv, state: dict, steps: int) -> tuple[float, list]:
@@ -41,7 +42,7 @@ def block_us(env: SocNavEnv, state: dict, steps: int) -> tuple[float, list]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--envs", nargs="+", default=["SimpleCircle", "DenseSquare", "Room"])
     ap.add_argument("--blocks", type=int, default=7, help="alternating block pairs")
     ap.add_argument("--steps", type=int, default=1000, help="env steps per block")

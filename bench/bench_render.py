@@ -9,7 +9,6 @@ render and encode time separately and the ratio to the 5 s budget.
 
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import tempfile
@@ -17,6 +16,7 @@ import time
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.env import SocNavEnv  # noqa: E402
 from socnav_mj.recording import Recorder  # noqa: E402
 from socnav_mj.recording import video as render  # noqa: E402
@@ -42,7 +42,7 @@ class Wait:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--size", default="640x480")
     p.add_argument("--rounds", type=int, default=3)
     args = p.parse_args()

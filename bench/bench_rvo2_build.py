@@ -35,6 +35,8 @@ import time
 import zipfile
 from pathlib import Path
 
+from socnav_mj.cli.common import script_parser
+
 SDIST = "pyrvo2-danieldugas==0.0.2"
 AGENTS = (6, 21)
 
@@ -148,7 +150,7 @@ def evaluations(site: Path, out: Path, episodes: int) -> list[object]:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--solves", type=int, default=1000, help="solves per crowd and block")
     ap.add_argument("--builds", nargs=2, type=Path, metavar=("O0", "RELEASE"),

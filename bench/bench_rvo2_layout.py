@@ -12,12 +12,13 @@ alternating blocks, microseconds per world.
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import time
 
 import numpy as np
 import rvo2
+
+from socnav_mj.cli.common import script_parser
 
 
 def simulator(n_agents: int) -> rvo2.PyRVOSimulator:
@@ -37,7 +38,7 @@ def solve(sim: rvo2.PyRVOSimulator, rows: list[list[float]]) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--worlds", type=int, default=32)
     ap.add_argument("--agents", type=int, default=6, help="agents per world")
     ap.add_argument("--rounds", type=int, default=5)

@@ -12,13 +12,13 @@ microseconds per world-solve, the ratio and the difference (the Python calls' ow
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 import time
 
 import numpy as np
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.config import OrcaConfig
 from socnav_mj.crowd import rvo2_native
 from socnav_mj.crowd.orca import BlockSolve, OrcaSolver
@@ -55,7 +55,7 @@ def timed(block: BlockSolve, states: list[np.ndarray]) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--worlds", type=int, nargs="+", default=[32])
     ap.add_argument("--agents", type=int, nargs="+", default=[6, 21], help="agents per world")
     ap.add_argument("--rounds", type=int, default=7, help="alternating block pairs")

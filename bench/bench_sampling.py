@@ -16,7 +16,6 @@ sample and the numpy / compiled ratio.
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 import time
@@ -32,6 +31,8 @@ from socnav_mj.scenarios.placement import clearance_check
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_shells import alternate, ratio_text  # noqa: E402
+
+from socnav_mj.cli.common import script_parser
 
 
 def numpy_check(obstacles: Sequence[Obstacle], clearance: float) -> Callable:
@@ -58,7 +59,7 @@ def block_ms(env: str, check: Callable, seed: int, samples: int) -> tuple[float,
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--envs", nargs="+", default=["Room", "Corridor", "Doorway"])
     ap.add_argument("--blocks", type=int, default=5, help="alternating block pairs")
     ap.add_argument("--samples", type=int, default=30, help="samples per block")

@@ -13,7 +13,6 @@ one rectangle each vs as their union (what the crowd uses), at both obstacle hor
 
 from __future__ import annotations
 
-import argparse
 import math
 import statistics
 import sys
@@ -26,6 +25,7 @@ import numpy as np  # noqa: E402
 import rvo2  # noqa: E402
 from bench_step import env_block  # noqa: E402
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.env import SocNavEnv  # noqa: E402
 from socnav_mj.obstacles import rvo_polygons  # noqa: E402
 from socnav_mj.world.scene import Scene  # noqa: E402
@@ -65,7 +65,7 @@ def rvo2_step_us(polygons: list, horizon: float, steps: int = 2000) -> float:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--models", nargs="+", default=["orca", "diverse"])
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--rounds", type=int, default=5)

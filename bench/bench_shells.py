@@ -26,6 +26,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.env_setup import resolve_env
 from socnav_mj.scenarios import sample
 from socnav_mj.world.builder import HumanContacts, VectorWorld, build_vector_world
@@ -183,7 +184,7 @@ OPEN_ENVS = ["DenseSquare", "SimpleCircle"]
 
 def cli(doc: str, envs: list[str] = OPEN_ENVS) -> argparse.Namespace:
     """The A/B benches' options: environments, world counts, blocks, physics steps."""
-    ap = argparse.ArgumentParser(description=doc.split("\n")[0])
+    ap = script_parser(doc)
     ap.add_argument("--envs", nargs="+", default=envs)
     ap.add_argument("--n", nargs="+", type=int, default=[32])
     ap.add_argument("--blocks", type=int, default=7, help="alternating block pairs")

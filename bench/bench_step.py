@@ -13,13 +13,13 @@ where env time goes (MuJoCo, rvo2, the rest) from a separately instrumented run.
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import time
 
 import mujoco
 import numpy as np
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.crowd import Crowd, CrowdSnapshot
 from socnav_mj.crowd.orca import BlockSolve
 from socnav_mj.env import SocNavEnv
@@ -130,7 +130,7 @@ def time_shares(name: str, model: str, steps: int) -> tuple[float, float]:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--envs", nargs="+", default=list(ENVIRONMENTS))
     p.add_argument("--models", nargs="+", default=["orca", "diverse"])
     p.add_argument("--steps", type=int, default=2000, help="steps per block")

@@ -11,13 +11,14 @@ free to show the overlap.
 
 from __future__ import annotations
 
-import argparse
 import json
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from socnav_mj.cli.common import script_parser
 
 
 def run(out: Path, episodes: int, il_episodes: int, overlap: bool) -> tuple[float, dict]:
@@ -31,7 +32,7 @@ def run(out: Path, episodes: int, il_episodes: int, overlap: bool) -> tuple[floa
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--episodes", type=int, default=300)
     p.add_argument("--il-episodes", type=int, default=200)
     args = p.parse_args()

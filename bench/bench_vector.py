@@ -19,7 +19,6 @@ env's generator calls).
 
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import time
@@ -28,6 +27,7 @@ import mujoco
 import numpy as np
 
 import socnav_mj.vector as vector_module
+from socnav_mj.cli.common import script_parser
 from socnav_mj.crowd.orca import BlockSolve
 from socnav_mj.env import SocNavEnv
 from socnav_mj.vector import SocNavVectorEnv
@@ -135,7 +135,7 @@ def compare(env_name: str, n: int, blocks: int, steps: int, options: dict) -> di
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--envs", nargs="+", default=["SimpleCircle", "DenseSquare"])
     ap.add_argument("--n", nargs="+", type=int, default=[1, 8, 32])
     ap.add_argument("--blocks", type=int, default=5, help="alternating block pairs")

@@ -11,11 +11,11 @@ model, the humans standing at their goal when the episode ends, with ``crowd.rou
 
 from __future__ import annotations
 
-import argparse
 import sys
 
 import numpy as np
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.env import SocNavEnv
 
 MODELS = ("orca", "sf")
@@ -37,7 +37,7 @@ def arrivals(env_name: str, model: str, routes: bool, episodes: int) -> tuple[in
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--episodes", type=int, default=20)
     ap.add_argument("--envs", nargs="+", default=["Doorway", "Room", "Corridor"])
     args = ap.parse_args(argv)

@@ -16,7 +16,6 @@ Compare digests from one machine only: another CPU may pick other float kernels.
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import json
 import sys
@@ -27,6 +26,7 @@ import gymnasium as gym
 import numpy as np
 
 import socnav_mj  # noqa: F401  (registers the ids)
+from socnav_mj.cli.common import script_parser
 from socnav_mj.env import SocNavEnv
 
 LIDAR = {"enabled": True, "beams": 32, "noise_std": 0.02, "dropout": 0.1}
@@ -128,7 +128,7 @@ def digests(episodes: int, steps: int) -> dict[str, str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--episodes", type=int, default=12, help="episodes per single config")
     ap.add_argument("--steps", type=int, default=150, help="vector steps per vector config")
     ap.add_argument("--json", type=Path, help="write the digests here")

@@ -15,7 +15,6 @@ the shipped SARL cells, docs/results/clean/README.md). Every run is ~1 min on on
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import os
 import subprocess
@@ -24,6 +23,8 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from socnav_mj.cli.common import script_parser
 
 VARIANTS = {
     "default": {},
@@ -58,7 +59,7 @@ def imitate(out: Path, policy: str, il_episodes: int, env_vars: dict[str, str]) 
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--policy", default="sarl", choices=("cadrl", "lstm_rl", "sarl"))
     ap.add_argument("--il-episodes", type=int, default=200)
     args = ap.parse_args()

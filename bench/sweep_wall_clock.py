@@ -15,7 +15,6 @@ re-run of the same trial) instead. The measured total of the sweep as it ran is 
 of its sittings (OUT/sittings.csv, socnav_mj.sweep.sittings_wall_s).
 """
 
-import argparse
 import json
 import os
 import re
@@ -23,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from socnav_mj import sweep
+from socnav_mj.cli.common import script_parser
 from socnav_mj.policies.checkpoint import shipped_models_dir
 from socnav_mj.sweep import REGIMES
 
@@ -87,7 +87,7 @@ def makespan(durations: list[float], workers: int) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--models", type=Path, default=shipped_models_dir())
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--replace", nargs="+", default=[], metavar="CELL=RUN")

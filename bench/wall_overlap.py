@@ -11,11 +11,11 @@ zero = overlap). The number docs/differences.md ("Wall contact margin") and READ
 
 from __future__ import annotations
 
-import argparse
 import sys
 
 import numpy as np
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.env import SocNavEnv
 from socnav_mj.obstacles import obstacle_distances
 from socnav_mj.policies.orca_robot import OrcaRobotPolicy
@@ -45,7 +45,7 @@ def worst_overlap(env_name: str, crowd: str, episodes: int) -> float:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--episodes", type=int, default=200)
     ap.add_argument("--envs", nargs="+", default=["Corridor", "Doorway"])
     args = ap.parse_args(argv)

@@ -19,11 +19,11 @@ tests/test_results_page.py checks that docs/generalization.md shows this output.
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.policies.checkpoint import shipped_models_dir
 from socnav_mj.study import STUDY_TABLE2, PolicyKind, Regime, model_label
 
@@ -88,7 +88,7 @@ def references() -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--models", type=Path, help="model directories (default: the shipped ones)")
     p.add_argument(
         "--snt", type=Path, default=CELLS_SNT_DIR, help="snt_crosseval.py JSONs per cell"

@@ -12,11 +12,11 @@ Diverse-4 row (its ``eval_diverse-4.json``). Run from the repository root:
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.study import PolicyKind, Regime, model_label
 
 SUITES = ("sparse", "far")
@@ -53,7 +53,7 @@ def rows(models: Path, general: Path) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--models", type=Path, required=True, help="model directories")
     p.add_argument("--general", type=Path, required=True, help="<cell>_<suite>.json files")
     args = p.parse_args(argv)

@@ -17,11 +17,11 @@ turns away only when far humans are present, the crowd features are.
 
 from __future__ import annotations
 
-import argparse
 import sys
 
 import numpy as np
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.env import SocNavEnv
 from socnav_mj.learning.probe import with_goal_at
 from socnav_mj.policies.value_policy import load_value_policy
@@ -47,7 +47,7 @@ def with_humans_within(obs: dict, prediction: dict, radius: float) -> tuple[dict
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--model", nargs="+", required=True, help="run directories or model files")
     p.add_argument("--env", default="LargeCircle")
     p.add_argument("--human-model", default="diverse")

@@ -14,12 +14,12 @@ masked in ``LSTMRL.forward`` (as padding is), so everything else (planner, env, 
 
 from __future__ import annotations
 
-import argparse
 import sys
 
 import torch
 
 from socnav_mj import evaluation
+from socnav_mj.cli.common import script_parser
 from socnav_mj.policies import networks
 from socnav_mj.policies.factory import policy_factory
 from socnav_mj.policies.features import COL
@@ -48,7 +48,7 @@ def _forward_seen(
 
 def main(argv: list[str] | None = None) -> int:
     global _nearest, _min_speed
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--model", required=True, help="an LSTM-RL model directory or .pt file")
     p.add_argument("--env", default="DenseSquare")
     p.add_argument("--human-model", default="diverse", choices=[m.value for m in CrowdMix])

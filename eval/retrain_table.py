@@ -15,12 +15,12 @@ tests/test_results_page.py checks that docs/generalization.md shows this output.
 
 from __future__ import annotations
 
-import argparse
 import json
 import re
 import sys
 from pathlib import Path
 
+from socnav_mj.cli.common import script_parser
 from socnav_mj.policies.checkpoint import shipped_models_dir
 from socnav_mj.study import STUDY_TABLE2, PolicyKind, Regime, model_label
 
@@ -77,7 +77,7 @@ def rows(models: Path | None = None, before: Path = BEFORE_DIR) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--models", type=Path, help="model directories (default: the shipped ones)")
     p.add_argument("--before", type=Path, default=BEFORE_DIR, help="the models to compare with")
     args = p.parse_args(argv)

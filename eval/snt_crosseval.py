@@ -54,6 +54,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from socnav_mj.cli.common import script_parser
+
 SNT_CONFIGS = {
     # socnav_mj env name -> SNT's test config (crowd_nav/configs/env_multi-test_<code>.config)
     "LargeCircle": "lg-cr",
@@ -322,7 +324,7 @@ def errors_note(summary: dict[str, Any]) -> str:
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = script_parser(__doc__)
     who = p.add_mutually_exclusive_group()
     who.add_argument("--model", help="a socnav_mj model (name or path) or a CrowdNav .pth")
     who.add_argument("--policy", choices=["orca"], help="the study's own ORCA robot")

@@ -14,15 +14,16 @@ eval/snt_crosseval.py (same set-up):
 
 from __future__ import annotations
 
-import argparse
 import configparser
 import random
 import sys
 from pathlib import Path
 
+from socnav_mj.cli.common import script_parser
+
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = script_parser(__doc__)
     ap.add_argument("--repo", type=Path, default=Path("/work/snt/CrowdNav"))
     ap.add_argument("--config", default="bl-cr", help="env_multi-test_<CODE>.config")
     ap.add_argument("--episodes", type=int, default=60)

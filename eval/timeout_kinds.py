@@ -22,13 +22,14 @@ Each row also gives the share of the way to the goal the robot got at most in th
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from collections import Counter
 from pathlib import Path
 
 import numpy as np
+
+from socnav_mj.cli.common import script_parser
 
 LAST_S = 10.0
 STALL_M = 1.0  # the largest distance from its mean position over LAST_S of a stalled robot
@@ -60,7 +61,7 @@ def kind_of(traj, near: float) -> tuple[str, float, float, float]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = script_parser(__doc__)
     p.add_argument(
         "--json", required=True, help="a socnav-eval --json file (or a sweep eval_*.json)"
     )

@@ -287,3 +287,25 @@ def test_help_shows_every_options_default():
     wall = scene_cli.build_parser()._subparsers._group_actions[0].choices["add-wall"]
     assert "(default: 0.2)" in flat(wall.format_help())
     assert "--draw-lidar draw" in render  # store_true flags get no "(default: False)"
+
+
+def test_scripts_refuse_a_bad_option_in_one_line():
+    """The scripts under train/, eval/ and bench/ print one error line and exit 2 (plain
+    argparse printed its usage block first), and describe themselves in whole sentences."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    for script in ("train/sb3_ppo.py", "eval/general_table.py", "bench/episode_digest.py"):
+        r = subprocess.run(
+            [sys.executable, str(root / script), "--no-such-option"],
+            capture_output=True,
+            text=True,
+        )
+        assert r.returncode == 2 and r.stderr.strip().count("\n") == 0, (script, r.stderr)
+        assert r.stderr.startswith("error: ") and "--help" in r.stderr
+    from socnav_mj.cli.common import script_parser
+
+    p = script_parser("First line\nstill the first paragraph.\n\nDetails.")
+    assert p.description == "First line still the first paragraph."

@@ -10,10 +10,11 @@ timeout per window of RL episodes (the raw train.csv is large and mostly noise).
 
 from __future__ import annotations
 
-import argparse
 import csv
 import shutil
 from pathlib import Path
+
+from socnav_mj.cli.common import script_parser
 
 OUTCOMES = ("success", "collision", "timeout")
 
@@ -47,7 +48,7 @@ def keep(run: Path, dest: Path, window: int) -> Path:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("runs", nargs="+", type=Path)
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--window", type=int, default=250, help="RL episodes per outcome row")

@@ -8,15 +8,14 @@ afterwards, e.g. the shipped ones (docs/generalization.md, H10):
 
 from __future__ import annotations
 
-import argparse
 import sys
 
-from socnav_mj.cli.common import one_line_errors
+from socnav_mj.cli.common import one_line_errors, script_parser
 
 
 @one_line_errors
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = script_parser(__doc__)
     ap.add_argument("models", nargs="+", help="model names, run directories or model files")
     args = ap.parse_args(argv)
     from socnav_mj.learning.probe import GoalDistanceProbe

@@ -19,13 +19,13 @@ import json
 import sys
 from pathlib import Path
 
-from socnav_mj.cli.common import one_line_errors
+from socnav_mj.cli.common import one_line_errors, script_parser
 from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.files import atomic_output, check_writable_dir, write_json_atomic
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = script_parser(__doc__)
     p.add_argument("--out", required=True)
     p.add_argument("--env", default="SimpleCircle")
     p.add_argument("--human-model", default="orca")

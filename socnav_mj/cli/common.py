@@ -58,6 +58,21 @@ class Parser(argparse.ArgumentParser):
         raise ConfigError(f"{message} (see {self.prog} --help)")
 
 
+class ScriptParser(Parser):
+    """Parser for the scripts under train/, eval/ and bench/, whose mains are not wrapped in
+    ``one_line_errors``: a bad option prints one ``error:`` line and exits with 2."""
+
+    def error(self, message: str) -> NoReturn:
+        print(f"error: {message} (see {self.prog} --help)", file=sys.stderr)
+        sys.exit(2)
+
+
+def script_parser(doc: str | None) -> ScriptParser:
+    """A script's parser, described by its docstring's first paragraph, whole."""
+    first = (doc or "").strip().split("\n\n")[0]
+    return ScriptParser(description=" ".join(first.split()))
+
+
 def one_line_errors(main: Callable[..., int | None]) -> Callable[..., int]:
     """Run ``main``; print a SocNavError as ``error: ...`` on stderr and exit with 2."""
 
