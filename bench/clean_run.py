@@ -22,12 +22,12 @@ other difference is "NO: config.json (train.KEY, ...)".
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
 from socnav_mj import sweep
+from socnav_mj.cli.common import script_parser
 from socnav_mj.policies.checkpoint import shipped_models_dir
 
 SAME_FILES = ("val.csv", "probe.csv")
@@ -126,7 +126,7 @@ def sgd_ms(run: Path) -> float:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = script_parser(__doc__)
     ap.add_argument("exported", type=Path)
     ap.add_argument("--models", type=Path, default=shipped_models_dir())
     args = ap.parse_args()

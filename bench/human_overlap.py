@@ -19,11 +19,12 @@ Commands (each on one line):
 
 from __future__ import annotations
 
-import argparse
+import sys
 import time
 
 import numpy as np
 
+from socnav_mj.cli.common import one_line_errors, script_parser
 from socnav_mj.config import deep_merge, parse_overrides
 from socnav_mj.env import SocNavEnv
 from socnav_mj.presets import ENVIRONMENTS
@@ -93,8 +94,9 @@ def play(
     }
 
 
-def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+@one_line_errors
+def main(argv: list[str] | None = None) -> int:
+    p = script_parser(__doc__)
     p.add_argument("--envs", nargs="+", default=list(ENVIRONMENTS))
     p.add_argument("--crowds", nargs="+", default=list(CROWDS))
     p.add_argument("--episodes", type=int, default=40)
@@ -107,8 +109,11 @@ def main() -> None:
         metavar="KEY=VALUE",
         help="an env config value for every run, as socnav-eval's --set",
     )
-    args = p.parse_args()
+    args = p.parse_args(argv)
     config = parse_overrides(args.set)
+    for env_name in args.envs:  # a bad env, crowd or --set fails before the table starts
+        for crowd in args.crowds:
+            SocNavEnv(env_name, human_model=crowd, config=config).close()
     variants = [("default", None)] + ([("margin 0", 0.0)] if args.compare else [])
     print("| env | crowd | " + " | ".join(f"worst overlap ({v}) cm" for v, _ in variants), end="")
     print(" | step ms (default / margin 0) |" if args.compare else " |")
@@ -139,7 +144,8 @@ def main() -> None:
     if args.compare:
         ratio = time_default / time_zero
         print(f"step time ratio default / margin 0 (mean over cells): {ratio:.3f}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
