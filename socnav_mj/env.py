@@ -101,7 +101,11 @@ class SocNavEnv(gym.Env):
 
     # ------------------------------------------------------------------ episode
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """A new episode: (observation, info). ``options={"scenario": Scenario}`` replays
+        a given scenario instead of drawing one from the seed."""
         scenario = _scenario_option(options)
         super().reset(seed=seed)
         if scenario is None:
@@ -128,7 +132,9 @@ class SocNavEnv(gym.Env):
         self._done = False
         return self._observation(), {"time": 0.0, "n_humans": n}
 
-    def step(self, action: Any):
+    def step(self, action: Any) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
+        """One control step (its physics substeps): (obs, reward, terminated, truncated,
+        info); the action is a world-frame velocity (holonomic) or (v, omega) (unicycle)."""
         if self._done:
             raise SocNavError("the episode has ended (or never started): call env.reset() first")
         v = self._velocity_command(self._validate_action(action))

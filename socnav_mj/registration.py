@@ -14,10 +14,14 @@ NAMESPACE = "socnav_mj"
 
 
 def env_id(name: str) -> str:
+    """The gymnasium id of a named environment: ``env_id("DenseSquare")`` is
+    ``"socnav_mj/DenseSquare-v0"``."""
     return f"{NAMESPACE}/{name}-v0"
 
 
 def register_all() -> None:
+    """Register every named environment (idempotent; importing socnav_mj calls it). The
+    env checker is off: tests/test_env.py runs gymnasium's own checker on every id."""
     for name in ENVIRONMENTS:
         if env_id(name) not in gym.registry:
             gym.register(

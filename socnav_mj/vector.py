@@ -141,7 +141,9 @@ class SocNavVectorEnv(VectorEnv):
 
     # ------------------------------------------------------------------ episodes
 
-    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """Start a new episode in every world; ``seed`` an int (world i gets seed + i), a
         list (one per world) or None (each world's generator goes on, or a fresh one)."""
         self._check_open()
@@ -193,7 +195,11 @@ class SocNavVectorEnv(VectorEnv):
         self._robot_radius[k] = scenario.robot_radius
         self._v_pref[k] = scenario.robot_v_pref
 
-    def step(self, actions: Any):
+    def step(
+        self, actions: Any
+    ) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every world: batched (obs, rewards, terminations, truncations, info) in
+        gymnasium's VectorEnv layout, ended worlds reset per ``autoreset_mode``."""
         self._check_open()
         if not self._started:
             raise SocNavError("call reset() before step()")

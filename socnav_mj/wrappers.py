@@ -204,12 +204,13 @@ class SB3Policy:
         return cls(model, space, flatten=flatten, name=name or "ppo")
 
     def reset(self) -> None:
-        pass
+        """Nothing to forget: the model acts on each observation alone."""
 
     def set_obstacles(self, polygons: list[np.ndarray]) -> None:
         """Nothing to do: obstacles reach the model through the observation."""
 
     def act(self, obs: dict[str, np.ndarray], prediction: dict | None = None) -> np.ndarray:
+        """The model's deterministic action, as a world-frame velocity (m/s)."""
         x, frame = to_robot_frame(obs, self.slots)
         x.pop("lidar", None)
         if self.flatten:
@@ -218,6 +219,7 @@ class SB3Policy:
         return frame.to_world(np.clip(action, -1.0, 1.0))
 
     def last_extras(self) -> dict[str, Any]:
+        """Nothing per decision to record (no values or attention)."""
         return {}
 
 

@@ -106,6 +106,7 @@ class Reference:
 
 
 def reference_eval_path(ref: Reference, settings: Settings, suite: str) -> Path:
+    """Where a reference's evaluation summary on ``suite`` goes (OUT/reference/CELL/)."""
     return Path(settings.out) / "reference" / ref.cell / f"eval_{suite}.json"
 
 
@@ -116,6 +117,7 @@ def trials(policies: list[str], regimes: list[str], seeds: list[int]) -> list[Tr
 
 
 def model_dir(trial: Trial, settings: Settings) -> Path:
+    """The trial's model folder: its shipped one under ``--eval-only``, else OUT/NAME."""
     if settings.models is not None:
         return shipped_dir(trial, Path(settings.models))
     return Path(settings.out) / trial.name
@@ -141,15 +143,18 @@ def shipped_dir(trial: Trial, models: Path, seeds: list[int] | None = None) -> P
 
 
 def eval_dir(trial: Trial, settings: Settings) -> Path:
+    """Where the trial's evaluation summaries go (OUT/NAME, also under --eval-only)."""
     return Path(settings.out) / trial.name
 
 
 def eval_path(trial: Trial, settings: Settings, suite: str, horizon: float | None) -> Path:
+    """The summary of one suite (``_gh<M>`` with a goal horizon)."""
     tag = "" if horizon is None else f"_gh{horizon:g}"
     return eval_dir(trial, settings) / f"eval_{suite}{tag}.json"
 
 
 def suites_for(settings: Settings, horizon: float | None) -> list[str]:
+    """The suites evaluated without a goal horizon, or those named for ``horizon``."""
     if horizon is None:
         return list(settings.suites)
     return [s for s in settings.suites if s in settings.horizon_suites]

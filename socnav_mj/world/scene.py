@@ -68,6 +68,8 @@ class Scene:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Scene:
+        """A scene from an MJCF .xml file; a missing, foreign or broken file is a one-line
+        SceneError."""
         p = Path(path)
         if not p.is_file():
             what = "is not a file" if p.exists() else "does not exist"
@@ -102,6 +104,8 @@ class Scene:
         return [g for g in self.spec.worldbody.geoms]
 
     def validate(self) -> None:
+        """Raise SceneError unless the scene has a floor, only supported, named obstacle
+        geoms, and compiles (every edit calls this, so a bad edit never stays)."""
         planes = [g for g in self._static_geoms() if g.type == mujoco.mjtGeom.mjGEOM_PLANE]
         if not planes:
             raise SceneError(
@@ -161,6 +165,7 @@ class Scene:
         return out
 
     def names(self) -> list[str]:
+        """The obstacles' names, in file order."""
         return [o.name for o in self.obstacles()]
 
     def site(self, name: str) -> np.ndarray | None:
@@ -245,6 +250,7 @@ class Scene:
     def add_cylinder(
         self, name: str, center: tuple[float, float], radius: float, *, height: float = 1.0
     ) -> None:
+        """Add an upright cylinder obstacle (m) named ``name`` at ``center``."""
         self._check_new(name)
         _check_coords(f"cylinder {name!r}", "center", center)
         _check_sizes(f"cylinder {name!r}", "radius", (radius,))
@@ -266,10 +272,12 @@ class Scene:
         raise ConfigError(f"scene has no obstacle {name!r}{suggest(name, self.names())}")
 
     def remove(self, name: str) -> None:
+        """Delete the obstacle ``name`` (an unknown name suggests the nearest)."""
         self.spec.delete(self._geom(name))
         self.validate()
 
     def move(self, name: str, center: tuple[float, float], *, yaw: float | None = None) -> None:
+        """Put the obstacle ``name`` at ``center`` (m), turned to ``yaw`` (rad) if given."""
         g = self._geom(name)
         if not math.isnan(g.fromto[0]) or g.frame is not None:  # its pos is not its center
             how = "by its fromto" if g.frame is None else "inside a <frame>"
@@ -286,6 +294,7 @@ class Scene:
         self.validate()
 
     def to_xml(self) -> str:
+        """The scene as MJCF text (MuJoCo's writer: 6 significant digits)."""
         return self.spec.to_xml()
 
     def save(self, path: str | os.PathLike) -> Path:
