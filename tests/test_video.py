@@ -261,3 +261,27 @@ def test_lidar_beams_are_drawn_from_the_recorded_scan(gl, traj):
     assert (changed & reddish).sum() > 20  # the hit dots
     with pytest.raises(SocNavError, match="holds no lidar scan"):
         next(gl.replay_frames(traj, draw_lidar=True))
+
+
+def test_learning_curves_of_shipped_models_and_of_runs(tmp_path):
+    """A shipped model keeps val.csv only: the figure is its validation panel alone (it
+    used to draw an empty training panel beside it); a run with train.csv gets both; a
+    folder with neither is a one-line error."""
+    import imageio.v3 as iio
+
+    from socnav_mj.errors import ConfigError
+    from socnav_mj.policies.checkpoint import shipped_models_dir
+    from socnav_mj.recording.curves import plot_runs
+
+    shipped = shipped_models_dir() / "cd-sarl"
+    one = iio.imread(plot_runs([shipped], tmp_path / "one.png"))
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "val.csv").write_text((shipped / "val.csv").read_text())
+    rows = ["episode,outcome"] + [f"{i},{'success' if i % 3 else 'timeout'}" for i in range(400)]
+    (run / "train.csv").write_text("\n".join(rows) + "\n")
+    two = iio.imread(plot_runs([run, shipped], tmp_path / "two.png"))
+    assert one.shape[1] == 660 and two.shape[1] == 1210  # 6 and 11 inches at 110 dpi
+    with pytest.raises(ConfigError, match="holds no val.csv or train.csv"):
+        plot_runs([tmp_path], tmp_path / "none.png")
+    assert not (tmp_path / "none.png").exists()

@@ -15,13 +15,24 @@ def read_csv(path: Path) -> list[dict[str, str]]:
 
 
 def plot_runs(runs: list[Path], out: Path, *, window: int = 200) -> Path:
-    """Validation success/collision (markers) and rolling training success (line) per run."""
+    """Validation success/collision (markers) and rolling training success (line) per run.
+    A run folder with neither curve is a ConfigError; where no run kept its train.csv (a
+    shipped model keeps val.csv only) the figure has the validation panel alone."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharex=True)
+    from socnav_mj.errors import ConfigError
+
+    for run in runs:
+        if not ((run / "val.csv").is_file() or (run / "train.csv").is_file()):
+            raise ConfigError(f"{run} holds no val.csv or train.csv (a socnav-train run folder)")
+    trained = any((run / "train.csv").is_file() for run in runs)
+    fig, axes = plt.subplots(1, 2 if trained else 1, figsize=(11 if trained else 6, 4))
+    axes = np.atleast_1d(axes)
+    if trained:
+        axes[0].sharex(axes[1])
     for run in runs:
         label = run.name
         val = read_csv(run / "val.csv")
@@ -32,7 +43,7 @@ def plot_runs(runs: list[Path], out: Path, *, window: int = 200) -> Path:
                 ep, [float(r["collision"]) for r in val], "x--", label=f"{label} collision"
             )
         train = [r for r in read_csv(run / "train.csv") if int(r["episode"]) >= 0]
-        if train:
+        if train and trained:
             ok = np.array([r["outcome"] == Outcome.SUCCESS for r in train], dtype=float)
             k = min(window, len(ok))
             rolling = np.convolve(ok, np.ones(k) / k, mode="valid")
@@ -40,16 +51,19 @@ def plot_runs(runs: list[Path], out: Path, *, window: int = 200) -> Path:
     axes[0].set(
         title="validation (100 greedy episodes)", xlabel="RL episode", ylabel="rate", ylim=(0, 1.02)
     )
-    axes[1].set(
-        title=f"training success (rolling {window}, with exploration)",
-        xlabel="RL episode",
-        ylim=(0, 1.02),
-    )
+    if trained:
+        axes[1].set(
+            title=f"training success (rolling {window}, with exploration)",
+            xlabel="RL episode",
+            ylim=(0, 1.02),
+        )
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
+    from socnav_mj.files import atomic_output
+
+    with atomic_output(out) as tmp:  # an interrupted save keeps the old figure
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return out
