@@ -3,9 +3,8 @@
 python train/plot_curves.py runs/bl-sarl runs/cd-sarl --out docs/img/sarl_curves.png
 """
 
-from pathlib import Path
-
 import sys
+from pathlib import Path
 
 from socnav_mj.cli.common import one_line_errors, script_parser
 from socnav_mj.files import check_writable_file
