@@ -275,7 +275,9 @@ class RobotConfig:
 class LidarConfig:
     """A planar range scan from the robot's centre by MuJoCo ray casting (observation key
     ``lidar``; socnav_mj.world.rays). Rays hit agents' bodies and obstacles, never the
-    robot itself or agents that take no part in the episode."""
+    robot itself or agents that take no part in the episode. MuJoCo's rays do not hit a
+    body from inside: in the rare deep overlap where the robot's centre lies within a
+    human or an obstacle, the beams read that body's far side."""
 
     enabled: bool = False
     beams: int = 360
