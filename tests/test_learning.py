@@ -78,6 +78,20 @@ def test_memory_mixes_crowd_sizes_and_wraps():
     assert x.shape == (7, 4, 13)
 
 
+def test_trimming_keeps_perceived_humans_in_any_column():
+    """With partial sensing a perceived human can sit after hidden ones (mask 0 1 0 1):
+    the batch is cut after the last used column, not after as many columns as humans."""
+    mem = ReplayMemory(4, 4)
+    x = torch.arange(2 * 4 * 13, dtype=torch.float32).reshape(2, 4, 13)
+    mask = torch.tensor([[False, True, False, True], [True, False, False, False]])
+    mem.push(x, mask, torch.zeros(2))
+    xs, ms, _ = mem.trimmed(torch.tensor([0, 1]))
+    assert ms.shape == (2, 4) and ms.sum() == 3
+    torch.testing.assert_close(xs[0, 3], x[0, 3])
+    xs, ms, _ = mem.trimmed(torch.tensor([1]))  # one human, in column 0
+    assert xs.shape == (1, 1, 13)
+
+
 def test_pinned_samples_survive_the_ring_clears_and_checkpoints():
     """Pinned demonstrations are never overwritten; the ring turns over the rest, oldest
     first (also when the memory was already full and its head below the pinned ones)."""

@@ -72,8 +72,11 @@ class ReplayMemory:
         return self.trimmed(idx)
 
     def trimmed(self, idx: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        """Samples ``idx`` cut after the last column any of them has a human in (with
+        partial sensing the perceived humans need not come first: a count would cut them)."""
         mask = self.mask[idx]
-        k = max(int(mask.sum(1).max()), 1) if len(idx) else 1
+        used = mask.any(0).nonzero()
+        k = int(used.max()) + 1 if len(used) else 1
         return self.x[idx, :k], mask[:, :k], self.y[idx]
 
     def state_dict(self) -> dict[str, Any]:
