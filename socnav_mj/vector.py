@@ -70,6 +70,7 @@ class SocNavVectorEnv(VectorEnv):
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         spacing: float | None = None,
         render_mode: str | None = None,
+        max_episode_steps: int | None = None,
         **options: Any,
     ) -> None:
         if render_mode is not None:
@@ -78,6 +79,17 @@ class SocNavVectorEnv(VectorEnv):
             )
         if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
             raise ConfigError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if max_episode_steps is not None and (
+            isinstance(max_episode_steps, bool)
+            or not isinstance(max_episode_steps, int)
+            or max_episode_steps < 1
+        ):
+            raise ConfigError(
+                f"max_episode_steps must be a positive integer (or None), got {max_episode_steps!r}"
+            )
+        self.max_episode_steps = max_episode_steps
+        """A step limit per world as gymnasium's TimeLimit sets it (``gymnasium.make_vec``
+        passes a spec's ``max_episode_steps``): a world truncates at that many steps."""
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         cfg, self.scene = resolve_env(env_name, config, scene, options)
@@ -262,6 +274,8 @@ class SocNavVectorEnv(VectorEnv):
         )
         terminated = (code == 1) | (code == 2)
         truncated = timeout.copy()
+        if self.max_episode_steps is not None:  # TimeLimit's: the step count, info untouched
+            truncated |= ~terminated & (np.rint(self.time / self.dt) >= self.max_episode_steps)
         resetting = self._needs_reset.copy()
         r = np.where(resetting, 0.0, r)
         terminated &= ~resetting

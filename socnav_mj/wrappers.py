@@ -136,6 +136,13 @@ class RobotFrame(gym.Wrapper, gym.utils.RecordConstructorArgs):
     def __init__(self, env: gym.Env, *, flatten: bool = False, slots: int | None = None) -> None:
         gym.utils.RecordConstructorArgs.__init__(self, flatten=flatten, slots=slots)
         super().__init__(env)
+        space = env.observation_space
+        if not isinstance(space, gym.spaces.Dict) or not {"robot", "humans"} <= set(space.spaces):
+            raise ConfigError(
+                "RobotFrame reads the env's own Dict observations (robot, humans, ...): apply it "
+                "before observation wrappers such as FlattenObservation "
+                f"(got {type(space).__name__})"
+            )
         _require_goal_frame_env(env.unwrapped, "RobotFrame")
         self.flatten = flatten
         if slots is not None and (

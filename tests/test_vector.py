@@ -580,3 +580,29 @@ def test_routed_crowds_match_the_single_env(name):
     vector, venv = vector_episodes(name, 3, 60, options)
     assert venv.crowd.routes is not None and len(venv.crowd.routes.nodes) > 4
     assert_same(single, vector)
+
+
+def test_a_spec_step_limit_truncates_every_world_as_timelimit_does():
+    """gymnasium.make_vec hands the vector entry point a spec's max_episode_steps: each
+    world truncates at that many steps, as TimeLimit does the single env (a QA pass: the
+    vector env refused the keyword)."""
+    import gymnasium as gym
+
+    import socnav_mj  # noqa: F401
+
+    spec = gym.make("socnav_mj/SimpleCircle-v0", max_episode_steps=3).spec
+    venv = gym.make_vec(spec, num_envs=2, vectorization_mode="vector_entry_point")
+    single = gym.make("socnav_mj/SimpleCircle-v0", max_episode_steps=3)
+    venv.reset(seed=5)
+    obs, _ = single.reset(seed=5)
+    still = np.zeros((2, 2), dtype=np.float32)
+    for t in range(1, 4):
+        _, _, term, trunc, _ = venv.step(still)
+        _, _, s_term, s_trunc, _ = single.step(still[0])
+        assert trunc.tolist() == [t == 3] * 2 and not term.any()
+        assert (s_term, s_trunc) == (False, t == 3)
+    _, _, _, trunc, _ = venv.step(still)  # next_step: the worlds reset, nothing truncates
+    assert not trunc.any()
+    venv.close()
+    with pytest.raises(ConfigError, match="max_episode_steps must be a positive integer"):
+        SocNavVectorEnv("SimpleCircle", num_envs=2, max_episode_steps=0)

@@ -231,3 +231,11 @@ def test_copying_an_env_is_a_one_line_error_that_says_what_to_do():
         with pytest.raises(SocNavError, match=r"make another with gymnasium.make\(env.spec\)"):
             copier(env)
     assert isinstance(gym.make(env.spec).unwrapped, SocNavEnv)
+
+
+def test_robot_frame_over_a_flattened_env_is_a_one_line_error():
+    """It reads the env's Dict observation: over FlattenObservation it says so (a QA pass:
+    a TypeError from inside the wrapper)."""
+    flat = gym.wrappers.FlattenObservation(SocNavEnv("SimpleCircle"))
+    with pytest.raises(ConfigError, match="apply it before observation wrappers"):
+        RobotFrame(flat, flatten=True)
