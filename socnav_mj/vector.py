@@ -403,6 +403,14 @@ class SocNavVectorEnv(VectorEnv):
             return np.zeros(len(robots), dtype=bool)
         return walls.distances(robots) - self._radii[:, 0] < self.cfg.physics.wall_margin
 
+    def __reduce_ex__(self, protocol: Any) -> Any:
+        """Pickling and ``copy.deepcopy`` end here with one line, as SocNavEnv's do."""
+        raise SocNavError(
+            "a SocNavVectorEnv cannot be pickled or copied (MuJoCo's MjSpec cannot): make "
+            "another in the process that needs it, or use gymnasium.make_vec(..., "
+            'vectorization_mode="async") to run single envs in subprocesses'
+        )
+
     def close_extras(self, **kwargs: Any) -> None:
         self.crowd = None
 

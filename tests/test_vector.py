@@ -18,7 +18,7 @@ import pytest
 
 from socnav_mj.config import PhysicsConfig
 from socnav_mj.env import SocNavEnv
-from socnav_mj.errors import ConfigError, InvalidActionError
+from socnav_mj.errors import ConfigError, InvalidActionError, SocNavError
 from socnav_mj.vector import SocNavVectorEnv
 from socnav_mj.world.builder import HumanContacts, build_vector_world, build_world
 
@@ -606,3 +606,14 @@ def test_a_spec_step_limit_truncates_every_world_as_timelimit_does():
     venv.close()
     with pytest.raises(ConfigError, match="max_episode_steps must be a positive integer"):
         SocNavVectorEnv("SimpleCircle", num_envs=2, max_episode_steps=0)
+
+
+def test_pickling_the_vector_env_is_a_one_line_error():
+    import copy
+    import pickle
+
+    venv = SocNavVectorEnv("SimpleCircle", num_envs=2)
+    for attempt in (pickle.dumps, copy.deepcopy):
+        with pytest.raises(SocNavError, match="cannot be pickled or copied"):
+            attempt(venv)
+    venv.close()
