@@ -287,6 +287,15 @@ def test_help_shows_every_options_default():
     wall = scene_cli.build_parser()._subparsers._group_actions[0].choices["add-wall"]
     assert "(default: 0.2)" in flat(wall.format_help())
     assert "--draw-lidar draw" in render  # store_true flags get no "(default: False)"
+    from socnav_mj.cli.common import Parser
+
+    p = Parser(prog="x")
+    p.add_argument("--zero", type=int, default=0, help="a count")  # 0 == False in Python
+    p.add_argument("--bare", type=float, default=0.0)
+    p.add_argument("--many", nargs="*", default=[])
+    text = flat(p.format_help())
+    assert "a count (default: 0)" in text and "(default: 0.0)" in text
+    assert "(default: [])" not in text  # an empty list is no default worth naming
 
 
 def test_scripts_refuse_a_bad_option_in_one_line():

@@ -22,19 +22,22 @@ MODEL_HELP = (
 """``--model``'s help: every form socnav_mj.policies.checkpoint.resolve_model_path takes."""
 
 
+def _worth_showing(default: object) -> bool:
+    """A default that --help should name: not None, False (a flag), [] or SUPPRESS (by
+    identity and type: ``0 in (False,)`` is True, and 0 is worth showing)."""
+    if default is None or default is False or default is argparse.SUPPRESS:
+        return False
+    return not (isinstance(default, list) and not default)
+
+
 class DefaultsFormatter(argparse.HelpFormatter):
     """``--help`` with each option's default, where its help text does not say it."""
 
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
-        default = action.default
-        if (
-            "default" in text
-            or not action.option_strings
-            or default in (None, False, [], argparse.SUPPRESS)
-            or isinstance(action, argparse._StoreTrueAction)
-        ):
+        if "default" in text or not action.option_strings or not _worth_showing(action.default):
             return text
+        default = action.default
         shown = " ".join(map(str, default)) if isinstance(default, list) else default
         return f"{text} (default: {shown})".lstrip()
 
@@ -50,7 +53,7 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def add_argument(self, *args: object, **kwargs: object) -> argparse.Action:
-        if kwargs.get("help") is None and kwargs.get("default") not in (None, False, []):
+        if kwargs.get("help") is None and _worth_showing(kwargs.get("default")):
             kwargs["help"] = "(default: %(default)s)"  # argparse shows no line without help
         return super().add_argument(*args, **kwargs)
 
