@@ -268,6 +268,15 @@ def test_policies_plan_over_the_envs_control_step():
     orca = OrcaRobotPolicy()
     run_episode(SocNavEnv("Corridor", config=fine), orca, seed=0)
     assert orca.solver.sim.getTimeStep() == 0.125 and orca.solver.sim.getNumObstacleVertices() > 0
+    # a step RVO2 cannot hold exactly (single precision) keeps its solver across episodes
+    tenth = OrcaRobotPolicy(dt=0.1)
+    solver = tenth.solver
+    run_episode(
+        SocNavEnv("SimpleCircle", config={"physics": {"control_dt": 0.1}, "time_limit": 0.5}),
+        tenth,
+        seed=0,
+    )
+    assert tenth.solver is solver
 
 
 def test_models_of_other_training_seeds_get_their_own_labels():

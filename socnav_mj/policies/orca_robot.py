@@ -28,6 +28,7 @@ class OrcaRobotPolicy:
     ) -> None:
         self.cfg = cfg or OrcaConfig()
         self.safety_space = safety_space
+        self.dt = dt  # as given: RVO2 keeps it in single precision (0.1 -> 0.10000000149)
         self.solver = OrcaSolver(self.cfg, dt)
 
     def reset(self) -> None:
@@ -35,7 +36,8 @@ class OrcaRobotPolicy:
 
     def set_time_step(self, dt: float) -> None:
         """The env's control step, RVO2's time step (a new solver only when it changes)."""
-        if dt != self.solver.sim.getTimeStep():
+        if dt != self.dt:
+            self.dt = dt
             self.solver = OrcaSolver(self.cfg, dt)
             self._layout = ()  # the new solver has no obstacles yet
 
@@ -43,7 +45,7 @@ class OrcaRobotPolicy:
         """The scene's static obstacles (counter-clockwise polygons), once per layout."""
         key = tuple(np.round(np.concatenate(polygons).ravel(), 9)) if polygons else ()
         if key != getattr(self, "_layout", ()):
-            self.solver = OrcaSolver(self.cfg, self.solver.sim.getTimeStep())
+            self.solver = OrcaSolver(self.cfg, self.dt)
             self.solver.set_obstacles(polygons)
             self._layout = key
 
