@@ -17,8 +17,8 @@ def lidar_reference(
     frame: LidarFrame, robot: np.ndarray, goal: np.ndarray, heading: float
 ) -> float:
     """The world angle (rad) the lidar's beam offsets are measured from (``frame``): 0, the
-    robot's ``heading``, or the direction from ``robot`` (2,) to ``goal`` (2,) (CrowdNav's
-    robot frame, computed as RobotFrame computes it)."""
+    robot's ``heading``, or the direction from ``robot`` (2,) to ``goal`` (2,) (the x-axis
+    of CrowdNav's robot frame, which RobotFrame's rows use)."""
     if frame == LidarFrame.HEADING:
         return float(heading)
     if frame == LidarFrame.GOAL:
