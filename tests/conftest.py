@@ -12,6 +12,15 @@ from socnav_mj.types import HumanModel  # noqa: E402
 torch.set_num_threads(1)  # tests also run subprocesses; no oversubscription on 2 cores
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _sb3_logs_in_a_temporary_folder(tmp_path_factory):
+    """Stable-Baselines3's default logger makes an empty /tmp/SB3-<date> folder for every
+    ``learn``; the suite's go to one folder pytest cleans up."""
+    os.environ["SB3_LOGDIR"] = str(tmp_path_factory.mktemp("sb3"))
+    yield
+    os.environ.pop("SB3_LOGDIR", None)
+
+
 def pytest_report_header(config):
     """Print the versions this run tests (README's tested range is what passed here)."""
     from importlib.metadata import version

@@ -318,3 +318,30 @@ def test_scripts_refuse_a_bad_option_in_one_line():
 
     p = script_parser("First line\nstill the first paragraph.\n\nDetails.")
     assert p.description == "First line still the first paragraph."
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--suite", "nope", "--steps", "64"], "unknown suite 'nope'"),
+        (["--env", "Nope", "--steps", "64"], "unknown environment 'Nope'"),
+        (["--steps", "0"], "--steps 0 evaluates"),
+    ],
+)
+def test_sb3_ppo_refuses_bad_input_before_training_or_output(args, message, tmp_path):
+    """A bad suite used to fail after the whole PPO run; a missing model left an empty
+    --out behind."""
+    pytest.importorskip("stable_baselines3")
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    out = tmp_path / "ppo"
+    r = subprocess.run(
+        [sys.executable, str(root / "train/sb3_ppo.py"), "--out", str(out), *args],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and r.stderr.strip().count("\n") == 0, r.stderr
+    assert message in r.stderr and not out.exists()

@@ -6,7 +6,9 @@ learning curve and an evaluation on a suite (default Diverse-4) like any other p
     python train/sb3_ppo.py --out runs/ppo --steps 0                # evaluate runs/ppo again
 
 Writes OUT/ppo.zip (atomically), OUT/monitor.csv (one row per training episode),
-OUT/curve.png (episode return and success, rolling mean) and OUT/eval_<suite>.json.
+OUT/progress.csv (Stable-Baselines3's own log, one row per rollout), OUT/curve.png (episode
+return and success, rolling mean) and OUT/eval_<suite>.json. A progress bar runs on a
+terminal.
 The robot sees its ``--slots`` nearest humans (20: Diverse-4's largest crowd), in CrowdNav's
 robot-centric features (socnav_mj.wrappers.RobotFrame), and acts in the goal frame.
 """
@@ -64,9 +66,32 @@ def make_env(
     return Monitor(env, monitor, info_keywords=("outcome",))
 
 
+def progress_callback(total: int):
+    """A tqdm bar over PPO's timesteps on a terminal (SB3's own bar needs ``rich``)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm import tqdm
+
+    class Bar(BaseCallback):
+        def _on_training_start(self) -> None:
+            rollout = self.model.n_steps * self.training_env.num_envs  # PPO ends on a rollout
+            bar_total = -(-total // rollout) * rollout
+            tty = sys.stderr.isatty()
+            self.bar = tqdm(total=bar_total, unit="step", desc="PPO", disable=not tty)
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.training_env.num_envs)
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    return Bar()
+
+
 def train(args: argparse.Namespace, out: Path) -> None:
     import torch
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     torch.set_num_threads(1)
@@ -81,7 +106,9 @@ def train(args: argparse.Namespace, out: Path) -> None:
     )
     venv.seed(args.seed)
     model = PPO("MlpPolicy", venv, seed=args.seed, device="cpu", verbose=0)
-    model.learn(args.steps, progress_bar=False)
+    # SB3's default logger makes an empty /tmp/SB3-<date> folder per run; log into OUT
+    model.set_logger(configure(str(out), ["csv"]))
+    model.learn(args.steps, callback=progress_callback(args.steps))
     with atomic_output(out / "ppo.zip") as tmp:
         model.save(tmp)
     lines = []
@@ -133,16 +160,19 @@ def main(argv: list[str] | None = None) -> int:
             "train/sb3_ppo.py needs Stable-Baselines3: pip install 'socnav_mj[sb3]'"
         ) from None
     from socnav_mj import evaluation, presets
+    from socnav_mj.env import SocNavEnv
     from socnav_mj.wrappers import SB3Policy
 
+    tasks = [evaluation.EvalTask(e, m) for e, m in presets.suite(args.suite)]
+    if args.steps:  # a bad --env or --human-model fails here, before any output
+        SocNavEnv(args.env, human_model=args.human_model).close()
+    if not args.steps and not (Path(args.out) / "ppo.zip").is_file():
+        raise SocNavError(f"--steps 0 evaluates {Path(args.out) / 'ppo.zip'}, which does not exist")
     out = check_writable_dir(args.out, "--out")
     if args.steps:
         train(args, out)
         print(f"wrote {out / 'ppo.zip'}, {curve(out)}")
-    elif not (out / "ppo.zip").exists():
-        raise SocNavError(f"--steps 0 evaluates {out / 'ppo.zip'}, which does not exist")
     factory = functools.partial(SB3Policy.load, str(out / "ppo.zip"), slots=args.slots)
-    tasks = [evaluation.EvalTask(e, m) for e, m in presets.suite(args.suite)]
     res = evaluation.evaluate(
         tasks,
         factory,
