@@ -62,6 +62,26 @@ def test_scene_edit_round_trip(tmp_path):
             "unsupported type sphere; obstacles may be box, cylinder",
         ),
         (xml(FLOOR + '<geom type="box" size="1 1 1"/>'), "needs a name"),
+        (  # its geoms collided yet were no obstacles: humans were placed inside them
+            xml(FLOOR + '<body name="desk"><geom name="top" type="box" size="1 1 1"/></body>'),
+            "body 'desk' holds geoms, which would not be obstacles",
+        ),
+        (
+            xml(
+                FLOOR + '<body name="cart" pos="0 0 0.5"><freejoint/><body name="lid">'
+                '<geom name="c" type="box" size="0.3 0.3 0.3"/></body></body>'
+            ),
+            "body 'cart' has a joint; a scene holds static obstacles only",
+        ),
+        ('<robot name="r"><link name="base"/></robot>', "not an MJCF file .its root .*<robot>"),
+        (
+            xml(FLOOR + '<geom name="tilt" type="box" size="1 1 1" euler="30 0 0"/>'),
+            "scene .*s.xml: obstacle 'tilt' is tilted",
+        ),
+        (
+            xml(FLOOR + '<frame pos="1 0 0"><geom name="s" type="sphere" size="0.5"/></frame>'),
+            "unsupported type sphere",
+        ),
     ],
 )
 def test_bad_scene_files_are_one_line_errors(tmp_path, text, message):
@@ -70,6 +90,17 @@ def test_bad_scene_files_are_one_line_errors(tmp_path, text, message):
     with pytest.raises(SceneError, match=message) as err:
         Scene.load(p)
     assert "\n" not in str(err.value)
+
+
+def test_frames_group_obstacles():
+    s = Scene.from_string(
+        xml(
+            FLOOR + '<frame pos="2 1 0" euler="0 0 90"><geom name="a" type="box" '
+            'pos="1 0 0.5" size="0.6 0.2 0.5"/></frame>'
+        )
+    )
+    (a,) = s.obstacles()
+    assert a.center == pytest.approx((2.0, 2.0)) and a.yaw == pytest.approx(math.pi / 2)
 
 
 def test_obstacle_on_the_robot_start_is_a_clear_error():

@@ -400,6 +400,26 @@ def test_scene_and_lidar_worlds_match():
     assert (obs["lidar"] < 10.0).any()  # world 1's rays hit its own walls, 100 m off
 
 
+def test_obstacles_placed_by_a_frame_are_in_every_world(tmp_path):
+    """Each world's copy of an obstacle used to lose the <frame> that placed it, and with
+    it the geom: the vector worlds had no such obstacle while the single env had."""
+    path = tmp_path / "framed.xml"
+    path.write_text(
+        '<mujoco><worldbody><geom name="floor" type="plane" size="20 20 0.1"/>'
+        '<frame pos="0 -1.5 0" euler="0 0 30"><geom name="a" type="box" pos="0.5 0 0.5" '
+        'size="0.8 0.2 0.5"/><geom name="b" type="cylinder" pos="-1 0 0.5" size="0.3 0.5"/>'
+        "</frame></worldbody></mujoco>"
+    )
+    options = {"config": {"scene": str(path)}}
+    venv = SocNavVectorEnv("SimpleCircle", num_envs=2, **options)
+    names = {venv.world.model.geom(i).name for i in range(venv.world.model.ngeom)}
+    assert {"w0/a", "w0/b", "w1/a", "w1/b"} <= names
+    assert_same(
+        single_episodes("SimpleCircle", 2, 40, options),
+        vector_episodes("SimpleCircle", 2, 40, options)[0],
+    )
+
+
 def test_make_vec_builds_the_vector_env_and_seeds_worlds():
     venv = gym.make_vec("socnav_mj/SimpleCircle-v0", num_envs=3, n_humans=2)
     assert isinstance(venv, SocNavVectorEnv)

@@ -402,7 +402,7 @@ def _one_obstacle_each(scene: mujoco.MjSpec, margin: float) -> list[mujoco.MjSpe
         for j, g in enumerate(list(body.geoms)):
             if j != i:
                 spec.delete(g)
-        for item in list(body.sites) + list(body.bodies) + list(body.frames):
+        for item in list(body.sites) + list(body.bodies):  # frames stay: they place geoms
             spec.delete(item)
         if i > 0:
             assets = spec.textures + spec.materials + spec.meshes + spec.hfields

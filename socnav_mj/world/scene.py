@@ -76,6 +76,9 @@ class Scene:
             raise SceneError(f"scene file {p} {what}")
         if p.suffix.lower() != ".xml":  # MuJoCo picks its decoder by the extension (and warns)
             raise SceneError(f"scene file {p} is not an MJCF .xml file")
+        root = _root_tag(p)
+        if root is not None and root != "mujoco":  # MuJoCo also reads URDF, as an empty scene
+            raise SceneError(f"scene file {p} is not an MJCF file (its root element is <{root}>)")
         try:
             spec = mujoco.MjSpec.from_file(str(p))
         except ValueError as exc:
@@ -106,6 +109,7 @@ class Scene:
     def validate(self) -> None:
         """Raise SceneError unless the scene has a floor, only supported, named obstacle
         geoms, and compiles (every edit calls this, so a bad edit never stays)."""
+        self._check_bodies()
         planes = [g for g in self._static_geoms() if g.type == mujoco.mjtGeom.mjGEOM_PLANE]
         if not planes:
             raise SceneError(
@@ -130,6 +134,24 @@ class Scene:
             raise SceneError(f"scene {self.source} does not compile: {_first_line(exc)}") from None
         self.obstacles()  # checks orientations
 
+    def _check_bodies(self) -> None:
+        """Obstacles are the worldbody's own geoms: a child body's geoms would collide in the
+        physics yet be missing from the crowd's routes, the samplers and the observation,
+        and a joint would make a body move, which a scene's obstacles never do."""
+        for body in self.spec.bodies[1:]:
+            name = body.name or "(unnamed)"
+            if len(body.joints):
+                raise SceneError(
+                    f"scene {self.source}: body {name!r} has a joint; a scene holds static "
+                    "obstacles only (no moving bodies)"
+                )
+            if len(body.geoms):
+                raise SceneError(
+                    f"scene {self.source}: body {name!r} holds geoms, which would not be "
+                    "obstacles; put obstacle geoms in <worldbody> itself (a <frame> may "
+                    "group them)"
+                )
+
     def obstacles(self) -> list[Obstacle]:
         """The scene's obstacles as planar geometry (compiles a copy of the spec)."""
         model = self.spec.compile()
@@ -144,8 +166,8 @@ class Scene:
             name = model.geom(gid).name
             if abs(xmat[2, 2]) < 1 - 1e-6:
                 raise SceneError(
-                    f"obstacle {name!r} is tilted: only rotations about the "
-                    "vertical axis are supported"
+                    f"scene {self.source}: obstacle {name!r} is tilted; only rotations about "
+                    "the vertical axis are supported"
                 )
             size = model.geom_size[gid]
             half = (
@@ -361,6 +383,19 @@ def _check_yaw(what: str, yaw: float) -> None:
 def _numbers(values: tuple[float, ...]) -> str:
     text = ", ".join(f"{float(v):g}" for v in values)
     return text if len(values) == 1 else f"({text})"
+
+
+def _root_tag(path: Path) -> str | None:
+    """The name of a file's root XML element (None if it does not parse: MuJoCo's parser
+    then says why)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        for _, element in ET.iterparse(path, events=("start",)):
+            return element.tag
+    except ET.ParseError:
+        return None
+    return None
 
 
 def _first_line(exc: Exception) -> str:
