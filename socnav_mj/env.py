@@ -360,7 +360,7 @@ class SocNavEnv(gym.Env):
         if self._renderer is None:
             self._renderer = SceneRenderer(self.world)
         self._renderer.extent = scenario_extent(
-            s.human_starts, s.human_goals, [s.robot_start, s.robot_goal]
+            s.human_starts, s.human_goals, [s.robot_start, s.robot_goal], self.obstacles
         )
         pos = self.world.state.pos
         state = FrameState(

@@ -74,17 +74,20 @@ def replay_frames(
     from socnav_mj.world import build_world
 
     n = traj.n_humans
-    arena = None
+    scene = None
     if traj.meta.get("scene_xml"):
         from socnav_mj.world.scene import Scene
 
-        arena = Scene.from_string(traj.meta["scene_xml"]).spec
-    world = build_world(n, PhysicsConfig(), arena=arena)
+        scene = Scene.from_string(traj.meta["scene_xml"])
+    world = build_world(n, PhysicsConfig(), arena=scene.spec if scene else None)
     radii = np.append(traj.robot_radius, traj.human_radii)
     pos = np.vstack([traj.robot_pos[0], traj.human_pos[0]])
     world.state.reset(pos, radii, np.ones(n + 1, dtype=bool))
     extent = scenario_extent(
-        traj.human_pos[0], traj.human_goals, [traj.robot_start, traj.robot_goal]
+        traj.human_pos[0],
+        traj.human_goals,
+        [traj.robot_start, traj.robot_goal],
+        scene.obstacles() if scene else (),
     )
     renderer = SceneRenderer(world, width=width, height=height, camera=camera, extent=extent)
     try:
@@ -112,19 +115,20 @@ def write_video(frames: Iterable[np.ndarray], path: str | os.PathLike, *, fps: i
 
 
 def scene_still(scene, out: str | os.PathLike, *, width: int = 640, height: int = 480) -> Path:
-    """A top-down PNG of a scene (obstacles, robot start and goal sites) with no crowd."""
+    """A top-down PNG of a scene (obstacles, robot start and goal sites) with no crowd; a
+    scene without those sites leaves the robot's start and goal to the env, and the still
+    draws neither."""
     import imageio.v3 as iio
 
     from socnav_mj.config import AGENT_RADIUS, PhysicsConfig
     from socnav_mj.world import build_world
 
     world = build_world(0, PhysicsConfig(), arena=scene.spec)
-    start = scene.site("robot_start")
-    goal = scene.site("robot_goal")
+    start, goal = scene.site("robot_start"), scene.site("robot_goal")
+    sited = [p for p in (start, goal) if p is not None]
     start = np.zeros(2) if start is None else start
-    goal = start if goal is None else goal
     world.state.reset(start[None], np.array([AGENT_RADIUS]), np.ones(1, dtype=bool))
-    pts = [start, goal] + [o.polygon() for o in scene.obstacles()]
+    pts = sited + [o.polygon() for o in scene.obstacles()] or [np.full(2, 5.0)]  # 10 m
     extent = 1.05 * max(float(np.abs(p).max()) for p in pts) + 0.5
     renderer = SceneRenderer(world, width=width, height=height, extent=extent)
     try:
@@ -137,7 +141,13 @@ def scene_still(scene, out: str | os.PathLike, *, width: int = 640, height: int 
             start[None],
             np.zeros((1, 0, 2)),
         )
-        frame = renderer.render(s, goal=goal, radii=np.zeros(0), title=Path(scene.source).name)
+        frame = renderer.render(
+            s,
+            goal=goal,
+            radii=np.zeros(0),
+            title=Path(scene.source).name,
+            robot_visible=scene.site("robot_start") is not None,
+        )
     finally:
         renderer.close()
     with atomic_output(out) as tmp:

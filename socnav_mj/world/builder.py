@@ -54,7 +54,7 @@ import numpy as np
 from socnav_mj.config import AGENT_RADIUS, PhysicsConfig
 from socnav_mj.errors import ConfigError
 from socnav_mj.world.handles import COLLIDER, HUMAN, NOT_AGENT, ROBOT, SHELL, VISUAL, Handles
-from socnav_mj.world.scene import OBSTACLE_CONAFFINITY, OBSTACLE_CONTYPE
+from socnav_mj.world.scene import OBSTACLE_CONAFFINITY, OBSTACLE_CONTYPE, OBSTACLE_RGBA
 from socnav_mj.world.state import (
     HUMAN_CONAFFINITY,
     HUMAN_CONTYPE,
@@ -203,6 +203,73 @@ def prepare_scene_geoms(spec: mujoco.MjSpec, margin: float = 0.05) -> int:
     return obstacles
 
 
+UNSTYLED_RGBA = (0.5, 0.5, 0.5, 1.0)
+"""MuJoCo's default geom colour: a geom left at it, with no material, styles nothing."""
+
+
+def give_arena_look(spec: mujoco.MjSpec) -> None:
+    """Give what a scene leaves unstyled the arena's look: its light and headlight, its
+    checker floor, the packaged scenes' dark obstacles. Why: a hand-written scene (a plane
+    and boxes) otherwise renders MuJoCo's grey boxes on a grey floor under a dim light, its
+    walls invisible. Only colours and lights change, never the physics."""
+    arena = mujoco.MjSpec.from_file(str(arena_path()))
+    head, blank = spec.visual.headlight, mujoco.MjSpec().visual.headlight
+    keys = ("ambient", "diffuse", "specular")
+    if all(np.array_equal(getattr(head, k), getattr(blank, k)) for k in keys):
+        for k in keys:
+            setattr(head, k, getattr(arena.visual.headlight, k))
+    if not spec.lights:
+        sun = arena.worldbody.lights[0]
+        spec.worldbody.add_light(
+            name=_free_name(spec, "socnav_sun"),
+            type=sun.type,
+            pos=sun.pos,
+            dir=sun.dir,
+            castshadow=False,
+            diffuse=sun.diffuse,
+            specular=sun.specular,
+        )
+    floor_material = None
+    for g in spec.geoms:
+        if g.material or not np.array_equal(g.rgba, UNSTYLED_RGBA):
+            continue
+        if g.type == mujoco.mjtGeom.mjGEOM_PLANE:
+            floor_material = floor_material or _add_floor_material(spec, arena)
+            g.material, g.rgba = floor_material, [1.0, 1.0, 1.0, 1.0]
+        else:
+            g.rgba = list(OBSTACLE_RGBA)
+
+
+def _add_floor_material(spec: mujoco.MjSpec, arena: mujoco.MjSpec) -> str:
+    """The arena's checker texture and floor material, under names the scene leaves free."""
+    grid, floor = arena.textures[0], arena.materials[0]
+    texture = spec.add_texture(
+        name=_free_name(spec, "socnav_grid"),
+        type=grid.type,
+        builtin=grid.builtin,
+        rgb1=grid.rgb1,
+        rgb2=grid.rgb2,
+        width=grid.width,
+        height=grid.height,
+    )
+    material = spec.add_material(
+        name=_free_name(spec, "socnav_floor"),
+        texrepeat=floor.texrepeat,
+        texuniform=floor.texuniform,
+        reflectance=floor.reflectance,
+    )
+    material.textures[int(mujoco.mjtTextureRole.mjTEXROLE_RGB)] = texture.name
+    return material.name
+
+
+def _free_name(spec: mujoco.MjSpec, base: str) -> str:
+    taken = {x.name for x in list(spec.textures) + list(spec.materials) + list(spec.lights)}
+    name, i = base, 1
+    while name in taken:
+        name, i = f"{base}_{i}", i + 1
+    return name
+
+
 def build_spec(
     n_max: int,
     cfg: PhysicsConfig,
@@ -216,6 +283,8 @@ def build_spec(
     ``human_contacts``: default SIGNED in open scenes, PAIRS with obstacles."""
     cfg.validate()
     spec = arena.copy() if arena is not None else mujoco.MjSpec.from_file(str(arena_path()))
+    if arena is not None:
+        give_arena_look(spec)
     walls = prepare_scene_geoms(spec, cfg.wall_margin) > 0
     _set_options(spec, cfg, walls=walls)
     contacts = _human_contacts(human_contacts, walls, HumanContacts.PAIRS)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from socnav_mj.errors import ConfigError, SocNavError
+from socnav_mj.obstacles import Obstacle
 from socnav_mj.types import HumanModel
 from socnav_mj.world.builder import World
 
@@ -173,9 +174,10 @@ class SceneRenderer:
 
     # -- drawing ---------------------------------------------------------------------------
 
-    def _colour_agents(self, s: FrameState) -> None:
+    def _colour_agents(self, s: FrameState, robot_visible: bool = True) -> None:
         """Colour the agents in the renderer's scene (the world's model keeps its own)."""
-        colours = [ROBOT_RGBA] + [
+        robot = ROBOT_RGBA if robot_visible else (*ROBOT_RGBA[:3], 0.0)
+        colours = [robot] + [
             STANDING_RGBA if s.standing[i] else MODEL_RGBA[HumanModel(int(m))]
             for i, m in enumerate(s.models)
         ]
@@ -186,9 +188,12 @@ class SceneRenderer:
             if agent is not None and agent < len(colours):
                 g.rgba[:] = colours[agent]
 
-    def _decorate(self, s: FrameState, goal: np.ndarray, radii: np.ndarray) -> None:
+    def _decorate(self, s: FrameState, goal: np.ndarray | None, radii: np.ndarray) -> None:
         mjg = self._mj.mjtGeom
-        self._add_geom(mjg.mjGEOM_CYLINDER, [0.3, 0.005, 0], [goal[0], goal[1], 0.01], GOAL_RGBA)
+        if goal is not None:
+            self._add_geom(
+                mjg.mjGEOM_CYLINDER, [0.3, 0.005, 0], [goal[0], goal[1], 0.01], GOAL_RGBA
+            )
         if s.attention is not None and len(s.attention):
             top = float(np.max(s.attention)) or 1.0
             for i, w in enumerate(s.attention):
@@ -260,16 +265,24 @@ class SceneRenderer:
                 draw.line([tuple(pix[j - 1]), tuple(pix[j])], fill=c, width=width)
 
     def render(
-        self, s: FrameState, *, goal: np.ndarray, radii: np.ndarray, title: str = ""
+        self,
+        s: FrameState,
+        *,
+        goal: np.ndarray | None,
+        radii: np.ndarray,
+        title: str = "",
+        robot_visible: bool = True,
     ) -> np.ndarray:
-        """An RGB frame (H, W, 3) uint8 of ``s``; the world's state must already show it."""
+        """An RGB frame (H, W, 3) uint8 of ``s``; the world's state must already show it.
+        ``goal=None`` draws no goal and ``robot_visible=False`` no robot (a scene's still
+        where the scene places neither: the env does)."""
         mj, vis = self._mj, self.world.model.vis.global_
         saved, vis.fovy = vis.fovy, self._top_fovy if self.camera_mode == "top" else 45.0
         try:  # the view angle is MuJoCo's only way to set the zoom; the model keeps its own
             self.renderer.update_scene(self.world.data, camera=self.camera)
         finally:
             vis.fovy = saved
-        self._colour_agents(s)
+        self._colour_agents(s, robot_visible)
         flags = self.renderer.scene.flags
         flags[mj.mjtRndFlag.mjRND_SHADOW] = 0
         flags[mj.mjtRndFlag.mjRND_REFLECTION] = 0
@@ -280,9 +293,40 @@ class SceneRenderer:
         self.renderer.close()
 
 
-def scenario_extent(starts: np.ndarray, goals: np.ndarray, robot: Iterable[np.ndarray]) -> float:
-    """Half-height in m of a view that frames every start and goal with a margin."""
+OBSTACLE_REACH = 2.0
+"""m beyond the farthest start or goal within which an episode's view frames obstacles."""
+
+
+def scenario_extent(
+    starts: np.ndarray,
+    goals: np.ndarray,
+    robot: Iterable[np.ndarray],
+    obstacles: Iterable[Obstacle] = (),
+) -> float:
+    """Half-height in m of a view that frames every start and goal with a margin, and the
+    obstacles, or their parts, within ``OBSTACLE_REACH`` of them: a room's walls, not the
+    far walls of a hall."""
     pts = [np.abs(np.asarray(p)).max() for p in robot]
     if len(starts):
         pts += [np.abs(starts).max(), np.abs(goals).max()]
-    return 1.1 * max(pts) + 1.0
+    reach = max(pts)
+    extent = 1.1 * reach + 1.0
+    box = reach + OBSTACLE_REACH
+    for o in obstacles:
+        outline = _outline_points(o.polygon())
+        near = np.abs(outline).max(axis=1) <= box
+        if near.any():
+            extent = max(extent, float(np.abs(outline[near]).max()) + 0.3)
+    return extent
+
+
+def _outline_points(polygon: np.ndarray, step: float = 0.05) -> np.ndarray:
+    """Points along a closed polygon's edges at most ``step`` m apart (a long wall may
+    cross the view with both ends outside it)."""
+    ends = np.roll(polygon, -1, axis=0)
+    pieces = []
+    for a, b in zip(polygon, ends, strict=True):
+        k = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
+        t = np.arange(k)[:, None] / k
+        pieces.append(a + t * (b - a))
+    return np.concatenate(pieces)

@@ -26,6 +26,9 @@ _TYPE_NAMES = {
     mujoco.mjtGeom.mjGEOM_CYLINDER: ObstacleKind.CYLINDER.value,
     mujoco.mjtGeom.mjGEOM_PLANE: "plane",
 }
+OBSTACLE_RGBA = (0.3, 0.28, 0.26, 1.0)
+"""The packaged scenes' obstacle colour, given to the obstacles ``Scene`` adds (and by the
+world builder to a scene's unstyled ones)."""
 OBSTACLE_CONTYPE = 2
 OBSTACLE_CONAFFINITY = 0
 LIMIT = 1e3
@@ -235,7 +238,7 @@ class Scene:
             size=[half[0], half[1], height / 2],
             pos=[center[0], center[1], height / 2],
             quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)],
-            rgba=[0.3, 0.28, 0.26, 1],
+            rgba=list(OBSTACLE_RGBA),
         )
         self.validate()
 
@@ -281,7 +284,7 @@ class Scene:
             type=mujoco.mjtGeom.mjGEOM_CYLINDER,
             size=[radius, height / 2, 0],
             pos=[center[0], center[1], height / 2],
-            rgba=[0.3, 0.28, 0.26, 1],
+            rgba=list(OBSTACLE_RGBA),
         )
         self.validate()
 
