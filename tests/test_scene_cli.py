@@ -251,3 +251,11 @@ def test_scene_methods_refuse_what_the_file_could_not_hold(tmp_path):
 def test_one_tiny_preview(hall, capsys):
     assert main(["preview", "h.xml", "--out", "p.png", "--size", "32x32"]) == 0
     assert (hall.parent / "p.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_list_and_preview_take_a_packaged_name_and_edits_do_not(hall, capsys):
+    """``--scene room`` worked everywhere else while ``socnav-scene list room`` said the
+    file does not exist; editing a packaged scene stays refused."""
+    assert main(["list", "room"]) == 0
+    assert "wall_north" in capsys.readouterr().out
+    refused(capsys, ["move", "room", "--name", "desk", "--at", "1", "1"], "room does not exist")

@@ -140,6 +140,10 @@ def main(argv: list[str] | None = None) -> int:
         from socnav_mj.recording.video import parse_size, scene_still
 
         w, h = parse_size(args.size)
+    if args.cmd in ("list", "preview"):  # read only: a packaged name too, as --scene takes
+        from socnav_mj.world.scene import scene_path
+
+        path = scene_path(path)
     scene = Scene.load(path)
     if args.cmd == "list":
         for o in scene.obstacles():
