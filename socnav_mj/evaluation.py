@@ -52,6 +52,15 @@ class EvalTask:
     def validate(self) -> None:
         self.resolved_config()
 
+    def check_first_episode(self, seed: int) -> None:
+        """Reset this task's env once at ``seed``: a scene that leaves the crowd no room or
+        covers the robot's start fails in one line before any worker, bar or output."""
+        env = self.make_env()
+        try:
+            env.reset(seed=seed)
+        finally:
+            env.close()
+
     def for_robot(self, kinematics: Kinematics) -> EvalTask:
         """This task with the robot a policy drives (a unicycle policy, a unicycle robot)."""
         if Kinematics(kinematics) == Kinematics.HOLONOMIC:

@@ -345,3 +345,26 @@ def test_sb3_ppo_refuses_bad_input_before_training_or_output(args, message, tmp_
     )
     assert r.returncode == 2 and r.stderr.strip().count("\n") == 0, r.stderr
     assert message in r.stderr and not out.exists()
+
+
+def test_a_scene_without_room_for_the_crowd_fails_before_the_bar_and_outputs(capsys, tmp_path):
+    """The placement error came from the first episode, after the progress bar had started
+    and the output folders existed."""
+    from socnav_mj.cli import render as render_cli
+
+    scene = tmp_path / "blocked.xml"
+    scene.write_text(
+        '<mujoco><worldbody><geom name="floor" type="plane" size="20 20 0.1"/>'
+        '<geom name="west" type="box" pos="-5.6 0 0.5" size="5 8 0.5"/>'
+        '<geom name="east" type="box" pos="5.6 0 0.5" size="5 8 0.5"/></worldbody></mujoco>'
+    )
+    out = tmp_path / "out"
+    message = "the scene's obstacles take part of it): use fewer humans, a larger area"
+    run = ["--env", "SimpleCircle", "--episodes", "1", "--workers", "1", "--seed", "77"]
+    outputs = ["--video", str(out / "v"), "--json", str(out / "e.json")]
+    err = refused(eval_cli.main, [*run, "--set", f"scene={scene}", *outputs], capsys, message)
+    one_line(err)
+    assert "evaluating" not in err
+    render = ["--scene", str(scene), "--seed", "77", "--out", str(out / "r")]
+    one_line(refused(render_cli.main, render, capsys, message))
+    assert not out.exists()

@@ -140,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     factory = policy_factory(args.policy, args.model, args.goal_horizon)
     policy = factory()  # fail fast on an unknown policy or a bad model, before any worker
     for t in tasks:
-        check_kinematics([policy], t)
+        check_kinematics([policy], t).check_first_episode(args.seed)
     args.policy = policy.name
     if args.json is not None:  # outputs last: a refused command leaves nothing behind
         check_writable_file(args.json, "--json")

@@ -149,8 +149,9 @@ def main(argv: list[str] | None = None) -> int:
     task.validate()
     policy = policy_factory(args.policy, args.model, args.goal_horizon)()
     task = check_kinematics([policy], task)
-    check_writable_dir(out, "--out")
     env = task.make_env()
+    env.reset(seed=args.seed)  # a scene with no room for the crowd fails before --out exists
+    check_writable_dir(out, "--out")
     for seed in range(args.seed, args.seed + args.episodes):
         traj = run_episode(env, policy, seed)
         traj.meta["policy"] = policy.name
