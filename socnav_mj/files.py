@@ -80,6 +80,28 @@ def finite_or_null(obj: Any) -> Any:
     return obj
 
 
+@contextlib.contextmanager
+def folders_undone_on_error(*paths: str | os.PathLike | None) -> Iterator[None]:
+    """Remove, if the block raises, the folders on the way to ``paths`` that it created and
+    left empty: an output check creates its folder before the last checks that need work
+    (a first episode), and a command that fails then leaves nothing behind."""
+    missing = []
+    for p in paths:
+        if p is None:
+            continue
+        for folder in [Path(p), *Path(p).parents]:
+            if folder.exists():
+                break
+            missing.append(folder)
+    try:
+        yield
+    except BaseException:
+        for folder in sorted(set(missing), key=lambda f: len(f.parts), reverse=True):
+            with contextlib.suppress(OSError):
+                folder.rmdir()  # only if empty
+        raise
+
+
 def check_writable_dir(path: str | os.PathLike, what: str) -> Path:
     """Create ``path`` (a directory) if needed and prove a file can be written in it, so a
     bad output location fails in one line before any work; ``what`` names the option."""

@@ -359,7 +359,7 @@ def test_a_scene_without_room_for_the_crowd_fails_before_the_bar_and_outputs(cap
         '<geom name="east" type="box" pos="5.6 0 0.5" size="5 8 0.5"/></worldbody></mujoco>'
     )
     out = tmp_path / "out"
-    message = "the scene's obstacles take part of it): use fewer humans, a larger area"
+    message = "smaller radii (in a scene: or fewer obstacles in the crowd's area)"
     run = ["--env", "SimpleCircle", "--episodes", "1", "--workers", "1", "--seed", "77"]
     outputs = ["--video", str(out / "v"), "--json", str(out / "e.json")]
     err = refused(eval_cli.main, [*run, "--set", f"scene={scene}", *outputs], capsys, message)

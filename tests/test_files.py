@@ -101,3 +101,23 @@ def test_the_same_weights_save_to_the_same_bytes(tmp_path):
     a, b = save_torch_atomic(blob, tmp_path / "a.pt"), save_torch_atomic(blob, tmp_path / "b.pt")
     assert a.read_bytes() == b.read_bytes()
     assert torch.equal(torch.load(a, weights_only=True)["w"], blob["w"])
+
+
+def test_folders_made_by_a_failed_command_are_removed_and_others_kept(tmp_path):
+    from socnav_mj.files import check_writable_dir, folders_undone_on_error
+
+    kept = tmp_path / "kept"
+    kept.mkdir()
+    with pytest.raises(RuntimeError), folders_undone_on_error(kept / "a" / "b", None):
+        check_writable_dir(kept / "a" / "b", "--out")
+        assert (kept / "a" / "b").is_dir()
+        raise RuntimeError("the first episode failed")
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["kept"]
+    with pytest.raises(RuntimeError), folders_undone_on_error(tmp_path / "full" / "x"):
+        check_writable_dir(tmp_path / "full" / "x", "--out")
+        (tmp_path / "full" / "note.txt").write_text("written before the failure")
+        raise RuntimeError
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["full", "kept", "note.txt"]
+    with folders_undone_on_error(tmp_path / "ok"):
+        check_writable_dir(tmp_path / "ok", "--out")
+    assert (tmp_path / "ok").is_dir()

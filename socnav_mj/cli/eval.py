@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from pathlib import Path
 
 from socnav_mj import evaluation, presets
 from socnav_mj.cli.common import (
@@ -24,7 +25,12 @@ from socnav_mj.cli.common import (
 )
 from socnav_mj.config import parse_overrides
 from socnav_mj.errors import ConfigError
-from socnav_mj.files import check_writable_dir, check_writable_file, write_json_atomic
+from socnav_mj.files import (
+    check_writable_dir,
+    check_writable_file,
+    folders_undone_on_error,
+    write_json_atomic,
+)
 from socnav_mj.policies.factory import policy_factory
 from socnav_mj.types import CrowdMix
 
@@ -139,13 +145,16 @@ def main(argv: list[str] | None = None) -> int:
     )
     factory = policy_factory(args.policy, args.model, args.goal_horizon)
     policy = factory()  # fail fast on an unknown policy or a bad model, before any worker
-    for t in tasks:
-        check_kinematics([policy], t).check_first_episode(args.seed)
+    kinematic = [check_kinematics([policy], t) for t in tasks]
     args.policy = policy.name
-    if args.json is not None:  # outputs last: a refused command leaves nothing behind
-        check_writable_file(args.json, "--json")
-    if args.video is not None:
-        check_writable_dir(args.video, "--video")
+    json_folder = None if args.json is None else Path(args.json).parent
+    with folders_undone_on_error(json_folder, args.video):  # a refused command leaves none
+        if args.json is not None:
+            check_writable_file(args.json, "--json")
+        if args.video is not None:
+            check_writable_dir(args.video, "--video")
+        for t in kinematic:  # a scene with no room for the crowd fails before the bar
+            t.check_first_episode(args.seed)
     result = evaluation.evaluate(
         tasks,
         factory,

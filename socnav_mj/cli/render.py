@@ -33,7 +33,12 @@ from socnav_mj.cli.common import (
     seed_arg,
 )
 from socnav_mj.errors import ConfigError
-from socnav_mj.files import atomic_output, check_writable_dir, check_writable_file
+from socnav_mj.files import (
+    atomic_output,
+    check_writable_dir,
+    check_writable_file,
+    folders_undone_on_error,
+)
 from socnav_mj.types import CrowdMix
 
 if TYPE_CHECKING:
@@ -149,9 +154,10 @@ def main(argv: list[str] | None = None) -> int:
     task.validate()
     policy = policy_factory(args.policy, args.model, args.goal_horizon)()
     task = check_kinematics([policy], task)
-    env = task.make_env()
-    env.reset(seed=args.seed)  # a scene with no room for the crowd fails before --out exists
-    check_writable_dir(out, "--out")
+    with folders_undone_on_error(out):
+        check_writable_dir(out, "--out")
+        env = task.make_env()
+        env.reset(seed=args.seed)  # a scene with no room for the crowd: one line, no --out
     for seed in range(args.seed, args.seed + args.episodes):
         traj = run_episode(env, policy, seed)
         traj.meta["policy"] = policy.name

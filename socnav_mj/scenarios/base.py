@@ -194,27 +194,19 @@ def place_start_goal_pairs(
                 if not too_close(p, points, min_dist) and (open_scene or free(p, radius)):
                     break
             else:
-                raise placement_error(cfg, i, free)
+                raise placement_error(cfg, i)
             out[i] = p
         start_pts[i + 1], goal_pts[i + 1], owner_r[i + 1] = starts[i], goals[i], radius
     return assemble(rng, cfg, starts, goals, radii, v_pref)
 
 
-def placement_error(cfg: ScenarioConfig, index: int, free: Free = always_free) -> ScenarioError:
-    """No room for the crowd; where ``free`` checks obstacles, they take part of the area,
-    so the message names them too."""
-    walled = free is not always_free
-    where = "; the scene's obstacles take part of it" if walled else ""
-    fixes = (
-        "a larger area, smaller radii or fewer obstacles"
-        if walled
-        else "a larger area or smaller radii"
-    )
+def placement_error(cfg: ScenarioConfig, index: int) -> ScenarioError:
     return ScenarioError(
         f"could not place human {index + 1} of {cfg.n_humans} ({cfg.max_tries} tries, "
         f"{cfg.max_restarts} restarts; "
-        f"{cfg.crossing.value} crossing, R={cfg.circle_radius} m, w={cfg.square_width} m"
-        f"{where}): use fewer humans, {fixes}"
+        f"{cfg.crossing.value} crossing, R={cfg.circle_radius} m, w={cfg.square_width} m): "
+        "use fewer humans, a larger area or smaller radii (in a scene: or fewer obstacles "
+        "in the crowd's area)"
     )
 
 

@@ -38,7 +38,7 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
             rng, n, float(cfg.circle_radius), placement_args(cfg), *obstacles
         )
         if failed >= 0:
-            raise placement_error(cfg, failed, free)
+            raise placement_error(cfg, failed)
         return assemble(rng, cfg, starts, -starts, radii, v_pref)
     robot_start, robot_goal = robot_endpoints(cfg)
     starts, goals = np.zeros((n, 2)), np.zeros((n, 2))
@@ -66,7 +66,7 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
             if not too_close(p, taken[:m], min_dist) and free(p, radii[i]) and free(-p, radii[i]):
                 break
         else:
-            raise placement_error(cfg, i, free)
+            raise placement_error(cfg, i)
         starts[i], goals[i] = p, -p
         taken[m], taken[m + 1] = p, -p
         taken_r[m : m + 2] = radii[i]

@@ -33,7 +33,7 @@ def sample(rng: np.random.Generator, cfg: ScenarioConfig, free: Free = always_fr
             rng, cfg.n_humans, float(w), NO_REGIONS, placement_args(cfg), *obstacles
         )
         if failed >= 0:
-            raise placement_error(cfg, failed, free)
+            raise placement_error(cfg, failed)
         return assemble(rng, cfg, starts, goals, radii, v_pref)
 
     def endpoints(rng: np.random.Generator):
