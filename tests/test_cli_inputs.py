@@ -368,3 +368,97 @@ def test_a_scene_without_room_for_the_crowd_fails_before_the_bar_and_outputs(cap
     render = ["--scene", str(scene), "--seed", "77", "--out", str(out / "r")]
     one_line(refused(render_cli.main, render, capsys, message))
     assert not out.exists()
+
+
+TRAIN = ["--policy", "cadrl", "--episodes", "1", "--il-episodes", "1", "--no-progress"]
+
+
+@pytest.mark.parametrize("flags", [[], ["--resume"], ["--overwrite"]])
+def test_train_never_clears_a_folder_that_is_not_a_run(flags, capsys, tmp_path):
+    """--overwrite deleted any folder, and the refusals without it advised it."""
+    out = tmp_path / "data"
+    (out / "sub").mkdir(parents=True)
+    (out / "notes.txt").write_text("keep me")
+    (out / "checkpoint.pt").write_bytes(b"")  # run-like names do not make it a run
+    err = refused(train_cli.main, ["--out", str(out), *TRAIN, *flags], capsys, "not a training run")
+    one_line(err)
+    assert "--overwrite" not in err
+    assert sorted(p.name for p in out.iterdir()) == ["checkpoint.pt", "notes.txt", "sub"]
+
+
+@pytest.mark.parametrize(
+    "sets, message",
+    [
+        (["train.cadrl_humans=-1"], "train.cadrl_humans must be >= 1"),
+        (["train.cadrl_humans=0"], "train.cadrl_humans must be >= 1"),  # was a traceback
+        (["train.val_episodes=0"], "train.val_episodes must be >= 1"),
+        (["train.capacity=10"], "train.capacity (10) must be at least train.batch_size (100)"),
+        (["train.rl_episodes=5"], "--episodes and --set train.rl_episodes both give the count"),
+        (["train.init_model=bl-sarl"], "train.init_model: "),
+    ],
+)
+def test_overwrite_keeps_a_run_when_the_arguments_are_bad(sets, message, capsys, tmp_path):
+    """A late check (the env's n_humans) came after --overwrite had cleared the run."""
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "config.json").write_text('{"policy": "cadrl", "train": {}, "stages": []}')
+    (out / "model.pt").write_bytes(b"weights")
+    argv = ["--out", str(out), *TRAIN, "--overwrite"] + [a for s in sets for a in ("--set", s)]
+    err = refused(train_cli.main, argv, capsys, message)
+    one_line(err)
+    assert "--policy out" not in err
+    assert sorted(p.name for p in out.iterdir()) == ["config.json", "model.pt"]
+
+
+def test_train_refuses_episodes_beside_a_curriculum_and_huge_seeds(capsys, tmp_path):
+    out = ["--out", str(tmp_path / "run")]
+    stages = ["--curriculum", "SimpleCircle:orca:3"]
+    one_line(refused(train_cli.main, [*out, *TRAIN, *stages], capsys, "leave --episodes out"))
+    big = ["--seed", str(2**64)]  # torch.manual_seed overflowed, after the run folder was made
+    one_line(refused(train_cli.main, [*out, *TRAIN, *big], capsys, "integers from 0 to 2**32 - 1"))
+    assert list(tmp_path.iterdir()) == []
+
+
+def _run_to_resume(tmp_path):
+    """A run folder whose config.json is these arguments' (checkpoint.pt is the test's)."""
+    from socnav_mj.config import to_dict
+    from socnav_mj.files import write_json_atomic
+
+    out = tmp_path / "run"
+    out.mkdir()
+    args = train_cli.build_parser().parse_args(["--out", str(out), *TRAIN])
+    write_json_atomic(out / "config.json", to_dict(train_cli.resolve_config(args)))
+    return out
+
+
+@pytest.mark.parametrize("kind", ["truncated", "other network", "no config.json", "bad config"])
+def test_resume_from_a_broken_run_is_one_line(kind, capsys, tmp_path):
+    out = _run_to_resume(tmp_path)
+    if kind == "truncated":
+        (out / "checkpoint.pt").write_bytes(b"PK\x03\x04 cut short")
+        message = "checkpoint.pt is unreadable"
+    else:
+        memory = {"states": torch.zeros(1)}
+        foreign = {"embed.0.weight": torch.zeros(3, 3)}  # a SARL layer in a CADRL run
+        ck = {"net": foreign, "target": foreign, "memory": memory, "optimizer": {}}
+        torch.save({**ck, "episode": 1, "numpy_rng": {}}, out / "checkpoint.pt")
+        message = "holds weights of another network than this run's cadrl"
+    if kind == "no config.json":
+        (out / "config.json").unlink()
+        message = "has checkpoint.pt but no config.json"
+    if kind == "bad config":
+        (out / "config.json").write_text("{")
+        message = "config.json does not parse"
+    one_line(refused(train_cli.main, ["--out", str(out), *TRAIN, "--resume"], capsys, message))
+
+
+def test_a_second_trainer_in_a_run_folder_is_refused(capsys, tmp_path):
+    """Two trainers on one --out interleaved train.csv and both wrote the checkpoint."""
+    from socnav_mj.learning.training import exclusive_run_dir
+
+    out = tmp_path / "run"
+    out.mkdir()
+    with exclusive_run_dir(out):  # the first trainer, holding the folder
+        err = refused(train_cli.main, ["--out", str(out), *TRAIN], capsys, "another trainer")
+    one_line(err)
+    assert list(out.iterdir()) == []

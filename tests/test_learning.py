@@ -408,6 +408,7 @@ def test_a_stop_request_checkpoints_the_running_episode_and_resumes_exactly(
     assert train("--out", str(a), *args).returncode == 0
     code, stderr = _stop_once_rl_runs(b, sig, *args, group=overlap)
     assert code == 128 + sig, stderr
+    assert "stop requested: stopping after the current episode" in stderr  # heard at once
     line = stderr.strip().splitlines()[-1]
     assert "stopped at RL episode" in line and "of 30" in line and "--resume" in line, line
     episode = int(line.split("stopped at RL episode ")[1].split()[0])

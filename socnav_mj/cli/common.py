@@ -116,15 +116,22 @@ def add_goal_horizon(p: argparse.ArgumentParser) -> None:
     )
 
 
+SEED_LIMIT = 2**32
+"""Seeds are below it: the range of numpy's legacy seeding (CrowdNav's ``np.random.seed``);
+torch takes no seed of 2**64 or more, and a run derives further seeds from its own."""
+
+
 def seed_arg(text: str) -> int:
     """argparse type for seeds: numpy and gymnasium take only integers >= 0, and a
-    negative one would fail inside a worker after the work began."""
+    negative or huge one would fail inside a worker after the work began."""
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"invalid seed {text!r}: give an integer >= 0") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"invalid seed {value}: seeds are integers >= 0")
+    if not 0 <= value < SEED_LIMIT:
+        raise argparse.ArgumentTypeError(
+            f"invalid seed {value}: seeds are integers from 0 to 2**32 - 1"
+        )
     return value
 
 

@@ -7,7 +7,8 @@ written atomically, and the append-only logs train.csv / val.csv / probe.csv, wh
 after the checkpoint are dropped on resume, and machines.json (CPU, kernel environment,
 library versions and commit of each start or resume: what decides the bits). Ctrl-C or
 SIGTERM stops after the current RL episode with a checkpoint there (a second one stops
-at once). ``--resume`` with a larger ``--episodes`` carries a run of one stage
+at once). ``--overwrite`` clears only a run's folder, after every check; one trainer
+holds a folder at a time. ``--resume`` with a larger ``--episodes`` carries a run of one stage
 (baseline, diverse) on past its end, as if it had been started with that count.
 
     socnav-train --policy sarl --regime curriculum_diverse --out runs/cd-sarl
@@ -23,7 +24,7 @@ from socnav_mj.cli.common import Parser, one_line_errors, seed_arg
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import check_writable_dir
 from socnav_mj.learning.run_config import RunConfig, TrainConfig, make_run_config
-from socnav_mj.learning.training import prepare_run_dir
+from socnav_mj.learning.training import exclusive_run_dir, prepare_run_dir
 from socnav_mj.study import PolicyKind, Regime
 
 __all__ = ["RunConfig", "TrainConfig", "build_parser", "main", "resolve_config"]
@@ -58,7 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     g = p.add_mutually_exclusive_group()
     g.add_argument("--resume", action="store_true", help="continue DIR from its checkpoint")
     g.add_argument("--overwrite", action="store_true", help="delete DIR first")
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     return p
 
 
@@ -87,18 +88,32 @@ def main(argv: list[str] | None = None) -> int:
     if args.resume and not Path(args.out).is_dir():
         raise ConfigError(f"nothing to resume: {args.out} does not exist (start without --resume)")
     out = check_writable_dir(args.out, "--out")
-    resume = prepare_run_dir(out, run, resume=args.resume, overwrite=args.overwrite)
+    with exclusive_run_dir(out):
+        resume = prepare_run_dir(out, run, resume=args.resume, overwrite=args.overwrite)
+        return _train(run, out, resume, args)
 
-    from socnav_mj.learning.stopping import TrainingStopped, stop_on_signals
+
+def _train(run: RunConfig, out: Path, resume: bool, args: argparse.Namespace) -> int:
+    from socnav_mj.learning.stopping import TrainingStopped, stop_on_signals, stop_requested
     from socnav_mj.learning.training import train  # torch: only once the arguments are good
 
     try:
-        with stop_on_signals():
+        with stop_on_signals(announce=True):
             final = train(run, out, resume=resume, progress=not args.no_progress)
     except TrainingStopped as stop:
         again = "--resume" if stop.episode is not None else "--overwrite"
         print(f"{stop}; continue with the same arguments and {again}", file=sys.stderr)
         return stop.exit_status
+    except KeyboardInterrupt:  # a second Ctrl-C: stopped at once, no checkpoint here
+        again = (
+            "--resume (from its last periodic checkpoint)"
+            if (out / "checkpoint.pt").exists()
+            else "--overwrite"
+        )
+        print(f"interrupted at once; continue with the same arguments and {again}", file=sys.stderr)
+        return 130
+    if stop_requested():
+        print("the stop came during the final validation, which finished", file=sys.stderr)
     print(
         f"wrote {out / 'model.pt'}; final validation: success {final['success']:.2f}, "
         f"collision {final['collision']:.2f}, timeout {final['timeout']:.2f}"

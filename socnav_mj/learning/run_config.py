@@ -132,9 +132,17 @@ class TrainConfig:
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ConfigError(f"train.{name} must be > 0, got {getattr(self, name)}")
-        for name in ("il_epochs", "train_batches", "val_episodes"):
+        for name in ("il_epochs", "train_batches"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"train.{name} must be >= 0, got {getattr(self, name)}")
+        for name in ("val_episodes", "cadrl_humans"):  # 0 validation episodes: no rates
+            if getattr(self, name) < 1:
+                raise ConfigError(f"train.{name} must be >= 1, got {getattr(self, name)}")
+        if self.capacity < self.batch_size:
+            raise ConfigError(
+                f"train.capacity ({self.capacity}) must be at least train.batch_size "
+                f"({self.batch_size}): a minibatch is drawn from the replay memory"
+            )
         if not 0 <= self.momentum < 1:
             raise ConfigError(f"train.momentum must be in [0, 1), got {self.momentum}")
         if not 0 < self.gamma <= 1:
@@ -189,12 +197,21 @@ def make_run_config(
         raise ConfigError(f"--set keys must start with 'train.' (got {sorted(extra)[0]!r})")
     given = {**POLICY_TRAIN_DEFAULTS.get(PolicyKind(policy), {}), **parsed.get("train", {})}
     train = from_dict(TrainConfig, given, prefix="train.")
+    for flag, value, key in (
+        ("--episodes", episodes, "rl_episodes"),
+        ("--il-episodes", il_episodes, "il_episodes"),
+    ):
+        if value is not None and key in parsed.get("train", {}):
+            raise ConfigError(f"{flag} and --set train.{key} both give the count: give one")
+    if curriculum and episodes is not None:
+        raise ConfigError("--curriculum gives each stage's RL episodes: leave --episodes out")
     if episodes is not None:
         train = replace(train, rl_episodes=episodes)
     if il_episodes is not None:
         train = replace(train, il_episodes=il_episodes)
-    if train.rl_episodes < 0 or train.il_episodes < 0:
-        raise ConfigError("episode counts must be >= 0")
+    for name, flag in (("rl_episodes", "--episodes"), ("il_episodes", "--il-episodes")):
+        if getattr(train, name) < 0:
+            raise ConfigError(f"{flag} (train.{name}) must be >= 0, got {getattr(train, name)}")
     train.validate()
     scale = train.il_goal_scale
     if scale is not None and not (
@@ -225,14 +242,24 @@ def make_run_config(
             "(the sampler would already be exploring the switch episode)"
         )
     if train.init_model:
-        from socnav_mj.policies.checkpoint import load_model
+        from socnav_mj.policies.checkpoint import CheckpointError, load_model
 
-        load_model(train.init_model, expected_kind=policy)  # a bad file fails before work
+        try:
+            load_model(train.init_model, expected_kind=policy)  # a bad file fails before work
+        except CheckpointError as exc:  # its advice is socnav-eval's --policy: not here
+            text = str(exc).split(": pass --policy")[0]
+            raise CheckpointError(f"train.init_model: {text}") from None
     stages = (
         parse_curriculum(curriculum) if curriculum else regime_stages(regime, train.rl_episodes)
     )
     if curriculum:
         train = replace(train, rl_episodes=sum(s.episodes for s in stages))
+    from socnav_mj.env_setup import resolve_env
+    from socnav_mj.learning.regimes import stage_options
+
+    for stage in stages:  # every env the run trains in resolves, before any work
+        options = stage_options(stage, policy, train.env_settings)
+        resolve_env(stage.env, options.pop("config", {}), options=options)
     if device == "cuda":
         import torch
 

@@ -49,7 +49,8 @@ class Logger:
         try:
             from torch.utils.tensorboard import SummaryWriter
 
-            self.tb = SummaryWriter(str(out / "tb"))
+            # on resume, TensorBoard hides the events the checkpoint dropped, as the CSVs do
+            self.tb = SummaryWriter(str(out / "tb"), purge_step=resume_episode)
         except ImportError:
             pass
 

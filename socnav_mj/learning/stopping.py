@@ -36,6 +36,7 @@ _requested = threading.Event()
 _shared: Any = None  # a multiprocessing Event set by the process that started this one
 _signal: int | None = None
 _signalled_at: float | None = None  # monotonic time of the first signal this process caught
+_announce = False  # say on stderr that a stop was heard (the command line's trainer)
 DUPLICATE_WINDOW_S = 1.0  # a repeat sooner than this is the same request delivered twice
 
 
@@ -109,6 +110,12 @@ def _handle(signum: int, frame: Any) -> None:
         return
     _signalled_at = now
     request_stop(signum)
+    if _announce:  # os.write: a print here could interrupt a print of the main code
+        os.write(
+            2,
+            b"\nstop requested: stopping after the current episode or validation, with a "
+            b"checkpoint (signal again to stop at once)\n",
+        )
 
 
 def install_handlers() -> None:
@@ -146,18 +153,22 @@ def signals_held() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def stop_on_signals() -> Iterator[None]:
+def stop_on_signals(*, announce: bool = False) -> Iterator[None]:
     """SIGINT and SIGTERM ask for a stop while the block runs; the previous handlers are
-    restored after it. Outside the main thread (where signals cannot be caught) it does
-    nothing."""
+    restored after it. ``announce``: say so on stderr when the first signal arrives (a
+    validation can take seconds before the stop shows). Outside the main thread (where
+    signals cannot be caught) it does nothing."""
+    global _announce
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     previous = {sig: signal.getsignal(sig) for sig in STOP_SIGNALS}
     install_handlers()
+    _announce = announce
     try:
         yield
     finally:
+        _announce = False
         for sig, handler in previous.items():
             signal.signal(sig, handler)
 

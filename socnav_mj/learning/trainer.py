@@ -124,9 +124,7 @@ class Trainer:
     # --- start: from a checkpoint, or by imitation ---------------------------------------
     def resume(self) -> None:
         """Load checkpoint.pt: weights, target, memory, optimizer, RNGs, timing, episode."""
-        ck = torch.load(self.ckpt_path, weights_only=False, map_location=self.device)
-        self.net.load_state_dict(ck["net"])
-        self.target.load_state_dict(ck["target"])
+        ck = self._read_checkpoint()
         self.memory.load_state_dict(ck["memory"])
         self.learner.reset_optimizer(self.cfg.rl_lr)
         self.learner.load_optimizer_state(ck["optimizer"])
@@ -136,6 +134,31 @@ class Trainer:
         self.start_episode, self.timing = ck["episode"], ck["timing"]  # cpu_tick adds "cpu"
         self.sampler_pending = ck.get("sampler")
         self.logger = Logger(self.out, resume_episode=self.start_episode)
+
+    def _read_checkpoint(self) -> dict:
+        """checkpoint.pt with its weights loaded; a truncated file or one of another run's
+        network is a one-line CheckpointError (nothing of this run changed yet)."""
+        from socnav_mj.policies.checkpoint import CheckpointError
+
+        try:
+            ck = torch.load(self.ckpt_path, weights_only=False, map_location=self.device)
+        except Exception as exc:  # a truncated or foreign pickle fails in many types
+            raise CheckpointError(
+                f"{self.ckpt_path} is unreadable ({type(exc).__name__}: truncated or not a "
+                "checkpoint?): restore it, or start again with --overwrite"
+            ) from None
+        keys = ("net", "target", "memory", "optimizer", "episode", "numpy_rng")
+        if not isinstance(ck, dict) or not all(k in ck for k in keys):
+            raise CheckpointError(f"{self.ckpt_path} is not a socnav-train checkpoint")
+        try:
+            self.net.load_state_dict(ck["net"])
+            self.target.load_state_dict(ck["target"])
+        except RuntimeError:
+            raise CheckpointError(
+                f"{self.ckpt_path} holds weights of another network than this run's "
+                f"{self.run.policy}: it belongs to another run"
+            ) from None
+        return ck
 
     def imitate(self) -> None:
         """ORCA demonstrations in the first stage's env, then epochs of SGD on their returns."""

@@ -7,10 +7,12 @@ run as the command line's with the same arguments.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import shutil
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -25,11 +27,86 @@ ADDED_LATER = {"standing_share": 0.0}
 config.json predates the option ran with this value (so its resume needs it set)."""
 
 
+RUN_FILES = (
+    "config.json",
+    "machines.json",
+    "il_model.pt",
+    "checkpoint.pt",
+    "checkpoint_*.pt",
+    "model.pt",
+    "train.csv",
+    "val.csv",
+    "probe.csv",
+    "timing.json",
+    "fork.json",
+    "tb",
+    "eval_*.json",
+    ".*.tmp*",
+)
+"""What a run directory may hold (globs): ``--overwrite`` clears only such a directory."""
+
+
+def foreign_entry(out: Path) -> str | None:
+    """The name of something in ``out`` that no run writes, if it is not a run directory
+    (a run's config.json names its policy): ``--overwrite`` would delete it."""
+    try:
+        saved = json.loads((out / "config.json").read_text())
+        if isinstance(saved, dict) and {"policy", "train", "stages"} <= saved.keys():
+            return None
+    except (OSError, ValueError):
+        pass
+    for entry in sorted(out.iterdir()):
+        if not any(entry.match(pattern) for pattern in RUN_FILES):
+            return entry.name
+    return None
+
+
+def _clear(out: Path) -> None:
+    """Empty a run directory, keeping the directory itself (its lock is held on it)."""
+    for entry in out.iterdir():
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
+
+
+@contextlib.contextmanager
+def exclusive_run_dir(out: Path) -> Iterator[None]:
+    """Hold ``out`` for one trainer: a second one (``--resume`` typed in another terminal
+    while the first runs) would interleave the logs and both write the checkpoint. An
+    advisory lock on the directory itself, released by the kernel when the process ends
+    (no stale lock file after a crash)."""
+    try:
+        import fcntl
+    except ImportError:  # no flock (Windows): no guard
+        yield
+        return
+    fd = os.open(out, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise SocNavError(
+                f"another trainer is running in {out}: let it finish, or stop it "
+                "(Ctrl-C) and then continue with --resume"
+            ) from None
+        yield
+    finally:
+        os.close(fd)
+
+
 def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool) -> bool:
     """Check, create or clear the run directory and write config.json; True to resume
-    from checkpoint.pt. Refuses to mix a run with other arguments or to clobber it."""
+    from checkpoint.pt. Refuses to mix a run with other arguments, to clobber it, or to
+    clear a directory that is not a run."""
     ckpt, il_model = out / "checkpoint.pt", out / "il_model.pt"
     occupied = out.exists() and any(out.iterdir())
+    foreign = foreign_entry(out) if occupied else None
+    if foreign is not None:
+        raise SocNavError(
+            f"{out} is not a training run (it holds {foreign!r}, which no run writes): "
+            "give --out a new or empty folder"
+        )
     if occupied and not (resume or overwrite):
         if not ckpt.exists():  # stopped before RL began: nothing --resume could continue
             raise SocNavError(
@@ -42,10 +119,15 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
             raise SocNavError(f"{out} has il_model.pt but no checkpoint.pt: rerun with --overwrite")
         again = "rerun with --overwrite" if occupied else "start without --resume"
         raise SocNavError(f"nothing to resume in {out} (no checkpoint.pt): {again}")
+    if resume and not (out / "config.json").exists():
+        raise SocNavError(
+            f"{out} has checkpoint.pt but no config.json, so these arguments cannot be "
+            "checked against the run's: restore config.json, or start again with --overwrite"
+        )
     if overwrite and out.exists():
-        shutil.rmtree(out)
+        _clear(out)
     out.mkdir(parents=True, exist_ok=True)
-    if resume and (out / "config.json").exists():
+    if resume:
         difference = config_difference(out, run)
         if difference is not None and difference.carries_on:
             print(
@@ -85,6 +167,10 @@ def config_difference(out: Path, run: RunConfig) -> ConfigDifference | None:
         saved = json.loads((out / "config.json").read_text())
     except FileNotFoundError:
         return None
+    except ValueError as exc:
+        raise SocNavError(f"{out}/config.json does not parse ({exc}): restore it") from None
+    if not isinstance(saved, dict) or "train" not in saved:
+        raise SocNavError(f"{out}/config.json is not a training run's config: restore it")
     # options added after a run started: that run behaved as before they existed
     saved["train"] = {**asdict(TrainConfig()), **ADDED_LATER, **saved.get("train", {})}
     now = json.loads(json.dumps(finite_or_null(to_dict(run))))  # as config.json holds it
@@ -132,8 +218,8 @@ def train(
     from socnav_mj.learning.run_log import record_machine
     from socnav_mj.learning.trainer import Trainer
 
-    record_machine(out, resumed=resume)
     trainer = Trainer(run, out, progress=progress, on_checkpoint=on_checkpoint)
+    record_machine(out, resumed=resume)  # after the Trainer has set torch's threads
     if resume:
         trainer.resume()
     else:
