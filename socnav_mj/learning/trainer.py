@@ -197,13 +197,21 @@ class Trainer:
             self.net.load_state_dict(net.state_dict())
             il_loss = 0.0
         elif len(self.memory):
-            il_loss = self.learner.epochs(
-                self.memory,
-                cfg.il_epochs,
-                cfg.batch_size,
-                self.gen,
-                before_epoch=self._stop_during_imitation,
+            bar = tqdm(  # 50 epochs take minutes, with nothing else to show
+                total=cfg.il_epochs,
+                desc="imitation epochs",
+                disable=not self.progress,
+                dynamic_ncols=True,
             )
+            with bar:
+                il_loss = self.learner.epochs(
+                    self.memory,
+                    cfg.il_epochs,
+                    cfg.batch_size,
+                    self.gen,
+                    before_epoch=self._stop_during_imitation,
+                    after_epoch=bar.update,
+                )
         else:
             il_loss = 0.0
         timing["il_sgd"] = time.perf_counter() - t0

@@ -111,9 +111,11 @@ class ValueLearner:
         batch: int,
         generator: torch.Generator,
         before_epoch: Callable[[], None] | None = None,
+        after_epoch: Callable[[], object] | None = None,
     ) -> float:
         """Imitation: full passes over the memory in shuffled minibatches;
-        ``before_epoch`` runs before each pass (the trainer's stop check)."""
+        ``before_epoch`` runs before each pass (the trainer's stop check), ``after_epoch``
+        after it (its progress bar)."""
         self.net.train()
         loss = 0.0
         for _ in range(n_epochs):
@@ -126,5 +128,7 @@ class ValueLearner:
                 total += self.step(*memory.trimmed(idx))
                 count += 1
             loss = total / max(count, 1)
+            if after_epoch is not None:
+                after_epoch()
         self.net.eval()
         return loss

@@ -33,6 +33,7 @@ def plot_runs(runs: list[Path], out: Path, *, window: int = 200) -> Path:
     axes = np.atleast_1d(axes)
     if trained:
         axes[0].sharex(axes[1])
+    windows: set[int] = set()
     for run in runs:
         label = run.name
         val = read_csv(run / "val.csv")
@@ -45,15 +46,18 @@ def plot_runs(runs: list[Path], out: Path, *, window: int = 200) -> Path:
         train = [r for r in read_csv(run / "train.csv") if int(r["episode"]) >= 0]
         if train and trained:
             ok = np.array([r["outcome"] == Outcome.SUCCESS for r in train], dtype=float)
-            k = min(window, len(ok))
+            k = min(window, max(1, len(ok) // 5))  # a short run still draws a curve
+            windows.add(k)
             rolling = np.convolve(ok, np.ones(k) / k, mode="valid")
             axes[1].plot(np.arange(k - 1, len(ok)), rolling, label=label)
-    axes[0].set(
-        title="validation (100 greedy episodes)", xlabel="RL episode", ylabel="rate", ylim=(0, 1.02)
-    )
+    counts = {_val_episodes(run) for run in runs}
+    each = f"{counts.pop()} " if len(counts) == 1 and None not in counts else ""
+    axes[0].set(title=f"validation ({each}greedy episodes)", xlabel="RL episode", ylabel="rate")
+    axes[0].set_ylim(0, 1.02)
     if trained:
+        k = f"{windows.pop()}" if len(windows) == 1 else f"up to {window}"
         axes[1].set(
-            title=f"training success (rolling {window}, with exploration)",
+            title=f"training success (rolling {k}, with exploration)",
             xlabel="RL episode",
             ylim=(0, 1.02),
         )
@@ -67,3 +71,13 @@ def plot_runs(runs: list[Path], out: Path, *, window: int = 200) -> Path:
         fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return out
+
+
+def _val_episodes(run: Path) -> int | None:
+    """Greedy episodes per validation, from the run's config.json (None if unknown)."""
+    import json
+
+    try:
+        return int(json.loads((run / "config.json").read_text())["train"]["val_episodes"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
