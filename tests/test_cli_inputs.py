@@ -462,3 +462,12 @@ def test_a_second_trainer_in_a_run_folder_is_refused(capsys, tmp_path):
         err = refused(train_cli.main, ["--out", str(out), *TRAIN], capsys, "another trainer")
     one_line(err)
     assert list(out.iterdir()) == []
+
+
+def test_an_unfinished_run_folder_is_named_as_one(tmp_path):
+    """It said 'no model at DIR/model.pt: train one with socnav-train'."""
+    from socnav_mj.policies.checkpoint import resolve_model_path
+
+    (tmp_path / "il_model.pt").write_bytes(b"")
+    with pytest.raises(CheckpointError, match="unfinished socnav-train run .*--resume.*il_model"):
+        resolve_model_path(tmp_path)

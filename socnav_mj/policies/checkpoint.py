@@ -61,6 +61,12 @@ def resolve_model_path(path: str | os.PathLike) -> Path:
         theirs = [folder / name for name in CROWDNAV_WEIGHTS if (folder / name).is_file()]
         if theirs and not p.is_file():
             p = theirs[0]
+        elif not p.is_file() and (folder / "il_model.pt").is_file():
+            raise CheckpointError(
+                f"{folder} is an unfinished socnav-train run (no model.pt yet): finish it "
+                "with its socnav-train command and --resume, or pass "
+                f"{folder / 'il_model.pt'} to evaluate its imitation model"
+            )
         elif not p.is_file() and (folder / CROWDNAV_IL_WEIGHTS).is_file():
             raise CheckpointError(
                 f"{folder} holds CrowdNav's imitation weights only (its train.py writes "
