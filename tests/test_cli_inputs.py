@@ -380,10 +380,15 @@ def test_train_never_clears_a_folder_that_is_not_a_run(flags, capsys, tmp_path):
     (out / "sub").mkdir(parents=True)
     (out / "notes.txt").write_text("keep me")
     (out / "checkpoint.pt").write_bytes(b"")  # run-like names do not make it a run
-    err = refused(train_cli.main, ["--out", str(out), *TRAIN, *flags], capsys, "not a training run")
+    message = "holds 'notes.txt', which no training run writes"
+    err = refused(train_cli.main, ["--out", str(out), *TRAIN, *flags], capsys, message)
     one_line(err)
     assert "--overwrite" not in err
     assert sorted(p.name for p in out.iterdir()) == ["checkpoint.pt", "notes.txt", "sub"]
+    # a real run's folder with the user's own files in it keeps them too
+    (out / "config.json").write_text('{"policy": "cadrl", "train": {}, "stages": []}')
+    one_line(refused(train_cli.main, ["--out", str(out), *TRAIN, *flags], capsys, message))
+    assert (out / "notes.txt").read_text() == "keep me" and (out / "sub").is_dir()
 
 
 @pytest.mark.parametrize(
@@ -414,6 +419,8 @@ def test_train_refuses_episodes_beside_a_curriculum_and_huge_seeds(capsys, tmp_p
     out = ["--out", str(tmp_path / "run")]
     stages = ["--curriculum", "SimpleCircle:orca:3"]
     one_line(refused(train_cli.main, [*out, *TRAIN, *stages], capsys, "leave --episodes out"))
+    count = ["--set", "train.rl_episodes=2", "--policy", "cadrl"]
+    one_line(refused(train_cli.main, [*out, *count, *stages], capsys, "leave train.rl_episodes"))
     big = ["--seed", str(2**64)]  # torch.manual_seed overflowed, after the run folder was made
     one_line(refused(train_cli.main, [*out, *TRAIN, *big], capsys, "integers from 0 to 2**32 - 1"))
     assert list(tmp_path.iterdir()) == []
@@ -431,7 +438,9 @@ def _run_to_resume(tmp_path):
     return out
 
 
-@pytest.mark.parametrize("kind", ["truncated", "other network", "no config.json", "bad config"])
+@pytest.mark.parametrize(
+    "kind", ["truncated", "other network", "no config.json", "bad config", "config folder"]
+)
 def test_resume_from_a_broken_run_is_one_line(kind, capsys, tmp_path):
     out = _run_to_resume(tmp_path)
     if kind == "truncated":
@@ -448,7 +457,11 @@ def test_resume_from_a_broken_run_is_one_line(kind, capsys, tmp_path):
         message = "has checkpoint.pt but no config.json"
     if kind == "bad config":
         (out / "config.json").write_text("{")
-        message = "config.json does not parse"
+        message = "config.json cannot be read"
+    if kind == "config folder":
+        (out / "config.json").unlink()
+        (out / "config.json").mkdir()
+        message = "has checkpoint.pt but no config.json"
     one_line(refused(train_cli.main, ["--out", str(out), *TRAIN, "--resume"], capsys, message))
 
 
@@ -468,6 +481,10 @@ def test_an_unfinished_run_folder_is_named_as_one(tmp_path):
     """It said 'no model at DIR/model.pt: train one with socnav-train'."""
     from socnav_mj.policies.checkpoint import resolve_model_path
 
+    (tmp_path / "config.json").write_text("{}")  # stopped during imitation
+    with pytest.raises(CheckpointError, match="unfinished socnav-train run .*--resume") as err:
+        resolve_model_path(tmp_path)
+    assert "il_model" not in str(err.value)
     (tmp_path / "il_model.pt").write_bytes(b"")
     with pytest.raises(CheckpointError, match="unfinished socnav-train run .*--resume.*il_model"):
         resolve_model_path(tmp_path)

@@ -65,11 +65,11 @@ def test_episode_views_frame_the_walls_near_the_crowd_only():
     assert scenario_extent(starts, goals, robot) == pytest.approx(1.1 * 3.6 + 1.0)
     room = [_box("north", (0.0, 5.1), (6.0, 0.1)), _box("south", (0.0, -5.1), (6.0, 0.1))]
     # the walls' parts within 3.6 + 2 m of the centre: faces at |y| = 5.2, x up to 5.6
-    assert scenario_extent(starts, goals, robot, room) == pytest.approx(5.6 + 0.3)
+    assert scenario_extent(starts, goals, robot, room) == pytest.approx(5.6 + 0.8)
     hall = [_box("far", (0.0, 12.0), (30.0, 0.15))]  # crosses the view's x range, 12 m out
     assert scenario_extent(starts, goals, robot, hall) == pytest.approx(1.1 * 3.6 + 1.0)
     long_wall = [_box("long", (0.0, 4.5), (40.0, 0.1))]  # ends far out, passes near the crowd
-    assert scenario_extent(starts, goals, robot, long_wall) == pytest.approx(5.6 + 0.3)
+    assert scenario_extent(starts, goals, robot, long_wall) == pytest.approx(5.6 + 0.8)
     inner = [_box("near", (0.0, 4.0), (1.0, 0.1))]  # within the agents' own view
     assert scenario_extent(starts, goals, robot, inner) == pytest.approx(1.1 * 3.6 + 1.0)
 

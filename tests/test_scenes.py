@@ -303,3 +303,20 @@ def test_a_robot_that_ends_a_step_in_the_wall_margin_collides_in_that_step():
             if term or trunc:
                 break
         assert info["outcome"] == "collision", speed
+
+
+def test_robot_sites_are_where_their_frame_or_body_puts_them():
+    """A site's own pos was read, so a <frame> (which the refusal of child bodies now
+    suggests) or a static body moved the obstacles but not the robot's start and goal."""
+    s = Scene.from_string(
+        xml(
+            FLOOR + '<frame pos="1 2 0" euler="0 0 90"><site name="robot_start" pos="0 -4 0"/>'
+            '</frame><body name="marks" pos="0 1 0"><site name="robot_goal" pos="0 3 0"/></body>'
+        )
+    )
+    np.testing.assert_allclose(s.site("robot_start"), [5.0, 2.0], atol=1e-12)
+    np.testing.assert_allclose(s.site("robot_goal"), [0.0, 4.0], atol=1e-12)
+    assert s.site("nowhere") is None
+    env = SocNavEnv("SimpleCircle", scene=s)
+    env.reset(seed=3)
+    np.testing.assert_allclose(env.scenario.robot_start, [5.0, 2.0], atol=1e-12)

@@ -406,14 +406,23 @@ def test_obstacles_placed_by_a_frame_are_in_every_world(tmp_path):
     path = tmp_path / "framed.xml"
     path.write_text(
         '<mujoco><worldbody><geom name="floor" type="plane" size="20 20 0.1"/>'
-        '<frame pos="0 -1.5 0" euler="0 0 30"><geom name="a" type="box" pos="0.5 0 0.5" '
-        'size="0.8 0.2 0.5"/><geom name="b" type="cylinder" pos="-1 0 0.5" size="0.3 0.5"/>'
+        '<frame name="grp" pos="0 -1.5 0" euler="0 0 30"><geom name="a" type="box" '
+        'pos="0.5 0 0.5" size="0.8 0.2 0.5"/><geom name="b" type="cylinder" pos="-1 0 0.5" '
+        'size="0.3 0.5"/><frame name="inner" pos="0 2 0" euler="0 0 45"><geom name="c" '
+        'type="box" pos="0 0 0.5" size="0.3 0.2 0.5"/></frame></frame>'
+        '<frame name="other"><geom name="d" type="box" pos="-2 2 0.5" size="0.3 0.3 0.5"/>'
         "</frame></worldbody></mujoco>"
     )
     options = {"config": {"scene": str(path)}}
     venv = SocNavVectorEnv("SimpleCircle", num_envs=2, **options)
     names = {venv.world.model.geom(i).name for i in range(venv.world.model.ngeom)}
-    assert {"w0/a", "w0/b", "w1/a", "w1/b"} <= names
+    assert {f"w{k}/{g}" for k in (0, 1) for g in "abcd"} <= names  # named frames: no clash
+    single = SocNavEnv("SimpleCircle", **options).world
+    for g in "abcd":  # each world's obstacle where the single env's is, 100 m over
+        want = single.data.geom_xpos[single.model.geom(g).id]
+        for k in (0, 1):
+            got = venv.world.data.geom_xpos[venv.world.model.geom(f"w{k}/{g}").id]
+            np.testing.assert_allclose(got - np.append(venv.world.origins[k], 0), want, atol=1e-9)
     assert_same(
         single_episodes("SimpleCircle", 2, 40, options),
         vector_episodes("SimpleCircle", 2, 40, options)[0],

@@ -7,6 +7,7 @@ their features are computed once per episode in one batched call.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -120,12 +121,17 @@ def rl_scenario(
 VAL_SEED_BASE = 0  # validation case i uses seed i
 
 
-def validate(env, planner: Planner, episodes: int) -> dict[str, float]:
-    """Greedy episodes with seeds 0..episodes-1; rates and mean time to goal."""
+def validate(
+    env, planner: Planner, episodes: int, on_episode: Callable[[], object] | None = None
+) -> dict[str, float]:
+    """Greedy episodes with seeds 0..episodes-1; rates and mean time to goal.
+    ``on_episode`` runs after each (a progress bar)."""
     outcomes, times = [], []
     policy = ValuePolicy(planner.net, planner)
     for i in range(episodes):
         ep = run_episode(env, policy, VAL_SEED_BASE + i)
+        if on_episode is not None:
+            on_episode()
         outcomes.append(ep.outcome)
         if ep.outcome == Outcome.SUCCESS:
             times.append(ep.time)

@@ -203,8 +203,9 @@ def make_run_config(
     ):
         if value is not None and key in parsed.get("train", {}):
             raise ConfigError(f"{flag} and --set train.{key} both give the count: give one")
-    if curriculum and episodes is not None:
-        raise ConfigError("--curriculum gives each stage's RL episodes: leave --episodes out")
+    if curriculum and (episodes is not None or "rl_episodes" in parsed.get("train", {})):
+        given = "--episodes" if episodes is not None else "train.rl_episodes"
+        raise ConfigError(f"--curriculum gives each stage's RL episodes: leave {given} out")
     if episodes is not None:
         train = replace(train, rl_episodes=episodes)
     if il_episodes is not None:

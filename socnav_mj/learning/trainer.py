@@ -335,9 +335,21 @@ class Trainer:
             self.validating = (k, env_name)
             return
         t0 = time.perf_counter()
-        v = validate(self.envs[self.stage_idx], self.planner, self.cfg.val_episodes)
+        with self._validation_bar() as bar:
+            v = validate(self.envs[self.stage_idx], self.planner, self.cfg.val_episodes, bar.update)
         self.timing["validation"] += time.perf_counter() - t0
         self.logger.log("val", {"episode": k, "env": env_name, **v})
+
+    def _validation_bar(self, desc: str = "validation") -> tqdm:
+        """A bar under the RL bar while a validation runs (100 greedy episodes: seconds to
+        a minute with nothing else moving); it clears when done."""
+        return tqdm(
+            total=self.cfg.val_episodes,
+            desc=desc,
+            leave=False,
+            disable=not self.progress,
+            dynamic_ncols=True,
+        )
 
     def _collect_validation(self) -> None:
         if self.validating is None or self.validator is None:
@@ -456,7 +468,8 @@ class Trainer:
         """Validate the final weights, write model.pt and timing.json; the validation rates."""
         t0 = time.perf_counter()
         env = self.envs[self.stage_idx]
-        final = validate(env, self.planner, self.cfg.val_episodes)
+        with self._validation_bar("final validation") as bar:
+            final = validate(env, self.planner, self.cfg.val_episodes, bar.update)
         self.timing["validation"] += time.perf_counter() - t0
         self.logger.log(
             "val",

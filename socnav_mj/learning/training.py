@@ -47,14 +47,8 @@ RUN_FILES = (
 
 
 def foreign_entry(out: Path) -> str | None:
-    """The name of something in ``out`` that no run writes, if it is not a run directory
-    (a run's config.json names its policy): ``--overwrite`` would delete it."""
-    try:
-        saved = json.loads((out / "config.json").read_text())
-        if isinstance(saved, dict) and {"policy", "train", "stages"} <= saved.keys():
-            return None
-    except (OSError, ValueError):
-        pass
+    """The name of something in ``out`` that no run writes (a user's notes, videos, another
+    tool's folder), which ``--overwrite`` would delete with the run."""
     for entry in sorted(out.iterdir()):
         if not any(entry.match(pattern) for pattern in RUN_FILES):
             return entry.name
@@ -104,8 +98,8 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
     foreign = foreign_entry(out) if occupied else None
     if foreign is not None:
         raise SocNavError(
-            f"{out} is not a training run (it holds {foreign!r}, which no run writes): "
-            "give --out a new or empty folder"
+            f"{out} holds {foreign!r}, which no training run writes: move it out, or give "
+            "--out a new or empty folder"
         )
     if occupied and not (resume or overwrite):
         if not ckpt.exists():  # stopped before RL began: nothing --resume could continue
@@ -119,7 +113,7 @@ def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool)
             raise SocNavError(f"{out} has il_model.pt but no checkpoint.pt: rerun with --overwrite")
         again = "rerun with --overwrite" if occupied else "start without --resume"
         raise SocNavError(f"nothing to resume in {out} (no checkpoint.pt): {again}")
-    if resume and not (out / "config.json").exists():
+    if resume and not (out / "config.json").is_file():
         raise SocNavError(
             f"{out} has checkpoint.pt but no config.json, so these arguments cannot be "
             "checked against the run's: restore config.json, or start again with --overwrite"
@@ -167,8 +161,9 @@ def config_difference(out: Path, run: RunConfig) -> ConfigDifference | None:
         saved = json.loads((out / "config.json").read_text())
     except FileNotFoundError:
         return None
-    except ValueError as exc:
-        raise SocNavError(f"{out}/config.json does not parse ({exc}): restore it") from None
+    except (OSError, ValueError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        raise SocNavError(f"{out}/config.json cannot be read ({reason}): restore it") from None
     if not isinstance(saved, dict) or "train" not in saved:
         raise SocNavError(f"{out}/config.json is not a training run's config: restore it")
     # options added after a run started: that run behaved as before they existed

@@ -61,11 +61,14 @@ def resolve_model_path(path: str | os.PathLike) -> Path:
         theirs = [folder / name for name in CROWDNAV_WEIGHTS if (folder / name).is_file()]
         if theirs and not p.is_file():
             p = theirs[0]
-        elif not p.is_file() and (folder / "il_model.pt").is_file():
+        elif not p.is_file() and any(
+            (folder / name).is_file() for name in ("il_model.pt", "checkpoint.pt", "config.json")
+        ):
+            il = folder / "il_model.pt"
             raise CheckpointError(
                 f"{folder} is an unfinished socnav-train run (no model.pt yet): finish it "
-                "with its socnav-train command and --resume, or pass "
-                f"{folder / 'il_model.pt'} to evaluate its imitation model"
+                "with its socnav-train command and --resume (or --overwrite, before RL)"
+                + (f", or pass {il} to evaluate its imitation model" if il.is_file() else "")
             )
         elif not p.is_file() and (folder / CROWDNAV_IL_WEIGHTS).is_file():
             raise CheckpointError(

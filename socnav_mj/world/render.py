@@ -295,6 +295,8 @@ class SceneRenderer:
 
 OBSTACLE_REACH = 2.0
 """m beyond the farthest start or goal within which an episode's view frames obstacles."""
+OBSTACLE_MARGIN = 0.8
+"""m of floor beyond a framed obstacle: the title line at the top stays clear of a wall."""
 
 
 def scenario_extent(
@@ -316,7 +318,7 @@ def scenario_extent(
         outline = _outline_points(o.polygon())
         near = np.abs(outline).max(axis=1) <= box
         if near.any():
-            extent = max(extent, float(np.abs(outline[near]).max()) + 0.3)
+            extent = max(extent, float(np.abs(outline[near]).max()) + OBSTACLE_MARGIN)
     return extent
 
 

@@ -194,11 +194,14 @@ class Scene:
         return [o.name for o in self.obstacles()]
 
     def site(self, name: str) -> np.ndarray | None:
-        """(x, y) of a named site (e.g. robot_start), or None."""
-        for s in self.spec.worldbody.sites:
-            if s.name == name:
-                return np.asarray(s.pos[:2], dtype=float)
-        return None
+        """(x, y) of a named site (e.g. robot_start) in the world, where its <frame> or
+        static body puts it (compiles a copy of the spec), or None."""
+        if not any(s.name == name for s in self.spec.sites):
+            return None
+        model = self.spec.compile()
+        data = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, data)
+        return np.array(data.site(name).xpos[:2], dtype=float)
 
     # -- editing --------------------------------------------------------------------------
 
