@@ -235,7 +235,12 @@ def default_workers() -> int:
 
 
 def _fmt(v: float | None, digits: int = 2) -> str:
-    return "—" if v is None else f"{v:.{digits}f}"
+    """A table cell: a dash for none, and 0.00 for a value that rounds to zero (not -0.00,
+    which a slightly negative closest distance gave)."""
+    if v is None:
+        return "—"
+    text = f"{v:.{digits}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0 else text
 
 
 def markdown_table(result: dict[str, Any], *, policy: str) -> str:

@@ -146,6 +146,9 @@ def _regular_target(path: Path, label: str) -> Path:
 
 
 def _probe_dir(folder: Path, label: str) -> None:
+    blocker = next((p for p in [folder, *folder.parents] if p.exists()), None)
+    if blocker is not None and not blocker.is_dir():  # mkdir would say "File exists"
+        raise ConfigError(f"{label}: cannot write into {folder} ({blocker} is a file)")
     try:
         folder.mkdir(parents=True, exist_ok=True)
         fd, probe = tempfile.mkstemp(dir=folder, prefix=".write-check-")

@@ -488,3 +488,30 @@ def test_an_unfinished_run_folder_is_named_as_one(tmp_path):
     (tmp_path / "il_model.pt").write_bytes(b"")
     with pytest.raises(CheckpointError, match="unfinished socnav-train run .*--resume.*il_model"):
         resolve_model_path(tmp_path)
+
+
+def test_eval_names_learned_policies_huge_episode_seeds_and_file_parents(capsys, tmp_path):
+    run = ["--env", "SimpleCircle", "--episodes", "1", "--workers", "1", "--no-progress"]
+    one_line(
+        refused(eval_cli.main, ["--policy", "sarl", *run], capsys, "give its weights with --model")
+    )
+    seeds = [
+        "--policy",
+        "orca",
+        "--env",
+        "SimpleCircle",
+        "--episodes",
+        "2",
+        "--seed",
+        str(2**32 - 1),
+    ]
+    one_line(refused(eval_cli.main, seeds, capsys, "reaches seed 4294967296"))
+    (tmp_path / "afile").write_text("")
+    target = ["--json", str(tmp_path / "afile" / "y.json"), "--policy", "orca", *run]
+    one_line(refused(eval_cli.main, target, capsys, "afile is a file"))  # said "File exists"
+
+
+def test_table_cells_never_show_minus_zero():
+    from socnav_mj.evaluation import _fmt
+
+    assert (_fmt(-0.001), _fmt(-0.004), _fmt(-0.006), _fmt(None)) == ("0.00", "0.00", "-0.01", "—")

@@ -120,7 +120,8 @@ def test_socnav_eval_outcomes_only_keeps_the_metrics_and_one_letter_per_episode(
     "args,message",
     [
         (["--env", "SimpleCirc"], "unknown environment 'SimpleCirc' (did you mean 'SimpleCircle'"),
-        (["--policy", "sarl"], "unknown policy 'sarl'"),
+        (["--policy", "sarl"], "policy 'sarl' is learned: give its weights with --model"),
+        (["--policy", "sarll"], "unknown policy 'sarll'"),
         (["--set", "scenario.n_humens=3"], "did you mean 'scenario.n_humans'"),
         (["--env", "SimpleCircle", "--set", "scenario.n_humans=-4"], "n_humans must be >= 0"),
         (

@@ -598,3 +598,19 @@ def test_an_undefined_time_is_one_dash_in_the_tables():
     assert "12.50 ± 1.2" in _measured(row)
     row.update(danger_distance_spread=None)  # summaries written before the spread existed
     assert [c.strip() for c in _measured(row).split("|")][5] == "0.05"
+
+
+def test_a_trial_another_process_trains_is_skipped_untouched(tmp_path):
+    """A second sweep on the same OUT resumed the first one's trial while it trained: two
+    trainers appended to one train.csv (episodes 100-300 twice) and both wrote the
+    checkpoint."""
+    from socnav_mj.learning.training import exclusive_run_dir
+
+    settings = sweep.Settings(out=str(tmp_path), suites=("original",), episodes=2, il_episodes=1)
+    trial = sweep.Trial("cadrl", "baseline")
+    folder = sweep.model_dir(trial, settings)
+    folder.mkdir(parents=True)
+    with exclusive_run_dir(folder):  # the first sweep's worker, training it
+        res = sweep.run_trial(trial, settings)
+    assert res == {"trial": trial.name, "state": "skipped: another process is training it"}
+    assert list(folder.iterdir()) == []

@@ -16,6 +16,7 @@ from pathlib import Path
 from socnav_mj import evaluation, presets
 from socnav_mj.cli.common import (
     MODEL_HELP,
+    SEED_LIMIT,
     Parser,
     add_goal_horizon,
     check_kinematics,
@@ -122,6 +123,11 @@ def main(argv: list[str] | None = None) -> int:
         raise ConfigError("--outcomes-only needs --json PATH")
     if args.episodes < 1:
         raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.seed + args.episodes > SEED_LIMIT:
+        raise ConfigError(
+            f"--seed {args.seed} with {args.episodes} episodes reaches seed "
+            f"{args.seed + args.episodes - 1}: episode seeds go up to 2**32 - 1"
+        )
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
     if args.video is not None and not args.video:
@@ -166,7 +172,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     title = suite if suite else tasks[0].label
     print(
-        f"\n{args.policy} on {title}: {args.episodes} episodes per env, seeds "
+        f"\n{args.policy} on {title}: {args.episodes} "
+        f"episode{'s' if args.episodes != 1 else ''} per env, seeds "
         f"{args.seed}..{args.seed + args.episodes - 1}\n"
     )
     table = evaluation.social_table if args.metrics == "social" else evaluation.markdown_table

@@ -64,29 +64,37 @@ def _clear(out: Path) -> None:
             entry.unlink()
 
 
-@contextlib.contextmanager
-def exclusive_run_dir(out: Path) -> Iterator[None]:
+def lock_run_dir(out: Path) -> int | None:
     """Hold ``out`` for one trainer: a second one (``--resume`` typed in another terminal
-    while the first runs) would interleave the logs and both write the checkpoint. An
-    advisory lock on the directory itself, released by the kernel when the process ends
-    (no stale lock file after a crash)."""
+    while the first runs, a second sweep on the same OUT) would interleave the logs and
+    both write the checkpoint. An advisory lock on the directory itself, which the kernel
+    releases when the process ends (no stale lock file after a crash); the descriptor to
+    close to release it, None where there is no flock (Windows: no guard)."""
     try:
         import fcntl
-    except ImportError:  # no flock (Windows): no guard
-        yield
-        return
+    except ImportError:
+        return None
     fd = os.open(out, os.O_RDONLY)
     try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise SocNavError(
-                f"another trainer is running in {out}: let it finish, or stop it "
-                "(Ctrl-C) and then continue with --resume"
-            ) from None
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise SocNavError(
+            f"another trainer is running in {out}: let it finish, or stop it "
+            "(Ctrl-C) and then continue with --resume"
+        ) from None
+    return fd
+
+
+@contextlib.contextmanager
+def exclusive_run_dir(out: Path) -> Iterator[None]:
+    """``lock_run_dir`` for the block."""
+    fd = lock_run_dir(out)
+    try:
         yield
     finally:
-        os.close(fd)
+        if fd is not None:
+            os.close(fd)
 
 
 def prepare_run_dir(out: Path, run: RunConfig, *, resume: bool, overwrite: bool) -> bool:

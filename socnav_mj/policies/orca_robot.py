@@ -74,4 +74,11 @@ def make_policy(spec: str, *, dt: float = 0.25) -> OrcaRobotPolicy:
 
     if spec == "orca":
         return OrcaRobotPolicy(dt=dt)
+    from socnav_mj.study import PolicyKind
+
+    if spec in {k.value for k in PolicyKind}:  # a learned policy: its weights are a model
+        raise ConfigError(
+            f"policy {spec!r} is learned: give its weights with --model (a run folder, a "
+            "model file or a shipped name such as cd-sarl); --policy names only 'orca'"
+        )
     raise ConfigError(f"unknown policy {spec!r}{suggest(spec, ['orca'])}")

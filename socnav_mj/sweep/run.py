@@ -8,6 +8,7 @@ import concurrent.futures as cf
 import contextlib
 import functools
 import json
+import os
 import time
 import traceback
 from collections.abc import Callable
@@ -82,16 +83,43 @@ def fork_ready(trial: Trial, settings: Settings, plan: dict[Trial, tuple[Trial, 
     return snapshot_path(model_dir(donor, settings), at).exists()
 
 
+BUSY = "busy"
+"""``train_trial``'s state for a trial another process is training (a second sweep on the
+same OUT, or socnav-train on its folder): skipped, neither trained nor evaluated here."""
+
+
 def train_trial(
     trial: Trial,
     settings: Settings,
     fork: tuple[Trial, int] | None = None,
     keep: tuple[int, ...] = (),
 ) -> str:
-    """Train unless a model exists: 'done', 'resumed', 'forked' or 'trained'. ``fork``
-    (donor, episode) starts from the donor's kept checkpoint when it has one; ``keep``
-    lists the episodes whose checkpoints this run keeps for its recipients. The log is
-    ``OUT/<trial>.log``; a failure raises with its last line."""
+    """Train unless a model exists: 'done', 'resumed', 'forked' or 'trained' (``BUSY``
+    while another process holds the trial's folder). ``fork`` (donor, episode) starts from
+    the donor's kept checkpoint when it has one; ``keep`` lists the episodes whose
+    checkpoints this run keeps for its recipients. The log is ``OUT/<trial>.log``; a
+    failure raises with its last line."""
+    from socnav_mj.learning.training import lock_run_dir
+
+    run_dir = model_dir(trial, settings)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        fd = lock_run_dir(run_dir)
+    except SocNavError:  # two trainers in one folder interleaved its logs
+        return BUSY
+    try:
+        return _train_held_trial(trial, settings, fork, keep)
+    finally:
+        if fd is not None:
+            os.close(fd)
+
+
+def _train_held_trial(
+    trial: Trial,
+    settings: Settings,
+    fork: tuple[Trial, int] | None,
+    keep: tuple[int, ...],
+) -> str:
     from socnav_mj.learning.training import (
         fork_run,
         keep_checkpoint,
@@ -275,6 +303,8 @@ def run_trial(
         state = "evaluated"
     else:
         state = train_trial(trial, settings, fork, keep)
+        if state == BUSY:
+            return {"trial": trial.name, "state": "skipped: another process is training it"}
     evaluate_trial(trial, settings)
     if stop_requested() and not is_evaluated(trial, settings):  # stopped between suites
         state = "stopped before its evaluation was done (the model is trained)"
