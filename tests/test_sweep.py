@@ -227,19 +227,29 @@ def test_replay_check_counts_differing_outcome_letters(tmp_path):
     shipped.mkdir(parents=True)
     ref = {"episodes": 10, "seed": 1000, "outcomes": {"A": "ST", "B": ""}}
     (shipped / "eval_diverse-4.json").write_text(json.dumps(ref))
-    assert sweep.replay_check(t, settings) == (1, [])
+    assert sweep.replay_check(t, settings) == (1, [], [])
     (shipped / "eval_diverse-4.json").write_text(json.dumps({**ref, "outcomes": {"A": "CT"}}))
-    assert sweep.replay_check(t, settings) == (1, ["eval_diverse-4.json A: 1 of 2 episodes differ"])
+    one = ["eval_diverse-4.json A: 1 of 2 episodes differ"]
+    assert sweep.replay_check(t, settings) == (1, one, [])
+    # 20 shipped, 10 played again: the shipped ones' first test cases are compared
+    longer = {**ref, "episodes": 20, "outcomes": {"A": "STSSCS"}}
+    (shipped / "eval_diverse-4.json").write_text(json.dumps(longer))
+    first = ["eval_diverse-4.json: the first 10 of 20 episodes"]
+    assert sweep.replay_check(t, settings) == (1, [], first)
+    (shipped / "eval_diverse-4.json").write_text(json.dumps({**longer, "outcomes": {"A": "SS"}}))
+    assert sweep.replay_check(t, settings) == (1, one, first)
+    (shipped / "eval_diverse-4.json").write_text(json.dumps({**ref, "episodes": 5}))
+    assert sweep.replay_check(t, settings) == (0, [], [])  # more played than shipped
     (shipped / "eval_diverse-4.json").write_text(json.dumps({**ref, "seed": 7}))
-    assert sweep.replay_check(t, settings) == (0, [])  # other episodes: nothing to compare
+    assert sweep.replay_check(t, settings) == (0, [], [])  # other episodes: nothing to compare
     # the shipped summary copied back (same evaluation, same wall_s) is no replay
     again = sweep.eval_path(t, settings, "diverse-4", None)
     doc = json.loads(again.read_text())
     again.write_text(json.dumps({**doc, "wall_s": 3.5}))
     (shipped / "eval_diverse-4.json").write_text(json.dumps({**ref, "wall_s": 3.5}))
-    assert sweep.replay_check(t, settings) == (0, [])
+    assert sweep.replay_check(t, settings) == (0, [], [])
     (shipped / "eval_diverse-4.json").write_text(json.dumps({**ref, "wall_s": 4.0}))
-    assert sweep.replay_check(t, settings) == (1, [])
+    assert sweep.replay_check(t, settings) == (1, [], [])
 
 
 def _stoppable_sweep_args(out: Path) -> list[str]:

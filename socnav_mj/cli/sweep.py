@@ -278,10 +278,12 @@ def run_eval_only(
         for t in trials:
             try:
                 sweep.evaluate_trial(t, settings, executor=pool, progress=progress)
-                compared, diffs = sweep.replay_check(t, settings)
+                compared, diffs, partial = sweep.replay_check(t, settings)
                 same = f", {compared} suite(s) replay the shipped outcomes" if compared else ""
                 if diffs:
                     same = f", DIFFERS from the shipped outcomes: {'; '.join(diffs)}"
+                if partial:
+                    same += f" ({'; '.join(partial)})"
                 print(f"{t.name}: evaluated{same}", flush=True)
             except SocNavError as exc:  # one broken model must not stop the others
                 failures.append(f"{t.name}: {str(exc).splitlines()[0]}")

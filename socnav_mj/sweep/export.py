@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import NamedTuple
 
 from socnav_mj.evaluation import outcome_string, with_outcome_letters
 from socnav_mj.files import copy_atomic, write_json_atomic
@@ -56,33 +57,45 @@ def export_models(all_trials: list[Trial], settings: Settings, dest: str | Path)
     return written
 
 
-def replay_check(trial: Trial, settings: Settings) -> tuple[int, list[str]]:
+class Replay(NamedTuple):
+    compared: int
+    """Suites whose outcomes were compared."""
+    diffs: list[str]
+    """One line per environment whose outcomes differ."""
+    partial: list[str]
+    """Suites compared on their first episodes only (an evaluation with fewer episodes)."""
+
+
+def replay_check(trial: Trial, settings: Settings) -> Replay:
     """Compare an ``--eval-only`` evaluation with the outcome letters shipped beside the
-    model (same episodes and seed): (suites compared, one line per differing env). Equal
-    letters mean this machine replays the sweep's episodes; a difference is reported, not
-    raised, since another CPU's floating point may legitimately fork a trajectory. A summary
-    that is the shipped one itself (copied: same ``wall_s``, or no per-episode records) is
-    not a replay and is not counted."""
-    compared, diffs = 0, []
+    model (same seed; fewer episodes compare the shipped ones' first, the same test cases).
+    Equal letters mean this machine replays the sweep's episodes; a difference is reported,
+    not raised, since another CPU's floating point may legitimately fork a trajectory. A
+    summary that is the shipped one itself (copied: same ``wall_s``, or no per-episode
+    records) is not a replay and is not counted."""
+    compared, diffs, partial = 0, [], []
     for path in sorted(eval_dir(trial, settings).glob("eval_*.json")):
         shipped = model_dir(trial, settings) / path.name
         if not shipped.exists() or shipped.resolve() == path.resolve():
             continue
         ref = json.loads(shipped.read_text())
         doc = json.loads(path.read_text())
-        if "outcomes" not in ref or (ref.get("episodes"), ref.get("seed")) != (
-            doc.get("episodes"),
-            doc.get("seed"),
-        ):
+        mine, theirs_n = doc.get("episodes"), ref.get("episodes")
+        if "outcomes" not in ref or ref.get("seed") != doc.get("seed"):
+            continue
+        if not (isinstance(mine, int) and isinstance(theirs_n, int) and mine <= theirs_n):
             continue
         same_run = doc.get("wall_s") is not None and doc.get("wall_s") == ref.get("wall_s")
         if "per_episode" not in doc or same_run:
             continue  # the shipped evaluation itself, not a second play of its episodes
         compared += 1
+        if mine < theirs_n:
+            partial.append(f"{path.name}: the first {mine} of {theirs_n} episodes")
         for env, eps in doc.get("per_episode", {}).items():
-            ours, theirs = outcome_string(eps), ref["outcomes"].get(env, "")
+            ours, full = outcome_string(eps), ref["outcomes"].get(env, "")
+            theirs = full[: len(ours)] if mine < theirs_n else full
             n = sum(a != b for a, b in zip(ours, theirs, strict=False))
             n += abs(len(ours) - len(theirs))
             if n:
                 diffs.append(f"{path.name} {env}: {n} of {len(ours)} episodes differ")
-    return compared, diffs
+    return Replay(compared, diffs, partial)
