@@ -420,7 +420,8 @@ def test_sweep_trains_evaluates_and_never_retrains(tmp_path):
     assert (out / "d-cadrl-s0" / "model.pt").exists()
     # ship them, then regenerate the table from the shipped weights alone
     r = cli(*args, "--export", str(tmp_path / "models"))  # not evaluated on simple, diverse-4
-    assert r.returncode == 0 and "0 models exported, 2 not trained and evaluated" in r.stdout
+    gap = "0 models exported; trained models not evaluated on suite(s) diverse-4 simple"
+    assert r.returncode == 0 and gap in r.stdout, r.stdout
     r = cli(*args, "--export", str(tmp_path / "models"), "--suites", "original")
     assert r.returncode == 0 and "2 models exported" in r.stdout, r.stderr
     assert sorted(p.name for p in (tmp_path / "models").iterdir()) == ["bl-cadrl", "d-cadrl"]

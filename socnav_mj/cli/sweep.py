@@ -291,6 +291,27 @@ def run_eval_only(
     return failures
 
 
+def _export_gaps(trials: list[sweep.Trial], settings: sweep.Settings, done: list) -> str:
+    """What kept the other trials from export: no model yet, or a model without a summary
+    of some of ``--suites`` (often an export not given the sweep's own --suites)."""
+    untrained, unevaluated = 0, set()
+    for t in trials:
+        if not (sweep.model_dir(t, settings) / "model.pt").exists():
+            untrained += 1
+            continue
+        for suite in settings.suites:
+            if not sweep.eval_path(t, settings, suite, None).exists():
+                unevaluated.add(suite)
+    parts = [f"{untrained} not trained yet"] if untrained else []
+    if unevaluated:
+        names = " ".join(sorted(unevaluated))
+        parts.append(
+            f"trained models not evaluated on suite(s) {names} (give --export the sweep's "
+            "own --suites, or evaluate them)"
+        )
+    return f"; {', '.join(parts)}" if parts and len(done) < len(trials) else ""
+
+
 def _ray_trial(config: dict, settings: sweep.Settings) -> None:
     from ray import tune
 
@@ -359,9 +380,7 @@ def main(argv: list[str] | None = None) -> int:
         done = sweep.export_models(trials, settings, args.export)
         for d in done:
             print(f"exported {d}")
-        missing = len(trials) - len(done)
-        later = f", {missing} not trained and evaluated yet" if missing else ""
-        print(f"{len(done)} models exported{later}")
+        print(f"{len(done)} models exported{_export_gaps(trials, settings, done)}")
         return 0
     if not args.eval_only:
         for t in trials:  # every bad hyper-parameter fails here, before any work
