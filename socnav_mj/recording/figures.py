@@ -236,6 +236,10 @@ def generalization_bars(
             errs = [c["success_std"] if c and len(c["seeds"]) > 1 else 0.0 for c in cells]
             offset = (k - (len(bars) - 1) / 2) * width
             ax.bar(x + offset, vals, width, yerr=errs, color=colour, label=label)
+        for i, p in enumerate(policies):  # an empty slot would read as a success of 0
+            if not any(by.get((regime, p, suite, h)) for suite, h, _, _ in bars):
+                ax.text(i, 0.03, "not run", ha="center", va="bottom", rotation=90,
+                        fontsize=8, color="#777777")  # fmt: skip
         study = [(i, (reference or {}).get((regime, p))) for i, p in enumerate(policies)]
         study = [(i, v) for i, v in study if v is not None]
         if study:
