@@ -18,7 +18,7 @@ import numpy as np
 
 from socnav_mj.errors import ConfigError
 from socnav_mj.files import write_bytes_atomic
-from socnav_mj.types import Outcome
+from socnav_mj.types import HumanModel, Outcome
 
 
 @dataclass
@@ -181,6 +181,15 @@ def check_consistent(traj: Trajectory) -> None:
         raise ValueError(f"unknown outcome {traj.outcome!r}")
     if not (np.isfinite(traj.dt) and traj.dt > 0):
         raise ValueError(f"dt must be a positive number of seconds, got {traj.dt}")
+    for name in ("robot_start", "robot_goal", "robot_pos", "robot_vel", "human_pos", "human_vel"):
+        if not np.isfinite(getattr(traj, name)).all():
+            raise ValueError(f"{name} holds NaN or infinite values")
+    radii = np.append(traj.human_radii, traj.robot_radius)
+    if not (np.isfinite(radii).all() and (radii > 0).all()):
+        raise ValueError("radii must be positive numbers of metres")
+    known = {int(m) for m in HumanModel}
+    if not {int(m) for m in np.unique(traj.human_models)} <= known:
+        raise ValueError(f"human_models holds codes other than {sorted(known)}")
 
 
 def load(path: str | os.PathLike) -> Trajectory:
@@ -200,4 +209,6 @@ def load(path: str | os.PathLike) -> Trajectory:
     # the same to the user, so all are one error
     except Exception as exc:
         reason = " ".join(str(exc).split()) or type(exc).__name__
+        if "allow_pickle" in reason:  # numpy's advice to unpickle a foreign file: not ours
+            reason = "not an .npz archive of arrays"
         raise ConfigError(f"{path} is not a socnav_mj trajectory file ({reason})") from None

@@ -143,6 +143,10 @@ def test_render_refuses_bad_option_values(argv, option, tmp_path, replay, no_wor
         (["--out", "{d}/afile"], "cannot write into"),
         (["--replay", "{x}", "--out", "{d}/afile"], "cannot write into"),
         (["--replay", "{x}", "--out", "{d}/v", "--draw-lidar"], "holds no lidar scan"),
+        (  # drew no beams and exited 0
+            ["--replay", "{x}", "--out", "{d}/v", "--draw-lidar", "--camera", "follow"],
+            "--draw-lidar draws the beams in the top view",
+        ),
         (["--replay", "{x}", "--out", "{d}/v", "--model", "cd-sarl"], "--model does not apply"),
         (
             ["--replay", "{x}", "--still", "{d}/r.png", "--seed", "5", "--env", "LargeCircle"],

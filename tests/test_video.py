@@ -58,6 +58,29 @@ def test_trajectory_round_trip_without_mujoco(tmp_path, traj):
         trajectory.load(tmp_path / "bad.npz")
 
 
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("human_pos", np.nan, "human_pos holds NaN or infinite values"),
+        ("human_models", 9, r"human_models holds codes other than \[0, 1\]"),
+        ("human_radii", -0.3, "radii must be positive"),
+    ],
+)
+def test_a_file_with_impossible_values_is_refused_on_load(tmp_path, traj, field, value, message):
+    """They loaded, then crashed a replay (PIL's NaN to int, 'not a valid HumanModel') or
+    drew discs of negative radius."""
+    import dataclasses
+
+    bad = getattr(traj, field).copy()
+    bad.flat[-1] = value
+    path = dataclasses.replace(traj, **{field: bad}).save(tmp_path / "bad.npz")
+    with pytest.raises(SocNavError, match=message):
+        trajectory.load(path)
+    (tmp_path / "video.mp4").write_bytes(b"\x00\x00\x00\x18ftypmp42")  # no npz at all
+    with pytest.raises(SocNavError, match=r"not a socnav_mj trajectory file \(not an .npz"):
+        trajectory.load(tmp_path / "video.mp4")
+
+
 def test_replay_puts_bodies_where_they_were(gl, traj):
     frames = gl.replay_frames(traj, width=320, height=240)
     first = next(frames)
@@ -152,6 +175,24 @@ def test_trajectory_figure(tmp_path, traj):
 
     out = trajectory_figure(traj, tmp_path / "traj.png")
     assert out.stat().st_size > 10_000
+
+
+def test_a_trajectory_figure_shows_a_goal_the_episode_never_neared(tmp_path, traj):
+    """The axes came from the recorded positions alone: an episode that ended early left
+    its goal star outside them."""
+    import dataclasses
+
+    import imageio.v3 as iio
+
+    from socnav_mj.recording.figures import trajectory_figure
+
+    def green_star(t):
+        img = iio.imread(trajectory_figure(t, tmp_path / "f.png")).astype(int)
+        return ((img[..., 1] > 100) & (img[..., 0] < 60) & (img[..., 2] < 60)).sum()
+
+    far = float(np.abs(np.concatenate([traj.robot_pos, traj.human_pos.reshape(-1, 2)])).max())
+    assert green_star(traj) > 20
+    assert green_star(dataclasses.replace(traj, robot_goal=np.array([0.0, far + 3.0]))) > 20
 
 
 def test_trajectory_figures_draw_the_last_state_and_exact_times():

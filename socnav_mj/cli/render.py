@@ -89,7 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--draw-lidar",
         action="store_true",
-        help="draw the robot's lidar beams (new episodes record the scan)",
+        help="draw the robot's lidar beams in the top view (new episodes record the scan)",
     )
     p.add_argument(
         "--time", type=finite_float, help="with --replay --still: seconds into the episode"
@@ -121,6 +121,10 @@ def main(argv: list[str] | None = None) -> int:
         raise ConfigError("--time picks the frame of a --still from a --replay: give both")
     if args.still is None and args.out is None:
         raise ConfigError("--out DIR is required for videos (or --still FILE for an image)")
+    if args.draw_lidar and args.camera != "top":
+        raise ConfigError(
+            f"--draw-lidar draws the beams in the top view: leave --camera {args.camera} out"
+        )
     traj = None if args.replay is None else trajectory.load(args.replay)
     if traj is not None and args.draw_lidar and "lidar" not in traj.extras:
         raise ConfigError(

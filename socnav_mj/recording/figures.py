@@ -108,7 +108,8 @@ def trajectory_figure(traj, out: str | Path, *, every_s: float = 1.0, title: str
                     zorder=2,
                 )
     ax.plot(*traj.robot_goal, marker="*", color="green", ms=14, zorder=6)
-    points = [traj.robot_pos, traj.human_pos.reshape(-1, 2), *(o.polygon() for o in obstacles)]
+    points = [traj.robot_pos, traj.human_pos.reshape(-1, 2), traj.robot_goal[None]]
+    points += [o.polygon() for o in obstacles]  # the goal too: an episode may end short of it
     lim = np.abs(np.concatenate(points)).max() + (0.3 if obstacles else 1.0)
     ax.set(
         xlim=(-lim, lim),
@@ -184,12 +185,22 @@ def value_heatmap(
             f", value {np.nanmax(values):.3f}",
             fontsize=9,
         )
-        ax.set_yticks(speeds)
-        ax.set_yticklabels([f"{s:.2f}" for s in speeds], fontsize=6)
+        ax.set_yticks(speeds)  # the inner rings crowd: label every other speed
+        ax.set_yticklabels(
+            [
+                f"{s:.2f}" if i % 2 == 0 or i == len(speeds) - 1 else ""
+                for i, s in enumerate(speeds)
+            ],
+            fontsize=6,
+        )
         ax.set_ylim(0, r_edges[-1])
-    fig.colorbar(mesh, ax=fig.axes, shrink=0.8, label="r + gamma_bar V(s')")
+    # pad: clear of the 0 deg label; the suptitle above the panels' two-line titles (the
+    # tight bounding box keeps it in the file)
+    fig.colorbar(
+        mesh, ax=fig.axes, shrink=0.8, pad=max(0.05, 0.12 / n), label="r + gamma_bar V(s')"
+    )
     if suptitle:
-        fig.suptitle(suptitle, fontsize=10)
+        fig.suptitle(suptitle, fontsize=10, y=1.04)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110, bbox_inches="tight")
