@@ -90,6 +90,7 @@ class VideoPlan:
         from socnav_mj.trajectory import file_stem
 
         name = file_stem(task.env_name, policy_name, traj.seed, traj.outcome)
+        traj.meta["policy"] = policy_name  # as socnav-render's recordings name it
         traj.save(Path(self.out) / f"{name}.npz")
         frames = render.replay_frames(traj, title=f"{task.label}  {policy_name}  seed {traj.seed}")
         render.write_video(frames, Path(self.out) / f"{name}.mp4")

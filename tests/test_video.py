@@ -288,6 +288,9 @@ def test_eval_saves_videos_of_collisions_and_every_nth(gl, tmp_path):
         if (e["seed"] - 1000) % 2 == 0 or e["outcome"] == "collision"
     }
     assert {p.name for p in tmp_path.glob("*.mp4")} == expected
+    recordings = sorted(tmp_path.glob("*.npz"))
+    assert len(recordings) == len(expected)  # each video's recording names its policy
+    assert all(trajectory.load(p).meta["policy"] == "orca" for p in recordings)
 
 
 def test_lidar_beams_are_drawn_from_the_recorded_scan(gl, traj):
