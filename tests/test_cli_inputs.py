@@ -515,3 +515,15 @@ def test_table_cells_never_show_minus_zero():
     from socnav_mj.evaluation import _fmt
 
     assert (_fmt(-0.001), _fmt(-0.004), _fmt(-0.006), _fmt(None)) == ("0.00", "0.00", "-0.01", "—")
+
+
+def test_render_and_sweep_refuse_episode_seeds_past_the_limit(capsys, tmp_path):
+    from socnav_mj.cli import render as render_cli
+
+    last = str(2**32 - 1)
+    out = ["--out", str(tmp_path / "o")]
+    message = "reaches seed 4294967296"
+    one_line(refused(render_cli.main, ["--seed", last, "--episodes", "2", *out], capsys, message))
+    sweep = ["--eval-only", "--eval-seed", last, "--eval-episodes", "2", *out]
+    one_line(refused(sweep_cli.main, sweep, capsys, message))
+    assert list(tmp_path.iterdir()) == []

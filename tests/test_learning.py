@@ -390,6 +390,41 @@ def _stop_once_rl_runs(out, sig, *args, group=False):
     return proc.returncode, stderr
 
 
+def test_a_second_ctrl_c_stops_at_once_and_says_how_to_go_on(tmp_path):
+    """The first Ctrl-C lands at the start of a long validation, which it waits for; the
+    second, 1.2 s later, stops at once (exit 130) and names the way on: the run has a
+    periodic checkpoint at episode 2, so --resume."""
+    import signal
+    import time
+
+    args = ["--policy", "cadrl", *TINY, "--episodes", "30", "--set", "train.val_episodes=150"]
+    args += ["--set", "train.val_interval=3", "--set", "train.checkpoint_interval=2"]
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "socnav_mj.cli.train", "--out", str(out), *args],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    log = out / "train.csv"
+    while proc.poll() is None:  # episodes 0-2 logged: the validation before 3 is running
+        rows = list(csv.DictReader(log.open())) if log.exists() else []
+        if sum(int(r["episode"]) >= 0 for r in rows) >= 3:
+            break
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    time.sleep(1.2)  # past the window in which a repeat is the same request (stopping.py)
+    proc.send_signal(signal.SIGINT)
+    stderr = proc.communicate(timeout=120)[1]
+    assert proc.returncode == 130 and not (out / "model.pt").exists(), stderr
+    assert "stop requested: stopping after the current episode" in stderr
+    assert stderr.strip().splitlines()[-1] == (
+        "interrupted at once; continue with the same arguments and --resume (from its last "
+        "periodic checkpoint)"
+    )
+    assert torch.load(out / "checkpoint.pt", weights_only=False)["episode"] == 2
+
+
 @pytest.mark.parametrize("sig_name, overlap", [("SIGINT", True), ("SIGTERM", False)])
 def test_a_stop_request_checkpoints_the_running_episode_and_resumes_exactly(
     tmp_path, sig_name, overlap

@@ -5,10 +5,11 @@ learning curve and an evaluation on a suite (default Diverse-4) like any other p
     python train/sb3_ppo.py --out runs/ppo --steps 200000          # SimpleCircle, 20 slots
     python train/sb3_ppo.py --out runs/ppo --steps 0                # evaluate runs/ppo again
 
-Writes OUT/ppo.zip (atomically), OUT/monitor.csv (one row per training episode),
-OUT/progress.csv (Stable-Baselines3's own log, one row per rollout), OUT/curve.png (episode
-return and success, rolling mean) and OUT/eval_<suite>.json. A progress bar runs on a
-terminal.
+Writes OUT/ppo.zip (atomically), OUT/monitor.csv (one row per training episode, merged
+from the per-env OUT/monitor_<i>.monitor.csv), OUT/progress.csv (Stable-Baselines3's own
+log, one row per rollout), OUT/curve.png (episode return and success, rolling mean) and
+OUT/eval_<suite>.json. A progress bar runs on a terminal. PPO trains whole rollouts of
+2048 steps per env, so --steps rounds up to a multiple of 2048 x --n-envs.
 The robot sees its ``--slots`` nearest humans (20: Diverse-4's largest crowd), in CrowdNav's
 robot-centric features (socnav_mj.wrappers.RobotFrame), and acts in the goal frame.
 """
@@ -185,7 +186,8 @@ def main(argv: list[str] | None = None) -> int:
     agg = res["aggregate"]
     print(
         f"{args.suite}: success {agg['success']:.2f}, collision {agg['collision']:.2f}, "
-        f"timeout {agg['timeout']:.2f} ({args.eval_episodes} episodes per environment)"
+        f"timeout {agg['timeout']:.2f} ({args.eval_episodes} "
+        f"episode{'s' if args.eval_episodes != 1 else ''} per environment)"
     )
     print(json.dumps({e: round(v["success"], 2) for e, v in res["envs"].items()}))
     return 0

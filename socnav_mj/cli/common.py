@@ -127,12 +127,24 @@ def seed_arg(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid seed {text!r}: give an integer >= 0") from None
+        raise argparse.ArgumentTypeError(
+            f"invalid seed {text!r}: give an integer from 0 to 2**32 - 1"
+        ) from None
     if not 0 <= value < SEED_LIMIT:
         raise argparse.ArgumentTypeError(
             f"invalid seed {value}: seeds are integers from 0 to 2**32 - 1"
         )
     return value
+
+
+def check_episode_seeds(first: int, episodes: int, flag: str = "--seed") -> None:
+    """Episode i plays seed ``first + i``: the last one must stay below ``SEED_LIMIT`` too."""
+    last = first + episodes - 1
+    if last >= SEED_LIMIT:
+        raise ConfigError(
+            f"{flag} {first} with {episodes} episodes reaches seed {last}: episode seeds go "
+            "up to 2**32 - 1"
+        )
 
 
 def finite_float(text: str) -> float:

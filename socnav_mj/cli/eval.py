@@ -16,9 +16,9 @@ from pathlib import Path
 from socnav_mj import evaluation, presets
 from socnav_mj.cli.common import (
     MODEL_HELP,
-    SEED_LIMIT,
     Parser,
     add_goal_horizon,
+    check_episode_seeds,
     check_kinematics,
     env_name_from_id,
     one_line_errors,
@@ -123,11 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         raise ConfigError("--outcomes-only needs --json PATH")
     if args.episodes < 1:
         raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
-    if args.seed + args.episodes > SEED_LIMIT:
-        raise ConfigError(
-            f"--seed {args.seed} with {args.episodes} episodes reaches seed "
-            f"{args.seed + args.episodes - 1}: episode seeds go up to 2**32 - 1"
-        )
+    check_episode_seeds(args.seed, args.episodes)
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
     if args.video is not None and not args.video:

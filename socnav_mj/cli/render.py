@@ -23,6 +23,7 @@ from socnav_mj.cli.common import (
     MODEL_HELP,
     Parser,
     add_goal_horizon,
+    check_episode_seeds,
     check_kinematics,
     do_not_apply,
     env_name_from_id,
@@ -117,6 +118,7 @@ def main(argv: list[str] | None = None) -> int:
         raise ConfigError(f"--fps must be in 1..60, got {args.fps}")
     if args.episodes < 1:
         raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
+    check_episode_seeds(args.seed, args.episodes)
     if args.time is not None and (args.replay is None or args.still is None):
         raise ConfigError("--time picks the frame of a --still from a --replay: give both")
     if args.still is None and args.out is None:

@@ -31,7 +31,13 @@ from pathlib import Path
 from typing import Any
 
 from socnav_mj import sweep
-from socnav_mj.cli.common import Parser, one_line_errors, positive_float, seed_arg
+from socnav_mj.cli.common import (
+    Parser,
+    check_episode_seeds,
+    one_line_errors,
+    positive_float,
+    seed_arg,
+)
 from socnav_mj.errors import ConfigError, SocNavError
 from socnav_mj.files import check_writable_dir
 from socnav_mj.learning import stopping
@@ -111,6 +117,7 @@ def _settings(args: argparse.Namespace) -> sweep.Settings:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
     if args.eval_episodes < 1:
         raise ConfigError(f"--eval-episodes must be >= 1, got {args.eval_episodes}")
+    check_episode_seeds(args.eval_seed, args.eval_episodes, "--eval-seed")
     if args.address and args.backend != "ray":
         raise ConfigError("--address goes with --backend ray")
     if args.models and not args.eval_only:
@@ -214,6 +221,8 @@ def run_local(
                     res = fut.result()
                     if res["state"].startswith("stopped"):
                         stopped.append(f"{t.name} {res['state']}")
+                        bar.write(f"{t.name}: {res['state']}")
+                    elif res["state"].startswith("skipped"):  # neither trained nor evaluated
                         bar.write(f"{t.name}: {res['state']}")
                     else:
                         bar.write(f"{t.name}: {res['state']}, evaluated")

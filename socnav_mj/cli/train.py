@@ -58,7 +58,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     g = p.add_mutually_exclusive_group()
     g.add_argument("--resume", action="store_true", help="continue DIR from its checkpoint")
-    g.add_argument("--overwrite", action="store_true", help="delete DIR first")
+    g.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="start DIR again: once every argument is checked, empty it of the run's files",
+    )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     return p
 
