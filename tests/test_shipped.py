@@ -88,10 +88,11 @@ def test_a_wheel_ships_every_data_file_of_the_package():
     globs = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"][
         "package-data"
     ]
-    tracked = subprocess.run(
-        ["git", "ls-files", "socnav_mj"], cwd=root, capture_output=True, text=True, check=True
-    ).stdout.split()
-    if not tracked:
+    listed = subprocess.run(
+        ["git", "ls-files", "socnav_mj"], cwd=root, capture_output=True, text=True
+    )
+    tracked = listed.stdout.split() if listed.returncode == 0 else []
+    if not tracked:  # an unpacked sdist or an archive: git lists nothing or fails
         pytest.skip("not a git checkout")
     data = [f for f in tracked if not f.endswith(".py")]
     assert any(f.endswith("val.csv") for f in data) and any(f.endswith(".xml") for f in data)
