@@ -43,7 +43,8 @@ RUN_FILES = (
     "eval_*.json",
     ".*.tmp*",
 )
-"""What a run directory may hold (globs): ``--overwrite`` clears only such a directory."""
+"""What a run directory may hold (globs): a folder holding anything else is refused with
+every flag, so ``--overwrite`` never deletes what a run did not write."""
 
 
 def foreign_entry(out: Path) -> str | None:
