@@ -411,14 +411,16 @@ def test_obstacles_placed_by_a_frame_are_in_every_world(tmp_path):
         'size="0.3 0.5"/><frame name="inner" pos="0 2 0" euler="0 0 45"><geom name="c" '
         'type="box" pos="0 0 0.5" size="0.3 0.2 0.5"/></frame></frame>'
         '<frame name="other"><geom name="d" type="box" pos="-2 2 0.5" size="0.3 0.3 0.5"/>'
-        "</frame></worldbody></mujoco>"
+        '</frame><frame pos="2 1 0"><frame euler="0 0 20"><geom name="e" type="box" '
+        'pos="0.5 0 0.5" size="0.3 0.2 0.5"/></frame></frame>'  # unnamed, nested
+        "</worldbody></mujoco>"
     )
     options = {"config": {"scene": str(path)}}
     venv = SocNavVectorEnv("SimpleCircle", num_envs=2, **options)
     names = {venv.world.model.geom(i).name for i in range(venv.world.model.ngeom)}
-    assert {f"w{k}/{g}" for k in (0, 1) for g in "abcd"} <= names  # named frames: no clash
+    assert {f"w{k}/{g}" for k in (0, 1) for g in "abcde"} <= names  # named frames: no clash
     single = SocNavEnv("SimpleCircle", **options).world
-    for g in "abcd":  # each world's obstacle where the single env's is, 100 m over
+    for g in "abcde":  # each world's obstacle where the single env's is, 100 m over
         want = single.data.geom_xpos[single.model.geom(g).id]
         for k in (0, 1):
             got = venv.world.data.geom_xpos[venv.world.model.geom(f"w{k}/{g}").id]

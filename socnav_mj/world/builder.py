@@ -468,10 +468,11 @@ def _one_obstacle_each(scene: mujoco.MjSpec, margin: float) -> list[mujoco.MjSpe
     for i in range(len(obstacles.worldbody.geoms)):
         spec = obstacles.copy()
         body = spec.worldbody
-        kept = body.geoms[i]
-        chain, frame = set(), kept.frame  # the <frame>s that place the kept geom stay
+        for k, f in enumerate(body.frames):  # names tell frames apart; unique per copy
+            f.name = f"{f.name or 'frame'}~{k}~{i}"
+        chain, frame = set(), body.geoms[i].frame  # the <frame>s placing the kept geom stay
         while frame is not None:
-            chain.add(frame.name or id(frame))
+            chain.add(frame.name)
             frame = frame.frame
         for j, g in enumerate(list(body.geoms)):
             if j != i:
@@ -479,14 +480,10 @@ def _one_obstacle_each(scene: mujoco.MjSpec, margin: float) -> list[mujoco.MjSpe
         others = [  # the outermost of the others: deleting a frame deletes what it holds
             f
             for f in body.frames
-            if (f.name or id(f)) not in chain
-            and (f.frame is None or (f.frame.name or id(f.frame)) in chain)
+            if f.name not in chain and (f.frame is None or f.frame.name in chain)
         ]
         for item in list(body.sites) + list(body.bodies) + others:
             spec.delete(item)
-        for f in body.frames:  # one per obstacle of a frame: each copy's names its own
-            if f.name:
-                f.name = f"{f.name}~{i}"
         if i > 0:
             assets = spec.textures + spec.materials + spec.meshes + spec.hfields
             for asset in list(assets):
