@@ -155,11 +155,17 @@ class Scene:
                     "group them)"
                 )
 
-    def obstacles(self) -> list[Obstacle]:
-        """The scene's obstacles as planar geometry (compiles a copy of the spec)."""
+    def _posed(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        """The compiled scene with every element placed in the world (frames and static
+        bodies applied)."""
         model = self.spec.compile()
         data = mujoco.MjData(model)
         mujoco.mj_kinematics(model, data)
+        return model, data
+
+    def obstacles(self) -> list[Obstacle]:
+        """The scene's obstacles as planar geometry (compiles a copy of the spec)."""
+        model, data = self._posed()
         out = []
         for gid in range(model.ngeom):
             kind = _TYPE_NAMES.get(mujoco.mjtGeom(model.geom_type[gid]))
@@ -198,10 +204,7 @@ class Scene:
         static body puts it (compiles a copy of the spec), or None."""
         if not any(s.name == name for s in self.spec.sites):
             return None
-        model = self.spec.compile()
-        data = mujoco.MjData(model)
-        mujoco.mj_kinematics(model, data)
-        return np.array(data.site(name).xpos[:2], dtype=float)
+        return np.array(self._posed()[1].site(name).xpos[:2], dtype=float)
 
     # -- editing --------------------------------------------------------------------------
 
