@@ -96,6 +96,7 @@ class SocNavEnv(gym.Env):
         self._partial = self.cfg.sensors.partial
         self.scenario: Scenario | None = None
         self._renderer = None
+        self._framed = None  # the scenario the renderer's view was framed for
         self._done = True
         self._command = np.zeros(2)
 
@@ -359,9 +360,11 @@ class SocNavEnv(gym.Env):
         s, n = self.scenario, self.scenario.n_humans
         if self._renderer is None:
             self._renderer = SceneRenderer(self.world)
-        self._renderer.extent = scenario_extent(
-            s.human_starts, s.human_goals, [s.robot_start, s.robot_goal], self.obstacles
-        )
+        if self._framed is not s:  # once an episode: the view frames its starts and goals
+            self._renderer.extent = scenario_extent(
+                s.human_starts, s.human_goals, [s.robot_start, s.robot_goal], self.obstacles
+            )
+            self._framed = s
         pos = self.world.state.pos
         state = FrameState(
             pos[0].copy(),
@@ -385,7 +388,7 @@ class SocNavEnv(gym.Env):
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
-            self._renderer = None
+            self._renderer, self._framed = None, None
 
 
 RESET_OPTIONS = ("scenario",)

@@ -98,3 +98,33 @@ def _packaged(name):
     from socnav_mj.world.scene import scene_path
 
     return scene_path(name)
+
+
+def test_render_frames_each_episode_once_and_again_after_close():
+    if os.environ.get("MUJOCO_GL") not in (None, "egl", "osmesa"):
+        pytest.skip(f"MUJOCO_GL={os.environ['MUJOCO_GL']} is not a headless backend")
+    env = SocNavEnv("SimpleCircle", render_mode="rgb_array")  # its view follows the starts
+
+    def framed():
+        s = env.scenario
+        return scenario_extent(
+            s.human_starts, s.human_goals, [s.robot_start, s.robot_goal], env.obstacles
+        )
+
+    env.reset(seed=11)
+    try:
+        env.render()
+    except SocNavError as exc:
+        pytest.skip(f"no GL backend here: {exc}")
+    first = env._renderer.extent
+    assert first == pytest.approx(framed())
+    for seed in range(12, 60):  # an episode whose humans start farther out than the robot
+        env.reset(seed=seed)
+        if framed() != pytest.approx(first):
+            break
+    env.render()
+    assert env._renderer.extent == pytest.approx(framed()) != first
+    env.close()
+    env.render()  # a new renderer, framed again
+    assert env._renderer.extent == pytest.approx(framed())
+    env.close()

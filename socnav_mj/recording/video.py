@@ -126,6 +126,7 @@ def scene_still(scene, out: str | os.PathLike, *, width: int = 640, height: int 
     world = build_world(0, PhysicsConfig(), arena=scene.spec)
     start, goal = scene.site("robot_start"), scene.site("robot_goal")
     sited = [p for p in (start, goal) if p is not None]
+    robot_visible = start is not None
     start = np.zeros(2) if start is None else start
     world.state.reset(start[None], np.array([AGENT_RADIUS]), np.ones(1, dtype=bool))
     pts = sited + [o.polygon() for o in scene.obstacles()] or [np.full(2, 5.0)]  # 10 m
@@ -146,7 +147,7 @@ def scene_still(scene, out: str | os.PathLike, *, width: int = 640, height: int 
             goal=goal,
             radii=np.zeros(0),
             title=Path(scene.source).name,
-            robot_visible=scene.site("robot_start") is not None,
+            robot_visible=robot_visible,
         )
     finally:
         renderer.close()
